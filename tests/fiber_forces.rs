@@ -68,6 +68,7 @@ fn random_structure(
         springs,
         beams,
         targets: vec![],
+        ..Default::default()
     }
 }
 
@@ -172,6 +173,7 @@ fn beam_force_matches_paper_stencil() {
         springs: vec![],
         beams: vec![Beam::new(0, 1, 2, 3.0)],
         targets: vec![],
+        ..Default::default()
     };
     let mut core = ForceCore::new(&s).unwrap();
     let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();

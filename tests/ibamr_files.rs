@@ -52,6 +52,7 @@ fn sample() -> Structure {
         springs,
         beams,
         targets,
+        ..Default::default()
     }
 }
 

@@ -153,6 +153,7 @@ impl ForceCore {
         self.check(s, x, u, laws)?;
         let ns = self.n_springs;
         let nb = self.n_beams;
+        let period = &s.period;
         let (cs, c_rest) = self.contrib.split_at_mut(2 * ns);
         let (cb, ct) = c_rest.split_at_mut(3 * nb);
         let (es, e_rest) = self.energy.split_at_mut(ns);
@@ -170,7 +171,8 @@ impl ForceCore {
                         None => sp.rest_length,
                         Some(id) => laws[id].rest_length(sp.rest_length, sp.z_ref, t),
                     };
-                    let (f, energy) = spring_force(sp, rest, x[sp.i], x[sp.j]);
+                    let xj = image_near(x[sp.i], x[sp.j], period);
+                    let (f, energy) = spring_force(sp, rest, x[sp.i], xj);
                     cf[2 * k] = f;
                     cf[2 * k + 1] = neg(f);
                     *e = energy;
@@ -184,7 +186,12 @@ impl ForceCore {
                 let base = c * CHUNK;
                 for (k, e) in ce.iter_mut().enumerate() {
                     let b = &s.beams[base + k];
-                    let (f, energy) = beam_force(b, x[b.i], x[b.j], x[b.k]);
+                    let xj = x[b.j];
+                    let (xi, xk) = (
+                        image_near(xj, x[b.i], period),
+                        image_near(xj, x[b.k], period),
+                    );
+                    let (f, energy) = beam_force(b, xi, xj, xk);
                     cf[3 * k..3 * k + 3].copy_from_slice(&f);
                     *e = energy;
                 }
@@ -289,6 +296,28 @@ impl ForceCore {
 #[inline]
 fn neg(a: [f64; 3]) -> [f64; 3] {
     [-a[0], -a[1], -a[2]]
+}
+
+/// The periodic image of `b` nearest to `a`: `b - P round((b - a) / P)` in every periodic
+/// direction of period `P`.
+#[inline]
+pub fn image_near(a: [f64; 3], b: [f64; 3], period: &[Option<f64>; 3]) -> [f64; 3] {
+    let mut y = b;
+    for d in 0..3 {
+        if let Some(p) = period[d] {
+            y[d] -= p * ((b[d] - a[d]) / p).round();
+        }
+    }
+    y
+}
+
+/// Scalar tension `f(l)` of a spring at current length `l` and rest length `rest` (force
+/// units, positive when stretched; zero for a compressed tension-only spring), the law of
+/// [`SpringLaw`]: `K (l - L)` (linear) or `K L² (l - L) / l²` (appendix).
+pub fn spring_tension(sp: &Spring, rest: f64, l: f64) -> f64 {
+    let x1 = [0.0; 3];
+    let (f, _) = spring_force(sp, rest, x1, [l, 0.0, 0.0]);
+    f[0]
 }
 
 /// Force on the spring's first node (the second node gets its negative) and the spring's

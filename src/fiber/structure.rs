@@ -148,6 +148,10 @@ pub struct Structure {
     pub beams: Vec<Beam>,
     /// Target points.
     pub targets: Vec<Target>,
+    /// Period of each direction the structure wraps around (`None`: not periodic). Element
+    /// vectors use the minimum image, `d - P round(d / P)`, so an element must be shorter than
+    /// half the period; node positions themselves are never wrapped.
+    pub period: [Option<f64>; 3],
 }
 
 /// What is wrong with a structure.

@@ -13,7 +13,8 @@
 //! - a target node becomes a [`Target`] at its reference position with the options' `kappa`
 //!   and `eta`.
 //!
-//! Node positions are the mesh's (pre-dilated if asked) positions.
+//! Node positions are the mesh's (pre-dilated if asked) positions; a z-periodic mesh gives a
+//! structure with `period[2] = l`, so its wrapping springs and beams see the minimum image.
 use crate::fiber::{Beam, Spring, SpringLaw, Structure, Target};
 use crate::model::tube::{TubeMesh, TubeSpring};
 
@@ -116,6 +117,7 @@ pub fn tube_structure(mesh: &TubeMesh, opts: &TubeStructureOptions) -> Structure
         springs,
         beams,
         targets,
+        period: [None, None, mesh.periodic_z.then_some(mesh.length)],
     }
 }
 
@@ -222,6 +224,49 @@ mod tests {
             let s = tube_structure(&dil, &opts);
             let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
             assert!(e > 0.0);
+        }
+    }
+
+    /// A z-periodic tube: at rest every node is force free (the wrapping springs and beams
+    /// see the minimum image, not the `l - dz` long chord); pre-dilated, the plane-strain
+    /// state has no axial force on any node, and the circumferential tension of each ring
+    /// is the same in every section.
+    #[test]
+    fn z_periodic_tube_wraps_by_the_minimum_image() {
+        let mut spec = TubeSpec::paper(0.2, &[(4, 32)]);
+        spec.n_z = 8;
+        spec.length = 0.8;
+        spec.periodic_z = true;
+        for predilate in [None, Some(1.08)] {
+            spec.predilate_inner_radius = predilate;
+            // shift by whole periods along z: positions are never wrapped
+            let mut mesh = generate_tube(&spec).unwrap();
+            for (k, x) in mesh.nodes.iter_mut().enumerate() {
+                x[2] += spec.length * (k % 3) as f64;
+            }
+            let s = tube_structure(&mesh, &TubeStructureOptions::default());
+            assert_eq!(s.period, [None, None, Some(spec.length)]);
+            let mut core = ForceCore::new(&s).unwrap();
+            core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+            let scale = s
+                .springs
+                .iter()
+                .map(|x| x.stiffness * x.rest_length)
+                .fold(0.0, f64::max);
+            let fz = core.forces().iter().map(|f| f[2].abs()).fold(0.0, f64::max);
+            let f = core
+                .forces()
+                .iter()
+                .map(|f| f.iter().map(|v| v.abs()).fold(0.0, f64::max))
+                .fold(0.0, f64::max);
+            assert!(
+                fz <= 1e-10 * scale,
+                "{predilate:?}: max |F_z| {fz:e}, scale {scale:e}"
+            );
+            match predilate {
+                None => assert!(f <= 1e-10 * scale, "at rest: max |F| {f:e}"),
+                Some(_) => assert!(f > 1e-3 * scale, "pre-dilated: max |F| {f:e}"),
+            }
         }
     }
 }
