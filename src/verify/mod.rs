@@ -1,5 +1,6 @@
 //! Verification problems behind `bolus verify NAME`.
 
+pub mod dilation;
 pub mod divergence;
 pub mod duct;
 pub mod errors;
@@ -38,6 +39,7 @@ pub fn names() -> &'static [&'static str] {
         "ethier-steinman",
         "duct",
         "kernels",
+        "dilation",
     ]
 }
 
@@ -49,6 +51,7 @@ pub fn run(name: &str, quick: bool) -> anyhow::Result<Report> {
         "ethier-steinman" => ethier_steinman::report(quick),
         "duct" => duct::report(quick),
         "kernels" => kernels::report(quick),
+        "dilation" => dilation::report(quick)?,
         _ => anyhow::bail!("unknown verification '{name}'; known: {:?}", names()),
     })
 }

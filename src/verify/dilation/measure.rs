@@ -1,0 +1,134 @@
+//! Mid-section measurements of a dilated tube (docs/verification.md, "Dilation"): the inner
+//! displacement `U(r_i)`, the inner pressure, and the pressure/fiber force balance across the
+//! plane `y = c_y`.
+use crate::fiber::{image_near, spring_tension};
+use crate::ib::IbIntegrator;
+use crate::model::convert::FAMILY_CIRCUMFERENTIAL;
+use crate::model::TubeMesh;
+use bolus_amr::Centring;
+
+/// Where and how to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct Section {
+    /// Tube axis (x, y).
+    pub center: [f64; 2],
+    /// Rest inner radius `R_i`.
+    pub rest_inner: f64,
+    /// The mid-section window `[z_lo, z_hi]`: sections and cells whose z lies inside.
+    pub window: [f64; 2],
+}
+
+/// What the window shows.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SectionState {
+    /// `U(r_i) = mean_k |X_k - c| - R_i` over the inner-ring nodes in the window.
+    pub u_ri: f64,
+    /// Mean radius of the outer-ring nodes in the window.
+    pub r_outer: f64,
+    /// Inner pressure `P = mean p(inside) - mean p(outside)`: cells with `rho < r_i - w`
+    /// against cells with `rho > r_o + w`, `w` the kernel half-width in x.
+    pub p_inner: f64,
+    /// `int (p - p_out) dx` along the line `y = c_y` (mean of the two cell rows beside it),
+    /// averaged over the window's cells: force per length.
+    pub p_line: f64,
+    /// Fiber force per length across the half-plane cut `y = c_y`:
+    /// `sum_springs T |d_y| / l` over circumferential springs crossing it, per section,
+    /// divided by `dz` (DESIGN §2: `2 sum_j T_j cos(dθ/2) / dz`).
+    pub hoop: f64,
+    /// `|p_line - hoop| / hoop`.
+    pub balance_err: f64,
+}
+
+/// Measures `it`'s current state (positions `it.x`, pressure `it.fluid.pi`).
+pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section, kernel_half_width: f64) -> SectionState {
+    let [cx, cy] = sec.center;
+    let inside = |z: f64| z >= sec.window[0] && z <= sec.window[1];
+    let rho = |x: &[f64; 3]| ((x[0] - cx).powi(2) + (x[1] - cy).powi(2)).sqrt();
+    // structure: inner and outer ring radii over the window's sections
+    let sections: Vec<usize> = (0..mesh.n_z)
+        .filter(|&k| inside(mesh.reference[k * mesh.nodes_per_section][2]))
+        .collect();
+    assert!(!sections.is_empty(), "no tube section inside the window {:?}", sec.window);
+    let ring_mean = |ring: usize| {
+        let (off, n) = (mesh.ring_offset[ring], mesh.ring_n_theta[ring]);
+        let s: f64 = sections
+            .iter()
+            .flat_map(|&k| (0..n).map(move |j| k * mesh.nodes_per_section + off + j))
+            .map(|i| rho(&it.x[i]))
+            .sum();
+        s / (n * sections.len()) as f64
+    };
+    let r_i = ring_mean(0);
+    let r_o = ring_mean(mesh.ring_n_theta.len() - 1);
+    // fiber force across y = c_y: circumferential springs whose nodes lie on both sides
+    let period = it.structure.period;
+    let rest = it.core.rest_lengths();
+    let mut hoop = 0.0;
+    let in_window: Vec<bool> = (0..mesh.n_z).map(|k| sections.contains(&k)).collect();
+    for (s, sp) in it.structure.springs.iter().enumerate() {
+        if sp.family != FAMILY_CIRCUMFERENTIAL || !in_window[sp.i / mesh.nodes_per_section] {
+            continue;
+        }
+        let a = it.x[sp.i];
+        let b = image_near(a, it.x[sp.j], &period);
+        if (a[1] >= cy) == (b[1] >= cy) {
+            continue;
+        }
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        hoop += spring_tension(sp, rest[s], l) * d[1].abs() / l;
+    }
+    hoop /= sections.len() as f64 * mesh.dz;
+    // fluid: inner and outer mean pressure, and the line integral across y = c_y
+    let g = &it.fluid.level.geom;
+    let faces = (cy - g.prob_lo[1]) / g.dx[1];
+    assert!(
+        (faces - faces.round()).abs() < 1e-9,
+        "the cut y = {cy} must lie on a cell face"
+    );
+    let w = kernel_half_width * g.dx[0];
+    let p = &it.fluid.pi;
+    let (mut pin, mut nin, mut pout, mut nout) = (0.0, 0usize, 0.0, 0usize);
+    for q in 0..p.num_patches() {
+        for c in p.owned(q).iter() {
+            let x = [0, 1, 2].map(|d| g.coord(d, c[d], Centring::Cell));
+            if !inside(x[2]) {
+                continue;
+            }
+            let r = rho(&x);
+            let v = p.patch(q).get(c[0], c[1], c[2]);
+            if r < r_i - w {
+                pin += v;
+                nin += 1;
+            } else if r > r_o + w {
+                pout += v;
+                nout += 1;
+            }
+        }
+    }
+    assert!(nin > 0 && nout > 0, "no cells inside or outside the tube in the window");
+    let (pin, pout) = (pin / nin as f64, pout / nout as f64);
+    let mut line = 0.0;
+    for q in 0..p.num_patches() {
+        for c in p.owned(q).iter() {
+            let y = g.coord(1, c[1], Centring::Cell);
+            let z = g.coord(2, c[2], Centring::Cell);
+            if inside(z) && (y - cy).abs() < g.dx[1] {
+                line += (p.patch(q).get(c[0], c[1], c[2]) - pout) * g.dx[0];
+            }
+        }
+    }
+    // each (row, z) line counted once per cell row: two rows times the window's z cells
+    let nz_cells = (0..g.domain.len(2))
+        .filter(|&k| inside(g.coord(2, g.domain.lo[2] + k, Centring::Cell)))
+        .count();
+    let p_line = line / (2 * nz_cells) as f64;
+    SectionState {
+        u_ri: r_i - sec.rest_inner,
+        r_outer: r_o,
+        p_inner: pin - pout,
+        p_line,
+        hoop,
+        balance_err: (p_line - hoop).abs() / hoop,
+    }
+}
