@@ -41,3 +41,16 @@ fn divergence_at_solver_tolerance() {
     assert!(r.figure("max_rel_div") <= 1e-10, "{}", r.text);
     assert!(r.pass);
 }
+
+/// The CI-sized dilation: every Tables 1-2 row pre-dilated with both laws at half the
+/// paper's resolution, and the refinement study's N = 20 -> 40. Issue 3 asks for the force
+/// balance within 5 % and P within 10 % of each law's exact steady state here.
+#[test]
+fn dilation_rows_balance_and_pressure_at_half_resolution() {
+    let r = verify::run("dilation", true).unwrap();
+    eprintln!("{}", r.text);
+    assert!(r.figure("max_balance_err") <= 0.05, "{}", r.text);
+    assert!(r.figure("max_rel_err") <= 0.10, "{}", r.text);
+    assert!(r.figure("refinement_order") >= 0.7, "{}", r.text);
+    assert!(r.pass);
+}
