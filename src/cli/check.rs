@@ -1,8 +1,9 @@
 //! `bolus check CONFIG`: validate a config and print the resolved run.
 
+use crate::ib::DeltaKernel;
 use crate::io::config::{
-    estimated_bytes, Config, DtSource, FaceBc, VelocitySpec, FACE_NAMES, FLUID_FIELDS_PER_CELL,
-    GHOST_WIDTH,
+    estimated_bytes, Config, DtSource, FaceBc, Schedule, StructureSpec, VelocitySpec, FACE_NAMES,
+    FLUID_FIELDS_PER_CELL, GHOST_WIDTH,
 };
 use crate::io::units::{format, format_number, Kind, UnitSystem};
 use clap::Args;
@@ -57,7 +58,7 @@ fn face_text(bc: &FaceBc, sys: UnitSystem) -> String {
                 format_number(*backflow)
             )
         }
-        FaceBc::Velocity { value, ramp } => {
+        FaceBc::Velocity { value, schedule } => {
             let v = match value {
                 VelocitySpec::Uniform(u) => format!("velocity {}", vec3(*u, Kind::Velocity, sys)),
                 VelocitySpec::Duct { mean } => {
@@ -66,12 +67,94 @@ fn face_text(bc: &FaceBc, sys: UnitSystem) -> String {
                         format(*mean, Kind::Velocity, sys)
                     )
                 }
+                VelocitySpec::Paraboloid {
+                    peak,
+                    radius,
+                    center,
+                } => format!(
+                    "velocity, paraboloid with peak {} (into the domain), radius {} about {}",
+                    format(*peak, Kind::Velocity, sys),
+                    format(*radius, Kind::Length, sys),
+                    vec2(*center, Kind::Length, sys)
+                ),
             };
-            match ramp {
-                Some(r) => format!("{v}, ramped over {}", format(*r, Kind::Time, sys)),
-                None => v,
+            match schedule {
+                Schedule::Constant => v,
+                Schedule::Ramp(r) => format!("{v}, ramped over {}", format(*r, Kind::Time, sys)),
+                Schedule::CosineDecay(tau) => format!(
+                    "{v}, times (1 + cos(pi t / tau)) / 2 until tau = {}, then 0",
+                    format(*tau, Kind::Time, sys)
+                ),
             }
         }
+    }
+}
+
+fn structure_text(st: &StructureSpec, sys: UnitSystem) -> String {
+    match st {
+        StructureSpec::Tube(t) => {
+            let sp = &t.spec;
+            let layers: Vec<String> = sp
+                .layers
+                .iter()
+                .map(|(r, n)| format!("{r} x {n}"))
+                .collect();
+            let per_section: usize = sp.layers.iter().map(|(r, n)| r * n).sum();
+            let mut text = format!(
+                "tube, radius {} to {}, length {}, rings x n_theta {}, n_z {}: {} nodes; \
+                 modulus {}, {} springs{}; axis at {}, z from {}",
+                format(sp.inner_radius, Kind::Length, sys),
+                format(sp.outer_radius, Kind::Length, sys),
+                format(sp.length, Kind::Length, sys),
+                layers.join(" + "),
+                sp.n_z,
+                per_section * sp.n_z,
+                format(sp.modulus, Kind::Pressure, sys),
+                t.options.law.name(),
+                if t.options.radial_tension_only {
+                    " (radial tension only)"
+                } else {
+                    ""
+                },
+                vec2(t.center, Kind::Length, sys),
+                format(t.z0, Kind::Length, sys),
+            );
+            if sp.periodic_z {
+                text += ", z-periodic";
+            }
+            if sp.hold_ends {
+                text += &format!(
+                    ", ends held (kappa {}, eta {})",
+                    format(t.options.target_kappa, Kind::Stiffness, sys),
+                    format(t.options.target_eta, Kind::Damping, sys)
+                );
+            }
+            if let Some(ri) = sp.predilate_inner_radius {
+                text += &format!(
+                    ", pre-dilated to inner radius {}",
+                    format(ri, Kind::Length, sys)
+                );
+            }
+            text
+        }
+        StructureSpec::Ibamr { files, modulus } => {
+            let m = match modulus {
+                Some(m) => format!("modulus {}", format(*m, Kind::Pressure, sys)),
+                None => "no modulus given".to_string(),
+            };
+            format!(
+                "IBAMR files {}.vertex (and .spring, .beam, .target if present), {m}",
+                files.display()
+            )
+        }
+    }
+}
+
+fn vec2(v: [f64; 2], kind: Kind, sys: UnitSystem) -> String {
+    let n: Vec<String> = v.iter().map(|x| format_number(*x)).collect();
+    match kind.default_unit(sys) {
+        "" => format!("[{}]", n.join(", ")),
+        u => format!("[{}] {u}", n.join(", ")),
     }
 }
 
@@ -161,6 +244,17 @@ pub fn summary(cfg: &Config) -> String {
             format!("{:<5} {}", FACE_NAMES[i], face_text(bc, sys)),
         );
     }
+    if let Some(st) = &cfg.structure {
+        line("structure", structure_text(st, sys));
+        line(
+            "ib",
+            format!(
+                "kernel {}, nodes may lie up to {} cells outside a non-periodic side",
+                cfg.ib.kernel.name(),
+                format_number(cfg.ib.node_tolerance)
+            ),
+        );
+    }
     let nu = cfg.kinematic_viscosity();
     line(
         "fluid",
@@ -174,7 +268,24 @@ pub fn summary(cfg: &Config) -> String {
     let dt = cfg.dt();
     let t = &cfg.time;
     let source = match cfg.dt_source() {
-        DtSource::Config => "from time.dt".to_string(),
+        DtSource::Config => match cfg.stiffness_dt() {
+            Some(limit) => format!(
+                "from time.dt; the stiffness rule gives {}",
+                format(limit, Kind::Time, sys)
+            ),
+            None => "from time.dt".to_string(),
+        },
+        DtSource::Stiffness => format!(
+            "= 0.2 h_min sqrt(rho / S_max), the stiffness rule, S_max {}",
+            format(
+                cfg.structure
+                    .as_ref()
+                    .and_then(StructureSpec::modulus)
+                    .unwrap_or(f64::NAN),
+                Kind::Pressure,
+                sys
+            )
+        ),
         DtSource::Cfl => format!(
             "= cfl {} x min(dx) / velocity_scale {}",
             format_number(t.cfl),

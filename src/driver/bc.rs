@@ -1,21 +1,25 @@
 //! The config's boundary conditions as the fluid solver's [`FluidBc`], and the initial velocity.
 
-use crate::fluid::{FluidBc, SideBc, VelocityProfile};
-use crate::io::config::{ramp_factor, Config, FaceBc, VelocitySpec};
+use crate::fluid::profile::paraboloid_average;
+use crate::fluid::{FluidBc, Schedule, SideBc, VelocityProfile};
+use crate::io::config::{tangential_axes, Config, FaceBc, VelocitySpec};
 use std::collections::HashMap;
 use std::sync::{Arc, RwLock};
 
-/// The prescribed velocity of one config face, [`Config::face_velocity`] including its ramp.
+/// The prescribed velocity of one config face, [`Config::face_velocity`] including its time
+/// factor.
 ///
-/// Every velocity the config can describe is a fixed spatial pattern times the ramp factor,
-/// so the pattern (the config's value at full ramp) is cached per point and per face: the duct
-/// profile's series costs ~1000 terms per evaluation and the ghost fills ask for the same
-/// boundary points every step. Face averages of a duct profile use the default 5 x 5
-/// Gauss–Legendre rule of [`VelocityProfile::face_average`]; a uniform value is its own average.
+/// Every velocity the config can describe is a fixed spatial pattern
+/// ([`Config::face_pattern`]) times the schedule's factor `f(t)`, so the duct pattern is cached
+/// per point and per face: its series costs ~1000 terms per evaluation and the ghost fills ask
+/// for the same boundary points every step. Face averages: a uniform value is its own
+/// average; a duct profile uses the 5 x 5 Gauss–Legendre rule; a paraboloid is integrated
+/// exactly over the face cell's intersection with its disk
+/// ([`crate::fluid::profile::paraboloid_integral`]).
 pub struct FaceVelocity {
     cfg: Arc<Config>,
     face: usize,
-    ramp: Option<f64>,
+    schedule: Schedule,
     uniform: Option<[f64; 3]>,
     points: RwLock<HashMap<[u64; 3], [f64; 3]>>,
     averages: RwLock<HashMap<(usize, [u64; 6]), f64>>,
@@ -28,15 +32,15 @@ fn bits<const N: usize>(x: [f64; N]) -> [u64; N] {
 impl FaceVelocity {
     /// The profile of `face` (index `2 * dir + high`), which must be a velocity face of `cfg`.
     pub fn new(cfg: Arc<Config>, face: usize) -> Self {
-        let FaceBc::Velocity { value, ramp } = &cfg.boundary[face] else {
+        let FaceBc::Velocity { value, schedule } = &cfg.boundary[face] else {
             panic!("face {face} is not a velocity face");
         };
         let uniform = match value {
             VelocitySpec::Uniform(u) => Some(*u),
-            VelocitySpec::Duct { .. } => None,
+            _ => None,
         };
         FaceVelocity {
-            ramp: *ramp,
+            schedule: *schedule,
             uniform,
             face,
             cfg,
@@ -45,15 +49,28 @@ impl FaceVelocity {
         }
     }
 
-    /// The ramp factor at `t` (1 without a ramp).
-    pub fn ramp(&self, t: f64) -> f64 {
-        self.ramp.map_or(1.0, |r| ramp_factor(t, r))
+    /// The time factor `f(t)` of the face's schedule (1 without one).
+    pub fn factor(&self, t: f64) -> f64 {
+        self.schedule.factor(t)
     }
 
-    /// The config's velocity at `x` at full ramp (cached).
+    fn spec(&self) -> &VelocitySpec {
+        match &self.cfg.boundary[self.face] {
+            FaceBc::Velocity { value, .. } => value,
+            _ => unreachable!("checked in new"),
+        }
+    }
+
+    /// The config's velocity pattern at `x` (time factor 1; duct values cached).
     fn pattern(&self, x: [f64; 3]) -> [f64; 3] {
         if let Some(u) = self.uniform {
             return u;
+        }
+        if !matches!(self.spec(), VelocitySpec::Duct { .. }) {
+            return self
+                .cfg
+                .face_pattern(self.face, x)
+                .expect("a velocity face");
         }
         let key = bits(x);
         if let Some(v) = self.points.read().expect("cache lock").get(&key) {
@@ -61,7 +78,7 @@ impl FaceVelocity {
         }
         let v = self
             .cfg
-            .face_velocity(self.face, x, f64::INFINITY)
+            .face_pattern(self.face, x)
             .expect("a velocity face");
         self.points.write().expect("cache lock").insert(key, v);
         v
@@ -70,13 +87,29 @@ impl FaceVelocity {
 
 impl VelocityProfile for FaceVelocity {
     fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
-        let s = self.ramp(t);
+        let s = self.factor(t);
         self.pattern(x).map(|v| v * s)
     }
     fn face_average(&self, comp: usize, lo: [f64; 3], hi: [f64; 3], t: f64) -> f64 {
-        let s = self.ramp(t);
+        let s = self.factor(t);
         if let Some(u) = self.uniform {
             return u[comp] * s;
+        }
+        let d = self.face / 2;
+        if let VelocitySpec::Paraboloid {
+            peak,
+            radius,
+            center,
+        } = self.spec()
+        {
+            if comp != d {
+                return 0.0;
+            }
+            let [t1, t2] = tangential_axes(d);
+            let inward = if self.face % 2 == 0 { 1.0 } else { -1.0 };
+            let a = [lo[t1] - center[0], lo[t2] - center[1]];
+            let b = [hi[t1] - center[0], hi[t2] - center[1]];
+            return inward * peak * s * paraboloid_average(a, b, *radius);
         }
         let key = (comp, bits([lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]));
         if let Some(v) = self.averages.read().expect("cache lock").get(&key) {
@@ -237,6 +270,73 @@ mod tests {
         // the face average over the whole inlet is the mean, 1
         let avg = fv.face_average(0, [0.0, -0.5, -0.5], [0.0, 0.5, 0.5], 1.0);
         assert!((avg - 1.0).abs() < 1e-3, "{avg}");
+    }
+
+    /// The paraboloid inflow through the top face, as the solver's boundary plane holds it
+    /// after `setup`: the face values summed over the plane times the face area is the exact
+    /// flux `u0 f(t) pi R^2 / 2`, although the disk's edge cuts many face cells.
+    #[test]
+    fn paraboloid_boundary_plane_carries_the_exact_flux() {
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/cavity.toml"))
+                .unwrap();
+        let (u0, r, tau) = (3.0, 0.3, 0.4);
+        let face = format!(
+            "boundary.z_hi={{ kind = \"velocity\", profile = \"paraboloid\", peak = {u0}, \
+             radius = {r}, center = [0.47, 0.52], schedule = \"cosine_decay\", duration = {tau} }}"
+        );
+        let o: Vec<String> = [
+            face.as_str(),
+            "boundary.z_lo=\"traction\"",
+            "time.dt=0.005",
+            "domain.cells=[24,20,16]",
+            "domain.max_box_size=8",
+        ]
+        .map(String::from)
+        .to_vec();
+        let cfg = Config::from_str(&text, "cavity.toml", &o).unwrap();
+        let (mut ns, _) = crate::driver::setup(&cfg);
+        let g = ns.level.geom.clone();
+        let exact =
+            |t: f64| u0 * Schedule::CosineDecay(tau).factor(t) * std::f64::consts::PI * r * r / 2.0;
+        for t in [0.0, 0.1, 0.3] {
+            crate::fluid::bc::set_normal_planes(&mut ns.u[2], 2, &ns.bc, t);
+            let top = g.domain.hi[2] + 1;
+            let mut sum = 0.0;
+            for p in 0..ns.u[2].num_patches() {
+                let a = ns.u[2].patch(p);
+                let v = *a.valid();
+                if v.hi[2] != top {
+                    continue;
+                }
+                for i in v.lo[0]..=v.hi[0] {
+                    for j in v.lo[1]..=v.hi[1] {
+                        sum += a.get(i, j, top);
+                    }
+                }
+            }
+            // flux into the domain through z_hi is -u_z
+            let flux = -sum * g.dx[0] * g.dx[1];
+            let want = exact(t);
+            assert!(
+                (flux - want).abs() <= 1e-12 * want,
+                "t = {t}: flux {flux} vs {want}"
+            );
+        }
+        // and the total over the face of FaceVelocity's averages, on a finer face
+        let fv = FaceVelocity::new(Arc::new(cfg), 5);
+        let n = 64;
+        let h = 1.0 / n as f64;
+        let mut q = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let lo = [i as f64 * h, j as f64 * h, 1.0];
+                let hi = [lo[0] + h, lo[1] + h, 1.0];
+                q -= fv.face_average(2, lo, hi, 0.2) * h * h;
+                assert_eq!(fv.face_average(0, lo, hi, 0.2), 0.0);
+            }
+        }
+        assert!((q - exact(0.2)).abs() <= 1e-12 * exact(0.2), "{q}");
     }
 
     #[test]

@@ -5,6 +5,8 @@ pub mod advection;
 pub mod bc;
 pub mod mac;
 pub mod navier_stokes;
+pub mod profile;
 
 pub use bc::{FluidBc, SideBc, UniformVelocity, VelocityProfile};
 pub use navier_stokes::{FluidParams, NavierStokes, StepStats};
+pub use profile::Schedule;

@@ -10,7 +10,11 @@ pub mod overrides;
 mod reader;
 mod schema;
 
+use crate::fluid::profile::paraboloid;
+pub use crate::fluid::Schedule;
+use crate::ib::Kernel;
 use crate::io::units::UnitSystem;
+use crate::model::{TubeSpec, TubeStructureOptions};
 use bolus_amr::{Geometry, PatchLevel};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -165,6 +169,26 @@ pub enum VelocitySpec {
     /// Fully developed flow of a rectangular duct spanning the face: normal velocity only,
     /// zero on the face's edges, with mean `mean` (positive into the domain).
     Duct { mean: f64 },
+    /// Normal velocity into the domain `peak (1 - rho^2 / radius^2)` for `rho <= radius`, 0
+    /// outside, tangential velocity 0; `rho` is the distance from `center` in the face plane,
+    /// `center` given in the face's two tangential coordinates in increasing axis order
+    /// (`[y, z]` on an x face, `[x, z]` on a y face, `[x, y]` on a z face). Flux
+    /// `peak pi radius^2 / 2` when the disk lies inside the face.
+    Paraboloid {
+        peak: f64,
+        radius: f64,
+        center: [f64; 2],
+    },
+}
+
+/// The two tangential directions of a face normal to `d`, in increasing order (the order of
+/// [`VelocitySpec::Paraboloid`]'s `center`).
+pub fn tangential_axes(d: usize) -> [usize; 2] {
+    match d {
+        0 => [1, 2],
+        1 => [0, 2],
+        _ => [0, 1],
+    }
 }
 
 /// The boundary condition of one face of the domain.
@@ -177,11 +201,12 @@ pub enum FaceBc {
     Traction { backflow: f64 },
     /// Periodic (set on both faces of a direction).
     Periodic,
-    /// Prescribed velocity, multiplied by a smooth ramp from 0 to 1 over `ramp` (time units)
-    /// when given.
+    /// Prescribed velocity: the pattern `value` times the time factor `schedule.factor(t)`
+    /// (`ramp = T` is [`Schedule::Ramp`], `schedule = "cosine_decay"` with `duration = tau`
+    /// is [`Schedule::CosineDecay`]).
     Velocity {
         value: VelocitySpec,
-        ramp: Option<f64>,
+        schedule: Schedule,
     },
 }
 
@@ -226,6 +251,75 @@ pub enum DtSource {
     Config,
     /// `time.cfl * min(dx) / time.velocity_scale`.
     Cfl,
+    /// The explicit-IB stiffness rule `0.2 h_min sqrt(rho / S_max)` of the structure
+    /// ([`crate::ib::stiffness_dt`]; DESIGN.md §4.1).
+    Stiffness,
+}
+
+/// `[structure] kind = "tube"`: a generated fiber tube (docs/tube.md) placed in the domain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TubeConfig {
+    /// The generator's input (reference tube about the z axis, `0 <= z <= length`).
+    pub spec: TubeSpec,
+    /// Spring law, radial tension-only flag and target tether parameters.
+    pub options: TubeStructureOptions,
+    /// Position of the tube's axis in the x-y plane (length units).
+    pub center: [f64; 2],
+    /// z of the tube's first cross-section (length units); the reference tube is shifted by
+    /// `[center[0], center[1], z0]`.
+    pub z0: f64,
+}
+
+/// `[structure]`: the immersed structure of an IB run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StructureSpec {
+    /// A generated tube.
+    Tube(TubeConfig),
+    /// IBAMR structure files `files.vertex` (required), `files.spring`, `files.beam`,
+    /// `files.target` (each optional); `files` resolved against the config's directory.
+    /// `modulus` (a pressure) is the `S_max` of the time-step rule; without it `time.dt` is
+    /// required.
+    Ibamr {
+        files: PathBuf,
+        modulus: Option<f64>,
+    },
+}
+
+impl StructureSpec {
+    /// The largest fiber modulus `S_max` (pressure units), if known.
+    pub fn modulus(&self) -> Option<f64> {
+        match self {
+            StructureSpec::Tube(t) => Some(t.spec.modulus),
+            StructureSpec::Ibamr { modulus, .. } => *modulus,
+        }
+    }
+
+    /// `tube` or `ibamr`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            StructureSpec::Tube(_) => "tube",
+            StructureSpec::Ibamr { .. } => "ibamr",
+        }
+    }
+}
+
+/// `[ib]`: the fluid-structure transfer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IbSection {
+    /// Delta kernel (IBAMR name in the config; `IB_4` by default).
+    pub kernel: Kernel,
+    /// How far (in cells of the level) a node may lie outside a non-periodic side before the
+    /// run stops; nodes within it are clamped onto the side for spreading and interpolation.
+    pub node_tolerance: f64,
+}
+
+impl Default for IbSection {
+    fn default() -> Self {
+        IbSection {
+            kernel: Kernel::default(),
+            node_tolerance: 1.0,
+        }
+    }
 }
 
 /// A validated run; every number is in the run's unit system `run.units`.
@@ -241,6 +335,13 @@ pub struct Config {
     pub boundary: [FaceBc; 6],
     pub output: Output,
     pub solver: Solver,
+    /// The immersed structure; `None` for a fluid-only run.
+    pub structure: Option<StructureSpec>,
+    /// Transfer settings (defaults when `[ib]` is absent).
+    pub ib: IbSection,
+    /// Directory relative structure files are resolved against: the config file's directory
+    /// ([`Config::from_file`]), else the working directory (`.`).
+    pub dir: PathBuf,
     /// Legal but questionable settings (e.g. cells not a multiple of the blocking factor).
     pub warnings: Vec<String>,
     /// The raw table after overrides, as validated (empty for a config built in code).
@@ -251,6 +352,16 @@ impl Config {
     /// Parses, applies `overrides` (`key=value`, see [`overrides::apply`]) and validates.
     /// `origin` names the text in messages.
     pub fn from_str(text: &str, origin: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+        Config::from_str_in(text, origin, Path::new("."), overrides)
+    }
+
+    /// [`Config::from_str`] with relative structure files resolved against `dir`.
+    pub fn from_str_in(
+        text: &str,
+        origin: &str,
+        dir: &Path,
+        overrides: &[String],
+    ) -> Result<Config, ConfigError> {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Syntax {
             origin: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
@@ -258,7 +369,7 @@ impl Config {
         for o in overrides {
             overrides::apply(&mut table, o)?;
         }
-        schema::resolve(table, origin)
+        schema::resolve(table, origin, dir)
     }
 
     /// [`Config::from_str`] on the contents of `path`.
@@ -268,7 +379,11 @@ impl Config {
             path: path.to_path_buf(),
             source,
         })?;
-        Config::from_str(&text, &path.display().to_string(), overrides)
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        Config::from_str_in(&text, &path.display().to_string(), dir, overrides)
     }
 
     /// The built-in default run ([`DEFAULT_CONFIG_TOML`]) with `overrides`.
@@ -316,22 +431,47 @@ impl Config {
         )
     }
 
-    /// Time step: `time.dt`, or `cfl * min(dx) / velocity_scale`.
+    /// Smallest level-0 cell size, length units.
+    pub fn h_min(&self) -> f64 {
+        self.dx().into_iter().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The stiffness limit `0.2 h_min sqrt(rho / S_max)` of the structure (time units;
+    /// DESIGN.md §4.1), when there is a structure with a known modulus.
+    pub fn stiffness_dt(&self) -> Option<f64> {
+        let s = self.structure.as_ref()?.modulus()?;
+        Some(crate::ib::stiffness_dt(self.h_min(), self.fluid.density, s))
+    }
+
+    /// The CFL time step `cfl * min(dx) / velocity_scale`, when `velocity_scale` is given.
+    fn cfl_dt(&self) -> Option<f64> {
+        self.time
+            .velocity_scale
+            .map(|u| self.time.cfl * self.h_min() / u)
+    }
+
+    /// Time step: `time.dt` when given; otherwise the smaller of the structure's stiffness
+    /// limit ([`Config::stiffness_dt`]) and the CFL step `cfl * min(dx) / velocity_scale`,
+    /// whichever are defined (validation guarantees one is).
     pub fn dt(&self) -> f64 {
-        match (self.time.dt, self.time.velocity_scale) {
-            (Some(dt), _) => dt,
-            (None, Some(u)) => {
-                self.time.cfl * self.dx().into_iter().fold(f64::INFINITY, f64::min) / u
-            }
-            (None, None) => unreachable!("validation requires velocity_scale without dt"),
+        if let Some(dt) = self.time.dt {
+            return dt;
+        }
+        match (self.stiffness_dt(), self.cfl_dt()) {
+            (Some(a), Some(b)) => a.min(b),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => unreachable!("validation requires a time-step rule"),
         }
     }
 
     pub fn dt_source(&self) -> DtSource {
         if self.time.dt.is_some() {
-            DtSource::Config
-        } else {
-            DtSource::Cfl
+            return DtSource::Config;
+        }
+        match (self.stiffness_dt(), self.cfl_dt()) {
+            (Some(a), Some(b)) if b < a => DtSource::Cfl,
+            (Some(_), _) => DtSource::Stiffness,
+            _ => DtSource::Cfl,
         }
     }
 
@@ -361,38 +501,47 @@ impl Config {
     }
 
     /// Prescribed velocity on face `face` (index `2 * dir + high`) at position `x` and time
-    /// `t`, ramp included; `None` unless the face is a velocity face.
+    /// `t`: [`Config::face_pattern`] times the face's `schedule.factor(t)`; `None` unless the
+    /// face is a velocity face.
     pub fn face_velocity(&self, face: usize, x: [f64; 3], t: f64) -> Option<[f64; 3]> {
-        let FaceBc::Velocity { value, ramp } = &self.boundary[face] else {
+        let FaceBc::Velocity { schedule, .. } = &self.boundary[face] else {
             return None;
         };
-        let f = ramp.map_or(1.0, |r| ramp_factor(t, r));
+        let f = schedule.factor(t);
+        self.face_pattern(face, x).map(|u| u.map(|c| f * c))
+    }
+
+    /// The spatial pattern of velocity face `face` at `x` (the velocity at time factor 1);
+    /// `None` unless the face is a velocity face.
+    pub fn face_pattern(&self, face: usize, x: [f64; 3]) -> Option<[f64; 3]> {
+        let FaceBc::Velocity { value, .. } = &self.boundary[face] else {
+            return None;
+        };
         let d = face / 2;
+        let inward = if face % 2 == 0 { 1.0 } else { -1.0 };
         Some(match value {
-            VelocitySpec::Uniform(u) => u.map(|c| f * c),
+            VelocitySpec::Uniform(u) => *u,
             VelocitySpec::Duct { mean } => {
                 let (d1, d2) = ((d + 1) % 3, (d + 2) % 3);
                 let lo = self.domain.lo;
                 let hi = self.domain.hi;
                 let s = |k: usize| (2.0 * x[k] - lo[k] - hi[k]) / (hi[k] - lo[k]);
                 let aspect = (hi[d2] - lo[d2]) / (hi[d1] - lo[d1]);
-                let inward = if face % 2 == 0 { 1.0 } else { -1.0 };
                 let mut u = [0.0; 3];
-                u[d] = inward * f * mean * duct_profile(s(d1), s(d2), aspect);
+                u[d] = inward * mean * duct_profile(s(d1), s(d2), aspect);
+                u
+            }
+            VelocitySpec::Paraboloid {
+                peak,
+                radius,
+                center,
+            } => {
+                let [t1, t2] = tangential_axes(d);
+                let mut u = [0.0; 3];
+                u[d] = inward * peak * paraboloid(x[t1] - center[0], x[t2] - center[1], *radius);
                 u
             }
         })
-    }
-}
-
-/// Smooth ramp from 0 at `t <= 0` to 1 at `t >= t_ramp`: `(1 - cos(pi t / t_ramp)) / 2`.
-pub fn ramp_factor(t: f64, t_ramp: f64) -> f64 {
-    if t <= 0.0 {
-        0.0
-    } else if t >= t_ramp {
-        1.0
-    } else {
-        0.5 * (1.0 - (std::f64::consts::PI * t / t_ramp).cos())
     }
 }
 

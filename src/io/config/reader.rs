@@ -321,6 +321,43 @@ pub(crate) fn array3<T: Copy + Default>(
     ok.then_some(out)
 }
 
+/// Exactly two elements, each read by `elem` with key `key[i]`.
+pub(crate) fn array2<T: Copy + Default>(
+    ctx: &mut Ctx,
+    key: &str,
+    v: &Value,
+    what: &str,
+    mut elem: impl FnMut(&mut Ctx, &str, &Value) -> Option<T>,
+) -> Option<[T; 2]> {
+    let a = match v {
+        Value::Array(a) if a.len() == 2 => a,
+        _ => {
+            ctx.error(key, Some(v), format!("must be an array of 2 {what}"));
+            return None;
+        }
+    };
+    let mut out = [T::default(); 2];
+    let mut ok = true;
+    for (d, e) in a.iter().enumerate() {
+        match elem(ctx, &format!("{key}[{d}]"), e) {
+            Some(x) => out[d] = x,
+            None => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
+
+/// A TOML boolean.
+pub(crate) fn boolean(ctx: &mut Ctx, key: &str, v: &Value) -> Option<bool> {
+    match v {
+        Value::Boolean(b) => Some(*b),
+        _ => {
+            ctx.error(key, Some(v), "must be true or false");
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

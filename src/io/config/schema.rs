@@ -1,15 +1,26 @@
 //! The schema: raw table → [`Config`], collecting every problem before giving up.
 
-use super::reader::{array3, integer, quantity, string, Ctx, Range, Section};
+use super::reader::{array2, array3, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::*;
-use crate::io::units::{format, Kind};
+use crate::fiber::SpringLaw;
+use crate::fluid::profile::paraboloid_integral;
+use crate::ib::{DeltaKernel, ALL_KERNELS};
+use crate::io::units::{format, format_number, Kind};
 use toml::{Table, Value};
 
-const TOP_KEYS: [&str; 7] = [
-    "run", "domain", "fluid", "time", "boundary", "output", "solver",
+const TOP_KEYS: [&str; 9] = [
+    "run",
+    "domain",
+    "fluid",
+    "time",
+    "boundary",
+    "output",
+    "solver",
+    "structure",
+    "ib",
 ];
 
-pub(super) fn resolve(table: Table, origin: &str) -> Result<Config, ConfigError> {
+pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, ConfigError> {
     let mut ctx = Ctx {
         sys: None,
         errors: Vec::new(),
@@ -29,12 +40,24 @@ pub(super) fn resolve(table: Table, origin: &str) -> Result<Config, ConfigError>
     ctx.sys = run.as_ref().map(|r| r.units);
     let domain = domain_section(&mut ctx, top.get("domain"));
     let fluid = fluid_section(&mut ctx, top.get("fluid"));
-    let time = time_section(&mut ctx, top.get("time"));
+    let structure = structure_section(&mut ctx, top.get("structure"), dir, domain.as_ref());
+    let rule = match &structure {
+        Some(None) => DtRule::Cfl,
+        Some(Some(s)) if s.modulus().is_none() => DtRule::NeedsDt,
+        _ => DtRule::Stiffness,
+    };
+    let time = time_section(&mut ctx, top.get("time"), rule);
     let boundary = boundary_section(&mut ctx, top.get("boundary"), domain.as_ref());
     let output = output_section(&mut ctx, top.get("output"), run.as_ref());
     let solver = solver_section(&mut ctx, top.get("solver"));
+    let ib = ib_section(&mut ctx, top.get("ib"));
+    if top.get("ib").is_some() && matches!(structure, Some(None)) {
+        ctx.warn("[ib] has no effect without a [structure]");
+    }
 
-    match (run, domain, fluid, time, boundary, output, solver) {
+    match (
+        run, domain, fluid, time, boundary, output, solver, structure, ib,
+    ) {
         (
             Some(run),
             Some(domain),
@@ -43,6 +66,8 @@ pub(super) fn resolve(table: Table, origin: &str) -> Result<Config, ConfigError>
             Some(boundary),
             Some(output),
             Some(solver),
+            Some(structure),
+            Some(ib),
         ) if ctx.errors.is_empty() => {
             let Value::Table(effective) = root else {
                 unreachable!()
@@ -56,10 +81,15 @@ pub(super) fn resolve(table: Table, origin: &str) -> Result<Config, ConfigError>
                 boundary,
                 output,
                 solver,
+                structure,
+                ib,
+                dir: dir.to_path_buf(),
                 warnings: ctx.warnings,
                 effective,
             };
-            let errors = cross_checks(&cfg);
+            let mut cfg = cfg;
+            let (errors, warnings) = cross_checks(&cfg);
+            cfg.warnings.extend(warnings);
             if errors.is_empty() {
                 Ok(cfg)
             } else {
@@ -79,10 +109,44 @@ pub(super) fn resolve(table: Table, origin: &str) -> Result<Config, ConfigError>
     }
 }
 
-/// Checks that need the whole resolved run: a traction face's lagged tangential coupling is
-/// stable for `nu dt / h_min^2 <= TRACTION_NU_DT_H2_MAX` (docs/numerics.md).
-fn cross_checks(cfg: &Config) -> Vec<KeyError> {
+/// Checks that need the whole resolved run, giving errors and warnings: a traction face's
+/// lagged tangential coupling is stable for `nu dt / h_min^2 <= TRACTION_NU_DT_H2_MAX`
+/// (docs/numerics.md); the structure fits the domain and its periodicity; the kernel fits the
+/// grid; a given `time.dt` above the stiffness rule is a warning.
+fn cross_checks(cfg: &Config) -> (Vec<KeyError>, Vec<String>) {
     let mut errors = Vec::new();
+    let mut warnings = Vec::new();
+    if let Some(s) = &cfg.structure {
+        structure_checks(cfg, s, &mut errors);
+        if let (Some(dt), Some(limit)) = (cfg.time.dt, cfg.stiffness_dt()) {
+            if dt > limit * (1.0 + 1e-12) {
+                let sys = cfg.run.units;
+                warnings.push(format!(
+                    "time.dt = {} exceeds the stiffness rule 0.2 h_min sqrt(rho / S_max) = {} \
+                     ({:.3} times it): the explicit IB step may go unstable",
+                    format(dt, Kind::Time, sys),
+                    format(limit, Kind::Time, sys),
+                    dt / limit
+                ));
+            }
+        }
+        let w = cfg.ib.kernel.half_width();
+        for d in 0..3 {
+            if cfg.domain.cells[d] as f64 <= 2.0 * w {
+                errors.push(KeyError {
+                    key: "ib.kernel".into(),
+                    value: Some(format!("\"{}\"", cfg.ib.kernel.name())),
+                    message: format!(
+                        "its support is {} cells wide, but domain.cells[{d}] = {}; use more \
+                         cells or a narrower kernel",
+                        2.0 * w,
+                        cfg.domain.cells[d]
+                    ),
+                });
+                break;
+            }
+        }
+    }
     if cfg
         .boundary
         .iter()
@@ -93,12 +157,13 @@ fn cross_checks(cfg: &Config) -> Vec<KeyError> {
         let limit = crate::fluid::bc::TRACTION_NU_DT_H2_MAX;
         if number > limit {
             let (key, given) = match cfg.dt_source() {
-                DtSource::Config => ("time.dt", format!("{}", cfg.dt())),
-                DtSource::Cfl => ("time.cfl", format!("{}", cfg.time.cfl)),
+                DtSource::Config => ("time.dt", Some(format!("{}", cfg.dt()))),
+                DtSource::Cfl => ("time.cfl", Some(format!("{}", cfg.time.cfl))),
+                DtSource::Stiffness => ("time.dt", None),
             };
             errors.push(KeyError {
                 key: key.to_string(),
-                value: Some(given),
+                value: given,
                 message: format!(
                     "with a traction face, nu dt / h_min^2 must be <= {limit} (it is {number:.3}); \
                      use dt <= {:.4e}",
@@ -107,7 +172,101 @@ fn cross_checks(cfg: &Config) -> Vec<KeyError> {
             });
         }
     }
-    errors
+    (errors, warnings)
+}
+
+/// A tube's periodicity against the domain's, and its extent against the domain's sides.
+fn structure_checks(cfg: &Config, s: &StructureSpec, errors: &mut Vec<KeyError>) {
+    let StructureSpec::Tube(t) = s else {
+        return;
+    };
+    let sys = cfg.run.units;
+    let len = |x: f64| format(x, Kind::Length, sys);
+    let (lo, hi) = (cfg.domain.lo, cfg.domain.hi);
+    let periodic = cfg.periodic();
+    let lz = hi[2] - lo[2];
+    let spec = &t.spec;
+    let mut err = |key: &str, value: Option<String>, message: String| {
+        errors.push(KeyError {
+            key: key.into(),
+            value,
+            message,
+        })
+    };
+    if spec.periodic_z {
+        if !periodic[2] {
+            err(
+                "structure.periodic_z",
+                Some("true".into()),
+                format!(
+                    "a z-periodic tube needs periodic z faces, but boundary.z_lo is {}",
+                    cfg.boundary[4].kind_name()
+                ),
+            );
+        } else if (spec.length - lz).abs() > 1e-9 * lz {
+            err(
+                "structure.length",
+                Some(format_number(spec.length)),
+                format!(
+                    "a z-periodic tube must span the periodic domain: length must equal \
+                     domain.hi[2] - domain.lo[2] = {}",
+                    len(lz)
+                ),
+            );
+        }
+    } else if periodic[2] && spec.length >= lz {
+        err(
+            "structure.length",
+            Some(format_number(spec.length)),
+            format!(
+                "must be < the periodic domain's z length {} (or set periodic_z = true with \
+                 length = {})",
+                len(lz),
+                len(lz)
+            ),
+        );
+    }
+    // the outermost node radius, pre-dilated if asked
+    let r_out = match spec.predilate_inner_radius {
+        Some(ri) => crate::analytic::dilation::volume_preserving_radius(
+            spec.outer_radius,
+            spec.inner_radius,
+            ri,
+        ),
+        None => spec.outer_radius,
+    };
+    let extent = [
+        [t.center[0] - r_out, t.center[0] + r_out],
+        [t.center[1] - r_out, t.center[1] + r_out],
+        [t.z0, t.z0 + spec.length],
+    ];
+    for d in 0..3 {
+        if periodic[d] {
+            continue;
+        }
+        let tol = 1e-12 * (hi[d] - lo[d]);
+        if extent[d][0] < lo[d] - tol || extent[d][1] > hi[d] + tol {
+            let axis = ["x", "y", "z"][d];
+            err(
+                "structure",
+                None,
+                format!(
+                    "the tube does not fit in the domain: its nodes span {axis} in [{}, {}] \
+                     (outer radius {} about center = [{}, {}], z0 = {}, length = {}), but the \
+                     domain's {axis} range is [{}, {}]",
+                    len(extent[d][0]),
+                    len(extent[d][1]),
+                    len(r_out),
+                    format_number(t.center[0]),
+                    format_number(t.center[1]),
+                    format_number(t.z0),
+                    format_number(spec.length),
+                    len(lo[d]),
+                    len(hi[d])
+                ),
+            );
+        }
+    }
 }
 
 /// Reads an optional key with `read`, or returns `default` when absent.
@@ -272,7 +431,18 @@ fn fluid_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Fluid> {
     })
 }
 
-fn time_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Time> {
+/// Which time-step rule applies when `time.dt` is absent.
+#[derive(Clone, Copy, PartialEq)]
+enum DtRule {
+    /// No structure: `cfl * min(dx) / velocity_scale`.
+    Cfl,
+    /// A structure with a modulus: the stiffness rule (and the CFL rule if `velocity_scale`).
+    Stiffness,
+    /// A structure without a modulus: `time.dt` is required.
+    NeedsDt,
+}
+
+fn time_section(ctx: &mut Ctx, v: Option<&Value>, rule: DtRule) -> Option<Time> {
     let sec = Section::new(ctx, "time", v, &["t_end", "dt", "cfl", "velocity_scale"]);
     v?;
     let pos_time =
@@ -289,13 +459,25 @@ fn time_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Time> {
     let velocity_scale = opt(ctx, &sec, "velocity_scale", None, |ctx, k, v| {
         quantity(ctx, k, v, Kind::Velocity, Range::POSITIVE).map(Some)
     });
-    if sec.get("dt").is_none() && sec.get("velocity_scale").is_none() {
-        ctx.error(
-            "time.velocity_scale",
-            None,
-            "missing; required when time.dt is absent (dt = cfl * min(dx) / velocity_scale)",
-        );
-        return None;
+    if sec.get("dt").is_none() {
+        if rule == DtRule::NeedsDt {
+            ctx.error(
+                "time.dt",
+                None,
+                "missing; required for a structure given by IBAMR files without \
+                 structure.modulus (the stiffness rule dt = 0.2 h_min sqrt(rho / S_max) needs \
+                 S_max): set time.dt or structure.modulus",
+            );
+            return None;
+        }
+        if rule == DtRule::Cfl && sec.get("velocity_scale").is_none() {
+            ctx.error(
+                "time.velocity_scale",
+                None,
+                "missing; required when time.dt is absent (dt = cfl * min(dx) / velocity_scale)",
+            );
+            return None;
+        }
     }
     let (t_end, dt) = (t_end?, dt?);
     if let Some(dt) = dt {
@@ -346,7 +528,10 @@ fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
     let allowed: &[&str] = match kind {
         "wall" | "periodic" => &["kind"],
         "traction" => &["kind", "backflow"],
-        "velocity" => &["kind", "value", "profile", "mean", "ramp"],
+        "velocity" => &[
+            "kind", "profile", "value", "mean", "peak", "radius", "center", "ramp", "schedule",
+            "duration",
+        ],
         _ => {
             let at = if v.is_table() {
                 format!("{key}.kind")
@@ -378,60 +563,165 @@ fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
             quantity(ctx, k, v, Kind::Dimensionless, Range::NON_NEGATIVE)
         })
         .map(|backflow| FaceBc::Traction { backflow }),
-        _ => {
-            let ramp = opt(ctx, &sec, "ramp", None, |ctx, k, v| {
-                quantity(ctx, k, v, Kind::Time, Range::POSITIVE).map(Some)
-            });
-            let profile = opt(ctx, &sec, "profile", "uniform".to_string(), |ctx, k, v| {
-                let s = string(ctx, k, v, "\"uniform\" or \"duct\"")?;
-                if s != "uniform" && s != "duct" {
-                    ctx.error(
-                        k,
-                        Some(v),
-                        "must be \"uniform\" (with value = [u, v, w]) or \"duct\" (with mean = U)",
-                    );
-                    return None;
-                }
-                Some(s.to_string())
-            })?;
-            let (needs, forbids) = if profile == "duct" {
-                ("mean", "value")
-            } else {
-                ("value", "mean")
-            };
-            if let Some(x) = sec.get(forbids) {
+        _ => velocity_face(ctx, &sec),
+    }
+}
+
+/// The velocity profiles and the keys each takes.
+const PROFILE_KEYS: [(&str, &[&str]); 3] = [
+    ("uniform", &["value"]),
+    ("duct", &["mean"]),
+    ("paraboloid", &["peak", "radius", "center"]),
+];
+
+fn velocity_face(ctx: &mut Ctx, sec: &Section) -> Option<FaceBc> {
+    let schedule = schedule(ctx, sec);
+    let names: Vec<String> = PROFILE_KEYS
+        .iter()
+        .map(|(p, _)| format!("\"{p}\""))
+        .collect();
+    let profile = opt(ctx, sec, "profile", "uniform".to_string(), |ctx, k, v| {
+        let s = string(ctx, k, v, &names.join(", "))?;
+        if !PROFILE_KEYS.iter().any(|(p, _)| *p == s) {
+            ctx.error(
+                k,
+                Some(v),
+                "must be \"uniform\" (with value = [u, v, w]), \"duct\" (with mean = U) or \
+                 \"paraboloid\" (with peak = u0, radius = R, center = [a, b])",
+            );
+            return None;
+        }
+        Some(s.to_string())
+    })?;
+    let own = PROFILE_KEYS
+        .iter()
+        .find(|(p, _)| *p == profile)
+        .map(|(_, k)| *k)
+        .expect("a known profile");
+    let mut foreign = false;
+    for (_, keys) in PROFILE_KEYS {
+        for k in keys.iter().filter(|k| !own.contains(k)) {
+            if let Some(x) = sec.get(k) {
                 ctx.error(
-                    &sec.key(forbids),
+                    &sec.key(k),
                     Some(x),
-                    format!("not used by profile \"{profile}\", which takes `{needs}`"),
+                    format!(
+                        "not used by profile \"{profile}\", which takes {}",
+                        own.iter()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                 );
+                foreign = true;
             }
-            let value = if profile == "duct" {
-                sec.req(
-                    ctx,
-                    "mean",
-                    "the mean normal velocity of the duct profile, positive into the domain",
-                )
-                .and_then(|v| quantity(ctx, &sec.key("mean"), v, Kind::Velocity, Range::ANY))
-                .map(|mean| VelocitySpec::Duct { mean })
-            } else {
-                sec.req(ctx, "value", "the velocity [u, v, w] on the face")
-                    .and_then(|v| {
-                        array3(ctx, &sec.key("value"), v, "velocities", |ctx, k, v| {
-                            quantity(ctx, k, v, Kind::Velocity, Range::ANY)
-                        })
-                        .map(VelocitySpec::Uniform)
-                    })
-            };
-            if sec.get(forbids).is_some() {
-                return None;
-            }
-            Some(FaceBc::Velocity {
-                value: value?,
-                ramp: ramp?,
-            })
         }
     }
+    let value = match profile.as_str() {
+        "duct" => sec
+            .req(
+                ctx,
+                "mean",
+                "the mean normal velocity of the duct profile, positive into the domain",
+            )
+            .and_then(|v| quantity(ctx, &sec.key("mean"), v, Kind::Velocity, Range::ANY))
+            .map(|mean| VelocitySpec::Duct { mean }),
+        "paraboloid" => {
+            let peak = sec
+                .req(
+                    ctx,
+                    "peak",
+                    "the normal velocity at the disk's centre, positive into the domain",
+                )
+                .and_then(|v| quantity(ctx, &sec.key("peak"), v, Kind::Velocity, Range::ANY));
+            let radius = sec
+                .req(ctx, "radius", "the radius of the inflow disk, a length > 0")
+                .and_then(|v| quantity(ctx, &sec.key("radius"), v, Kind::Length, Range::POSITIVE));
+            let center = opt(ctx, sec, "center", [0.0; 2], |ctx, k, v| {
+                array2(
+                    ctx,
+                    k,
+                    v,
+                    "lengths (the face's tangential coordinates)",
+                    length,
+                )
+            });
+            Some(VelocitySpec::Paraboloid {
+                peak: peak?,
+                radius: radius?,
+                center: center?,
+            })
+        }
+        _ => sec
+            .req(ctx, "value", "the velocity [u, v, w] on the face")
+            .and_then(|v| {
+                array3(ctx, &sec.key("value"), v, "velocities", |ctx, k, v| {
+                    quantity(ctx, k, v, Kind::Velocity, Range::ANY)
+                })
+                .map(VelocitySpec::Uniform)
+            }),
+    };
+    if foreign {
+        return None;
+    }
+    Some(FaceBc::Velocity {
+        value: value?,
+        schedule: schedule?,
+    })
+}
+
+/// The time factor of a velocity face: `ramp = T`, or `schedule = "cosine_decay"` with
+/// `duration = tau`, or neither (constant).
+fn schedule(ctx: &mut Ctx, sec: &Section) -> Option<Schedule> {
+    let ramp = opt(ctx, sec, "ramp", None, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Time, Range::POSITIVE).map(Some)
+    });
+    let duration = opt(ctx, sec, "duration", None, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Time, Range::POSITIVE).map(Some)
+    });
+    let Some(v) = sec.get("schedule") else {
+        if let Some(d) = sec.get("duration") {
+            ctx.error(
+                &sec.key("duration"),
+                Some(d),
+                "only used with schedule = \"cosine_decay\"",
+            );
+            return None;
+        }
+        return Some(ramp?.map_or(Schedule::Constant, Schedule::Ramp));
+    };
+    let key = sec.key("schedule");
+    let name = string(ctx, &key, v, "\"cosine_decay\"")?;
+    if name != "cosine_decay" {
+        ctx.error(
+            &key,
+            Some(v),
+            "must be \"cosine_decay\" (f = (1 + cos(pi t / duration)) / 2 until duration, then 0); \
+             for a smooth start use ramp = T instead",
+        );
+        return None;
+    }
+    if let Some(r) = sec.get("ramp") {
+        ctx.error(
+            &sec.key("ramp"),
+            Some(r),
+            "cannot be combined with schedule = \"cosine_decay\"",
+        );
+        return None;
+    }
+    let duration = match duration? {
+        Some(d) => d,
+        None => {
+            ctx.error(
+                &sec.key("duration"),
+                None,
+                "missing; required with schedule = \"cosine_decay\": the time over which the \
+                 velocity decays to 0",
+            );
+            return None;
+        }
+    };
+    Some(Schedule::CosineDecay(duration))
 }
 
 fn boundary_section(
@@ -509,38 +799,59 @@ fn check_net_flux(ctx: &mut Ctx, faces: &[FaceBc; 6], dom: &Domain) {
     if faces.iter().any(|f| matches!(f, FaceBc::Traction { .. })) {
         return;
     }
-    let (mut net, mut scale) = (0.0, 0.0);
+    // net inflow per distinct schedule: faces on different schedules must balance separately
+    let mut groups: Vec<(Schedule, f64, f64)> = Vec::new();
     for (i, f) in faces.iter().enumerate() {
-        let FaceBc::Velocity { value, .. } = f else {
+        let FaceBc::Velocity { value, schedule } = f else {
             continue;
         };
         let d = i / 2;
-        let ext = |k: usize| dom.hi[k] - dom.lo[k];
-        let area = ext((d + 1) % 3) * ext((d + 2) % 3);
+        let [t1, t2] = tangential_axes(d);
+        let area = (dom.hi[t1] - dom.lo[t1]) * (dom.hi[t2] - dom.lo[t2]);
         let inward = if i % 2 == 0 { 1.0 } else { -1.0 };
         let q = match value {
             VelocitySpec::Uniform(u) => inward * u[d] * area,
             VelocitySpec::Duct { mean } => mean * area,
+            VelocitySpec::Paraboloid {
+                peak,
+                radius,
+                center,
+            } => {
+                let lo = [dom.lo[t1] - center[0], dom.lo[t2] - center[1]];
+                let hi = [dom.hi[t1] - center[0], dom.hi[t2] - center[1]];
+                peak * paraboloid_integral(lo, hi, *radius)
+            }
         };
-        net += q;
-        scale += q.abs();
+        match groups.iter_mut().find(|g| g.0 == *schedule) {
+            Some(g) => {
+                g.1 += q;
+                g.2 += q.abs();
+            }
+            None => groups.push((*schedule, q, q.abs())),
+        }
     }
-    if net.abs() > 1e-12 * scale {
-        let sys = ctx.sys.unwrap_or(UnitSystem::Nondimensional);
-        let unit = match Kind::Volume.default_unit(sys) {
-            "" => String::new(),
-            u => format!(" {u}/s"),
-        };
-        ctx.error(
-            "boundary",
-            None,
-            format!(
-                "no face is open (traction), so the prescribed velocities must carry zero net \
-                 flux, but {}{unit} flows in; make a face \"traction\" or balance the inflow",
-                crate::io::units::format_number(net)
-            ),
-        );
-    }
+    let Some(&(_, net, _)) = groups.iter().find(|g| g.1.abs() > 1e-12 * g.2) else {
+        return;
+    };
+    let sys = ctx.sys.unwrap_or(UnitSystem::Nondimensional);
+    let unit = match Kind::Volume.default_unit(sys) {
+        "" => String::new(),
+        u => format!(" {u}/s"),
+    };
+    let per = if groups.len() > 1 {
+        " (faces on different time schedules must balance separately)"
+    } else {
+        ""
+    };
+    ctx.error(
+        "boundary",
+        None,
+        format!(
+            "no face is open (traction), so the prescribed velocities must carry zero net \
+             flux, but {}{unit} flows in{per}; make a face \"traction\" or balance the inflow",
+            format_number(net)
+        ),
+    );
 }
 
 fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) -> Option<Output> {
@@ -601,5 +912,311 @@ fn solver_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Solver> {
         max_cycles: max_cycles? as usize,
         pre: pre as usize,
         post: post as usize,
+    })
+}
+
+const TUBE_KEYS: [&str; 16] = [
+    "kind",
+    "inner_radius",
+    "thickness",
+    "length",
+    "layers",
+    "n_z",
+    "modulus",
+    "law",
+    "radial_tension_only",
+    "periodic_z",
+    "hold_ends",
+    "target_kappa",
+    "target_eta",
+    "predilate_inner_radius",
+    "center",
+    "z0",
+];
+const IBAMR_KEYS: [&str; 3] = ["kind", "files", "modulus"];
+
+/// `[structure]`: `Some(None)` when absent, `None` when invalid.
+fn structure_section(
+    ctx: &mut Ctx,
+    v: Option<&Value>,
+    dir: &Path,
+    domain: Option<&Domain>,
+) -> Option<Option<StructureSpec>> {
+    let Some(v) = v else {
+        return Some(None);
+    };
+    let Value::Table(t) = v else {
+        Section::new(ctx, "structure", Some(v), &[]);
+        return None;
+    };
+    const KINDS: &str = "\"tube\" (a generated fiber tube) or \"ibamr\" (IBAMR structure files)";
+    let kind = match t.get("kind") {
+        None => {
+            ctx.error(
+                "structure.kind",
+                None,
+                format!("missing; required: {KINDS}"),
+            );
+            return None;
+        }
+        Some(k) => string(ctx, "structure.kind", k, KINDS)?,
+    };
+    match kind {
+        "tube" => {
+            let sec = Section::new(ctx, "structure", Some(v), &TUBE_KEYS);
+            tube_section(ctx, &sec, domain).map(|t| Some(StructureSpec::Tube(t)))
+        }
+        "ibamr" => {
+            let sec = Section::new(ctx, "structure", Some(v), &IBAMR_KEYS);
+            ibamr_section(ctx, &sec, dir).map(Some)
+        }
+        _ => {
+            ctx.error("structure.kind", t.get("kind"), format!("must be {KINDS}"));
+            None
+        }
+    }
+}
+
+fn tube_section(ctx: &mut Ctx, sec: &Section, domain: Option<&Domain>) -> Option<TubeConfig> {
+    let pos_length =
+        |ctx: &mut Ctx, k: &str, v: &Value| quantity(ctx, k, v, Kind::Length, Range::POSITIVE);
+    let flag = |ctx: &mut Ctx, k: &str| opt(ctx, sec, k, false, boolean);
+    let inner_radius = opt(ctx, sec, "inner_radius", 1.0, pos_length);
+    let thickness = sec
+        .req(ctx, "thickness", "the wall thickness b - a, a length > 0")
+        .and_then(|v| pos_length(ctx, &sec.key("thickness"), v));
+    let tube_length = sec
+        .req(ctx, "length", "the tube's length along z, a length > 0")
+        .and_then(|v| pos_length(ctx, &sec.key("length"), v));
+    let layers = sec
+        .req(
+            ctx,
+            "layers",
+            "[[rings, n_theta], ...] from the inside out, e.g. [[6, 64], [4, 128]]",
+        )
+        .and_then(|v| layers(ctx, &sec.key("layers"), v));
+    let periodic_z = flag(ctx, "periodic_z");
+    let n_z = sec
+        .req(
+            ctx,
+            "n_z",
+            "the number of cross-sections (node rings along z)",
+        )
+        .and_then(|v| {
+            let key = sec.key("n_z");
+            let min = if periodic_z == Some(true) { 3.0 } else { 4.0 };
+            let what = if min == 3.0 {
+                ""
+            } else {
+                " (3 when periodic_z)"
+            };
+            let n = integer(ctx, &key, v, Range::closed(min, 1e6));
+            if n.is_none() && !what.is_empty() {
+                if let Some(e) = ctx.errors.last_mut() {
+                    e.message.push_str(what);
+                }
+            }
+            n
+        });
+    let modulus = sec
+        .req(
+            ctx,
+            "modulus",
+            "the fibers' Young's modulus S, a pressure > 0",
+        )
+        .and_then(|v| quantity(ctx, &sec.key("modulus"), v, Kind::Pressure, Range::POSITIVE));
+    let law = opt(ctx, sec, "law", SpringLaw::Linear, |ctx, k, v| {
+        let what = "\"linear\" (paper eq. sp1) or \"appendix\" (the Appendix-A law)";
+        let s = string(ctx, k, v, what)?;
+        let law = SpringLaw::from_name(s);
+        if law.is_none() {
+            ctx.error(k, Some(v), format!("must be {what}"));
+        }
+        law
+    });
+    let radial_tension_only = flag(ctx, "radial_tension_only");
+    let hold_ends = flag(ctx, "hold_ends");
+    let held = hold_ends == Some(true);
+    if held && periodic_z == Some(true) {
+        ctx.error(
+            &sec.key("hold_ends"),
+            sec.get("hold_ends"),
+            "a z-periodic tube (periodic_z = true) has no end faces to hold",
+        );
+    }
+    let tether = |ctx: &mut Ctx, k: &str, kind: Kind, required: bool| match sec.get(k) {
+        Some(v) if !held => {
+            ctx.error(&sec.key(k), Some(v), "only used with hold_ends = true");
+            None
+        }
+        Some(v) => quantity(ctx, &sec.key(k), v, kind, Range::NON_NEGATIVE),
+        None if held && required => {
+            ctx.error(
+                &sec.key(k),
+                None,
+                "missing; required with hold_ends = true: the tether stiffness kappa of the \
+                 end nodes (force per length, >= 0)",
+            );
+            None
+        }
+        None => Some(0.0),
+    };
+    let target_kappa = tether(ctx, "target_kappa", Kind::Stiffness, true);
+    let target_eta = tether(ctx, "target_eta", Kind::Damping, false);
+    let predilate = opt(ctx, sec, "predilate_inner_radius", None, |ctx, k, v| {
+        pos_length(ctx, k, v).map(Some)
+    });
+    let center = opt(ctx, sec, "center", [0.0; 2], |ctx, k, v| {
+        array2(ctx, k, v, "lengths (the axis's x and y)", length)
+    });
+    let z0 = opt(ctx, sec, "z0", domain.map_or(0.0, |d| d.lo[2]), length);
+    let (a, thickness) = (inner_radius?, thickness?);
+    Some(TubeConfig {
+        spec: TubeSpec {
+            inner_radius: a,
+            outer_radius: a + thickness,
+            length: tube_length?,
+            layers: layers?,
+            n_z: n_z? as usize,
+            modulus: modulus?,
+            periodic_z: periodic_z?,
+            hold_ends: hold_ends?,
+            predilate_inner_radius: predilate?,
+        },
+        options: TubeStructureOptions {
+            law: law?,
+            radial_tension_only: radial_tension_only?,
+            target_kappa: target_kappa?,
+            target_eta: target_eta?,
+        },
+        center: center?,
+        z0: z0?,
+    })
+}
+
+/// `[[rings, n_theta], ...]`: at least 2 rings in all, `n_theta >= 3`, each group's `n_theta`
+/// a multiple of the previous one's.
+fn layers(ctx: &mut Ctx, key: &str, v: &Value) -> Option<Vec<(usize, usize)>> {
+    const FORM: &str = "an array of [rings, n_theta] pairs of integers, inner group first, e.g. \
+                        [[6, 64], [4, 128]]";
+    let Value::Array(groups) = v else {
+        ctx.error(key, Some(v), format!("must be {FORM}"));
+        return None;
+    };
+    if groups.is_empty() {
+        ctx.error(key, Some(v), format!("must be {FORM}"));
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut ok = true;
+    for (i, g) in groups.iter().enumerate() {
+        let k = format!("{key}[{i}]");
+        let Some([r, n]) = g
+            .as_array()
+            .and_then(|a| <&[Value; 2]>::try_from(a.as_slice()).ok())
+        else {
+            ctx.error(&k, Some(g), "must be [rings, n_theta], two integers");
+            ok = false;
+            continue;
+        };
+        let rings = integer(ctx, &format!("{k}[0]"), r, Range::closed(1.0, 1e6));
+        let n_theta = integer(ctx, &format!("{k}[1]"), n, Range::closed(3.0, 1e7));
+        match (rings, n_theta) {
+            (Some(r), Some(n)) => out.push((r as usize, n as usize)),
+            _ => ok = false,
+        }
+    }
+    if !ok {
+        return None;
+    }
+    for i in 1..out.len() {
+        let (inner, outer) = (out[i - 1].1, out[i].1);
+        if outer % inner != 0 {
+            ctx.error(
+                &format!("{key}[{i}][1]"),
+                Some(&Value::Integer(outer as i64)),
+                format!(
+                    "must be a multiple of the previous group's n_theta = {inner} (radial \
+                     springs cross the interface at the coarse angles)"
+                ),
+            );
+            return None;
+        }
+    }
+    let rings: usize = out.iter().map(|g| g.0).sum();
+    if rings < 2 {
+        ctx.error(
+            key,
+            Some(v),
+            "must have at least 2 rings in all (the wall needs an inner and an outer ring)",
+        );
+        return None;
+    }
+    Some(out)
+}
+
+fn ibamr_section(ctx: &mut Ctx, sec: &Section, dir: &Path) -> Option<StructureSpec> {
+    let files = sec
+        .req(
+            ctx,
+            "files",
+            "the path stem of the IBAMR files (stem.vertex, stem.spring, ...), relative to the \
+             config's directory",
+        )
+        .and_then(|v| {
+            let key = sec.key("files");
+            let s = string(ctx, &key, v, "a path stem")?;
+            if s.is_empty() {
+                ctx.error(&key, Some(v), "must be a non-empty path stem");
+                return None;
+            }
+            let path = dir.join(s);
+            let mut vertex = path.clone().into_os_string();
+            vertex.push(".vertex");
+            if !Path::new(&vertex).is_file() {
+                ctx.error(
+                    &key,
+                    Some(v),
+                    format!(
+                        "no vertex file {} (files is the stem of stem.vertex, stem.spring, \
+                         stem.beam, stem.target, relative to the config's directory {})",
+                        Path::new(&vertex).display(),
+                        dir.display()
+                    ),
+                );
+                return None;
+            }
+            Some(path)
+        });
+    let modulus = opt(ctx, sec, "modulus", None, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Pressure, Range::POSITIVE).map(Some)
+    });
+    Some(StructureSpec::Ibamr {
+        files: files?,
+        modulus: modulus?,
+    })
+}
+
+fn ib_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<IbSection> {
+    let sec = Section::new(ctx, "ib", v, &["kernel", "node_tolerance"]);
+    let names = ALL_KERNELS.map(|k| k.name()).join(", ");
+    let kernel = opt(ctx, &sec, "kernel", Kernel::default(), |ctx, k, v| {
+        let s = string(ctx, k, v, &names)?;
+        let kernel = Kernel::from_name(s).ok();
+        if kernel.is_none() {
+            ctx.error(
+                k,
+                Some(v),
+                format!("must be one of {names} (IBAMR's names)"),
+            );
+        }
+        kernel
+    });
+    let node_tolerance = opt(ctx, &sec, "node_tolerance", 1.0, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Dimensionless, Range::NON_NEGATIVE)
+    });
+    Some(IbSection {
+        kernel: kernel?,
+        node_tolerance: node_tolerance?,
     })
 }

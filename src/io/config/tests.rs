@@ -40,7 +40,7 @@ fn cavity_loads_and_resolves() {
         c.boundary[5],
         FaceBc::Velocity {
             value: VelocitySpec::Uniform([1.0, 0.0, 0.0]),
-            ramp: None
+            schedule: Schedule::Constant
         }
     );
     assert!(c.boundary[..5].iter().all(|f| *f == FaceBc::Wall));
@@ -75,7 +75,7 @@ fn duct_loads_and_resolves() {
         c.boundary[0],
         FaceBc::Velocity {
             value: VelocitySpec::Duct { mean: 1.0 },
-            ramp: None
+            schedule: Schedule::Constant
         }
     );
     assert_eq!(c.boundary[1], FaceBc::Traction { backflow: 1.0 });
@@ -113,9 +113,10 @@ fn duct_profile_has_unit_mean_and_the_series_peak() {
 
 #[test]
 fn ramp_is_smooth_and_ends_at_one() {
-    assert_eq!(ramp_factor(-1.0, 0.1), 0.0);
-    assert!((ramp_factor(0.05, 0.1) - 0.5).abs() < 1e-15);
-    assert_eq!(ramp_factor(0.2, 0.1), 1.0);
+    let ramp = Schedule::Ramp(0.1);
+    assert_eq!(ramp.factor(-1.0), 0.0);
+    assert!((ramp.factor(0.05) - 0.5).abs() < 1e-15);
+    assert_eq!(ramp.factor(0.2), 1.0);
     let c = load(
         CAVITY,
         &[r#"boundary.z_hi={ kind = "velocity", value = [2, 0, 0], ramp = "0.1 s" }"#],
@@ -412,4 +413,315 @@ fn memory_estimate_counts_ghosted_points() {
     let level = c.level();
     let per_patch = 36 * 36 * 36 * FLUID_FIELDS_PER_CELL as u64 * 8;
     assert_eq!(estimated_bytes(&level), 6 * per_patch);
+}
+
+const TUBE: &str = include_str!("../../../configs/tube_segment.toml");
+
+#[test]
+fn tube_segment_resolves_with_the_stiffness_dt() {
+    let c = load(TUBE, &[]).unwrap();
+    let Some(StructureSpec::Tube(t)) = &c.structure else {
+        panic!("no tube")
+    };
+    assert_eq!(t.spec.layers, [(3, 64)]);
+    assert_eq!(t.spec.n_z, 16);
+    assert!((t.spec.outer_radius - 1.25).abs() < 1e-15);
+    assert_eq!(t.spec.predilate_inner_radius, Some(1.1));
+    assert!(t.spec.periodic_z && !t.spec.hold_ends);
+    assert!(t.options.radial_tension_only);
+    assert_eq!(t.options.law, crate::fiber::SpringLaw::Linear);
+    assert_eq!((t.center, t.z0), ([0.0, 0.0], 0.0));
+    assert_eq!(c.ib, IbSection::default());
+    // 0.2 h sqrt(rho / S) = 0.2 * 0.25 / 200
+    assert_eq!(c.dt_source(), DtSource::Stiffness);
+    assert!((c.dt() - 2.5e-4).abs() < 1e-18, "{}", c.dt());
+    assert_eq!(c.num_steps(), 200);
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    // a given dt above the rule is a warning, not an error
+    let c = load(TUBE, &["time.dt=1e-3"]).unwrap();
+    assert_eq!(c.dt(), 1e-3);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("time.dt = 0.001 exceeds the stiffness rule")
+                && w.contains("2.5e-4")),
+        "{:?}",
+        c.warnings
+    );
+    // a smaller CFL step wins
+    let c = load(TUBE, &["time.velocity_scale=1000"]).unwrap();
+    assert_eq!(c.dt_source(), DtSource::Cfl);
+    assert!((c.dt() - 0.5 * 0.25 / 1000.0).abs() < 1e-18);
+    // kernel and tolerance
+    let c = load(TUBE, &["ib.kernel=\"IB_6\"", "ib.node_tolerance=0.5"]).unwrap();
+    assert_eq!(c.ib.kernel, Kernel::Ib6);
+    assert_eq!(c.ib.node_tolerance, 0.5);
+    // hold_ends with tethers in units: a tube that is not periodic, in a walled z
+    let held = load(
+        TUBE,
+        &[
+            "boundary.z_lo=\"wall\"",
+            "boundary.z_hi=\"wall\"",
+            "structure.periodic_z=false",
+            "structure.length=1.5",
+            "structure.z0=0.25",
+            "structure.hold_ends=true",
+            "structure.target_kappa=300",
+            "structure.target_eta=2",
+        ],
+    )
+    .unwrap();
+    let Some(StructureSpec::Tube(t)) = &held.structure else {
+        panic!()
+    };
+    assert_eq!((t.options.target_kappa, t.options.target_eta), (300.0, 2.0));
+    assert_eq!(t.z0, 0.25);
+}
+
+#[test]
+fn bad_structure_keys_name_key_value_and_range() {
+    let walled_z = ["boundary.z_lo=\"wall\"", "boundary.z_hi=\"wall\""];
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["structure.thickness=-0.1"],
+            "structure.thickness = -0.1: must be > 0 (a length, nondimensional)",
+        ),
+        (
+            &["structure.layers=[[3, 64], [2, 100]]"],
+            "structure.layers[1][1] = 100: must be a multiple of the previous group's n_theta = 64",
+        ),
+        (
+            &["structure.layers=[[3, 2]]"],
+            "structure.layers[0][1] = 2: must be an integer in [3, 1e7]",
+        ),
+        (
+            &["structure.layers=[[1, 64]]"],
+            "structure.layers = [[1, 64]]: must have at least 2 rings in all",
+        ),
+        (
+            &["structure.layers=[3, 64]"],
+            "structure.layers[0] = 3: must be [rings, n_theta], two integers",
+        ),
+        (
+            &["structure.n_z=2"],
+            "structure.n_z = 2: must be an integer in [3, 1e6]",
+        ),
+        (
+            &[
+                "structure.periodic_z=false",
+                "structure.n_z=3",
+                "structure.length=1",
+            ],
+            "structure.n_z = 3: must be an integer in [4, 1e6] (3 when periodic_z)",
+        ),
+        (
+            &["structure.modulus=0"],
+            "structure.modulus = 0: must be > 0 (a pressure, nondimensional)",
+        ),
+        (
+            &["structure.law=\"hooke\""],
+            "structure.law = \"hooke\": must be \"linear\" (paper eq. sp1) or \"appendix\"",
+        ),
+        (
+            &["structure.kind=\"sphere\""],
+            "structure.kind = \"sphere\": must be \"tube\" (a generated fiber tube) or \"ibamr\"",
+        ),
+        (
+            &["structure.files=\"tube\""],
+            "structure.files = \"tube\": unknown key; [structure] accepts: kind, inner_radius",
+        ),
+        (
+            &["structure.radial_tension_only=1"],
+            "structure.radial_tension_only = 1: must be true or false",
+        ),
+        (
+            &["structure.center=[1]"],
+            "structure.center = [1]: must be an array of 2 lengths",
+        ),
+        (
+            &["structure.length=3"],
+            "structure.length = 3: a z-periodic tube must span the periodic domain: length must \
+             equal domain.hi[2] - domain.lo[2] = 2",
+        ),
+        (
+            &[walled_z[0], walled_z[1]],
+            "structure.periodic_z = true: a z-periodic tube needs periodic z faces, but \
+             boundary.z_lo is wall",
+        ),
+        (
+            &["structure.hold_ends=true", "structure.target_kappa=1"],
+            "structure.hold_ends = true: a z-periodic tube (periodic_z = true) has no end faces",
+        ),
+        (
+            &["structure.target_eta=1"],
+            "structure.target_eta = 1: only used with hold_ends = true",
+        ),
+        (
+            &[
+                walled_z[0],
+                walled_z[1],
+                "structure.periodic_z=false",
+                "structure.hold_ends=true",
+            ],
+            "structure.target_kappa: missing; required with hold_ends = true",
+        ),
+        (
+            &["structure.center=[1.5, 0]"],
+            "structure: the tube does not fit in the domain: its nodes span x in [0.168",
+        ),
+        (
+            &["structure.predilate_inner_radius=-1"],
+            "structure.predilate_inner_radius = -1: must be > 0",
+        ),
+        (
+            &["ib.kernel=\"IB_5\""],
+            "ib.kernel = \"IB_5\": must be one of IB_4, IB_3, IB_6, PIECEWISE_LINEAR, BSPLINE_3",
+        ),
+        (
+            &["ib.node_tolerance=-1"],
+            "ib.node_tolerance = -1: must be >= 0 (a dimensionless number",
+        ),
+        (
+            &["ib.node_tolerence=1"],
+            "ib.node_tolerence = 1: unknown key; did you mean `node_tolerance`?",
+        ),
+        (
+            &["domain.cells=[16, 16, 4]", "ib.kernel=\"IB_6\""],
+            "ib.kernel = \"IB_6\": its support is 6 cells wide, but domain.cells[2] = 4",
+        ),
+    ];
+    for (o, want) in cases {
+        let e = error_of(TUBE, o);
+        assert!(e.contains(want), "--set {o:?}:\n  got  {e}\n  want {want}");
+    }
+    // several problems at once, in order
+    let e = load(
+        TUBE,
+        &[
+            "structure.thickness=0",
+            "structure.modulus=\"1 mm\"",
+            "ib.kernel=3",
+        ],
+    )
+    .unwrap_err();
+    let keys: Vec<&str> = e.key_errors().iter().map(|k| k.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        ["structure.thickness", "structure.modulus", "ib.kernel"],
+        "{e}"
+    );
+}
+
+#[test]
+fn ibamr_structures_resolve_against_the_config_directory() {
+    let t = crate::io::atomic::tests::TempDir::new("cfg-ibamr");
+    std::fs::create_dir_all(t.0.join("mesh")).unwrap();
+    std::fs::write(t.0.join("mesh/ring.vertex"), "1\n0 0 1\n").unwrap();
+    let (head, rest) = TUBE.split_once("[structure]").unwrap();
+    let tail = rest.split_once("[ib]").unwrap().1;
+    let text = format!("{head}[structure]\nkind = \"ibamr\"\nfiles = \"mesh/ring\"\n\n[ib]{tail}");
+    let path = t.0.join("run.toml");
+    std::fs::write(&path, &text).unwrap();
+    // no modulus and no time.dt: time.dt is required
+    let e = Config::from_file(&path, &[]).unwrap_err().to_string();
+    assert!(
+        e.contains("time.dt: missing; required for a structure given by IBAMR files without structure.modulus"),
+        "{e}"
+    );
+    let c = Config::from_file(&path, &["time.dt=1e-4".into()]).unwrap();
+    let Some(StructureSpec::Ibamr { files, modulus }) = &c.structure else {
+        panic!()
+    };
+    assert_eq!(files, &t.0.join("mesh/ring"));
+    assert_eq!(*modulus, None);
+    assert_eq!(c.dt_source(), DtSource::Config);
+    let c = Config::from_file(&path, &["structure.modulus=400".into()]).unwrap();
+    assert!((c.dt() - 0.2 * 0.25 / 20.0).abs() < 1e-15, "{}", c.dt());
+    let e = Config::from_file(&path, &["structure.files=\"mesh/none\"".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("structure.files = \"mesh/none\": no vertex file") && e.contains("none.vertex"),
+        "{e}"
+    );
+}
+
+#[test]
+fn paraboloid_faces_resolve_and_evaluate() {
+    let face = r#"boundary.z_hi={ kind = "velocity", profile = "paraboloid", peak = 2, radius = 0.25, center = [0.5, 0.4], schedule = "cosine_decay", duration = 0.2 }"#;
+    let open = ["boundary.z_lo=\"traction\"", "time.dt=0.005"];
+    let c = load(CAVITY, &[face, open[0], open[1]]).unwrap();
+    assert_eq!(
+        c.boundary[5],
+        FaceBc::Velocity {
+            value: VelocitySpec::Paraboloid {
+                peak: 2.0,
+                radius: 0.25,
+                center: [0.5, 0.4]
+            },
+            schedule: Schedule::CosineDecay(0.2)
+        }
+    );
+    // into the domain through z_hi is -z; peak at the centre, f(0) = 1, f(tau/2) = 1/2
+    let u = c.face_velocity(5, [0.5, 0.4, 1.0], 0.0).unwrap();
+    assert_eq!(u, [0.0, 0.0, -2.0]);
+    let u = c.face_velocity(5, [0.5 + 0.125, 0.4, 1.0], 0.1).unwrap();
+    assert!((u[2] + 2.0 * 0.5 * 0.75).abs() < 1e-15, "{u:?}");
+    assert_eq!(c.face_velocity(5, [0.5, 0.7, 1.0], 0.0).unwrap(), [0.0; 3]);
+    assert_eq!(c.face_velocity(5, [0.5, 0.4, 1.0], 0.3).unwrap()[2], 0.0);
+    // closed box: the paraboloid's flux pi R^2 u0 / 2 must balance
+    let e = error_of(CAVITY, &[face]);
+    let q = std::f64::consts::PI * 0.0625;
+    assert!(
+        e.contains(&format!(
+            "{} cm^3/s flows in",
+            crate::io::units::format_number(q)
+        )),
+        "{e}"
+    );
+    let cases: &[(&str, &str)] = &[
+        (
+            r#"boundary.z_hi={ kind = "velocity", profile = "paraboloid", peak = 1, radius = 0 }"#,
+            "boundary.z_hi.radius = 0: must be > 0",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", profile = "paraboloid", radius = 1 }"#,
+            "boundary.z_hi.peak: missing; required",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", profile = "paraboloid", peak = 1, radius = 1, mean = 1 }"#,
+            "boundary.z_hi.mean = 1: not used by profile \"paraboloid\", which takes `peak`, `radius`, `center`",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", value = [0, 0, 0], schedule = "linear", duration = 1 }"#,
+            "boundary.z_hi.schedule = \"linear\": must be \"cosine_decay\"",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", value = [0, 0, 0], schedule = "cosine_decay" }"#,
+            "boundary.z_hi.duration: missing; required with schedule = \"cosine_decay\"",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", value = [0, 0, 0], duration = 1 }"#,
+            "boundary.z_hi.duration = 1: only used with schedule = \"cosine_decay\"",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", value = [0, 0, 0], ramp = 1, schedule = "cosine_decay", duration = 1 }"#,
+            "boundary.z_hi.ramp = 1: cannot be combined with schedule = \"cosine_decay\"",
+        ),
+        (
+            r#"boundary.z_hi={ kind = "velocity", profile = "cone", value = [0, 0, 0] }"#,
+            "boundary.z_hi.profile = \"cone\": must be \"uniform\"",
+        ),
+    ];
+    for (o, want) in cases {
+        let e = error_of(CAVITY, &[o, open[0], open[1]]);
+        assert!(e.contains(want), "--set {o}:\n  got  {e}\n  want {want}");
+    }
+    // faces on different schedules must balance separately
+    let both = [
+        r#"boundary.x_lo={ kind = "velocity", value = [1, 0, 0], ramp = 1 }"#,
+        r#"boundary.x_hi={ kind = "velocity", value = [1, 0, 0] }"#,
+    ];
+    let e = error_of(CAVITY, &both);
+    assert!(e.contains("must balance separately"), "{e}");
 }

@@ -140,6 +140,10 @@ pub enum Kind {
     Pressure,
     Volume,
     Frequency,
+    /// Force per length: a spring or tether stiffness (`kappa` of a target point).
+    Stiffness,
+    /// Force per velocity: a damping coefficient (`eta` of a target point).
+    Damping,
     Dimensionless,
 }
 
@@ -156,6 +160,8 @@ impl Kind {
             Kind::Pressure => Dim::new(-1, 1, -2),
             Kind::Volume => Dim::new(3, 0, 0),
             Kind::Frequency => Dim::new(0, 0, -1),
+            Kind::Stiffness => Dim::new(0, 1, -2),
+            Kind::Damping => Dim::new(0, 1, -1),
             Kind::Dimensionless => Dim::NONE,
         }
     }
@@ -172,6 +178,8 @@ impl Kind {
             Kind::Pressure => "a pressure",
             Kind::Volume => "a volume",
             Kind::Frequency => "a frequency",
+            Kind::Stiffness => "a stiffness (force per length)",
+            Kind::Damping => "a damping coefficient (force per velocity)",
             Kind::Dimensionless => "a dimensionless number",
         }
     }
@@ -192,6 +200,8 @@ impl Kind {
             (Si, KinematicViscosity) => "m^2/s",
             (Si, Pressure) => "Pa",
             (Si, Volume) => "m^3",
+            (Si, Stiffness) => "N/m",
+            (Si, Damping) => "N s/m",
             (Cgs, Length) => "cm",
             (Cgs, Mass) => "g",
             (Cgs, Velocity) => "cm/s",
@@ -200,6 +210,8 @@ impl Kind {
             (Cgs, KinematicViscosity) => "cm^2/s",
             (Cgs, Pressure) => "dyn/cm^2",
             (Cgs, Volume) => "cm^3",
+            (Cgs, Stiffness) => "dyn/cm",
+            (Cgs, Damping) => "dyn s/cm",
             (MmGS, Length) => "mm",
             (MmGS, Mass) => "g",
             (MmGS, Velocity) => "mm/s",
@@ -208,6 +220,8 @@ impl Kind {
             (MmGS, KinematicViscosity) => "mm^2/s",
             (MmGS, Pressure) => "Pa",
             (MmGS, Volume) => "mm^3",
+            (MmGS, Stiffness) => "g/s^2",
+            (MmGS, Damping) => "g/s",
         }
     }
     /// "a dynamic viscosity, default unit g/(cm s) in cgs" (or "..., nondimensional").

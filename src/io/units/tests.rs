@@ -57,6 +57,11 @@ fn named_units_and_grammar() {
     close(q("1 g/cm/s", Kind::Viscosity, Si), 0.1);
     close(q("1 kg m^-3", Kind::Density, Cgs), 1e-3);
     close(q("3 1/s", Kind::Frequency, Si), 3.0);
+    close(q("2 N/m", Kind::Stiffness, Cgs), 2000.0);
+    close(q("2 dyn/cm", Kind::Stiffness, Si), 2e-3);
+    close(q("2 N/m", Kind::Stiffness, MmGS), 2000.0);
+    close(q("1 N s/m", Kind::Damping, Cgs), 1000.0);
+    close(q("1 dyn s/cm", Kind::Damping, Si), 1e-3);
     close(q("1 cm^2/s", Kind::KinematicViscosity, Si), 1e-4);
     close(q("1 mm/m", Kind::Dimensionless, Si), 1e-3);
     close(q("2.5e+2 um", Kind::Length, MmGS), 0.25);
@@ -129,6 +134,8 @@ fn format_round_trips_in_every_system() {
         Kind::Pressure,
         Kind::Volume,
         Kind::Frequency,
+        Kind::Stiffness,
+        Kind::Damping,
         Kind::Dimensionless,
     ];
     for sys in UnitSystem::ALL {
