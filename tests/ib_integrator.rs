@@ -180,6 +180,45 @@ fn node_leaving_the_domain_is_an_error() {
     assert!(msg.contains("node 1") && msg.contains("1.2"), "{msg}");
 }
 
+/// The node tolerance is a field: 1.5 cells outside a wall (h = 1/16) fails at the default
+/// tolerance of one cell and passes at two, clamped onto the wall for the transfer; the error
+/// is typed and names the node, its position and the tolerance.
+#[test]
+fn node_tolerance_is_in_cells_and_configurable() {
+    use bolus::ib::IbError;
+    let x_out = 1.0 + 1.5 / 16.0;
+    let s = Structure {
+        nodes: vec![[0.5, 0.5, 0.5], [0.5, x_out, 0.5]],
+        ..Default::default()
+    };
+    let err = IbIntegrator::new(fluid(false), s.clone(), Kernel::Ib4)
+        .err()
+        .expect("1.5 cells out with tolerance 1");
+    match err.downcast_ref::<IbError>() {
+        Some(IbError::NodeOutside {
+            node: 1,
+            dir: 1,
+            tolerance,
+            x,
+            ..
+        }) => {
+            assert_eq!(*tolerance, 1.0);
+            assert_eq!(x[1], x_out);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        format!("{err}").contains("more than 1 cells outside"),
+        "{err}"
+    );
+    let mut ib = IbIntegrator::with_tolerance(fluid(false), s.clone(), Kernel::Ib4, 2.0).unwrap();
+    let clamped = ib.inside(&ib.x).unwrap();
+    assert_eq!(clamped[1][1], 1.0);
+    assert_eq!(ib.x[1][1], x_out, "the state keeps the unclamped position");
+    ib.step(1e-3).unwrap();
+    assert!(IbIntegrator::with_tolerance(fluid(false), s, Kernel::Ib4, 1.49).is_err());
+}
+
 /// A much too stiff spring at a large step blows up; the step reports it instead of
 /// carrying NaNs on.
 #[test]

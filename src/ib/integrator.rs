@@ -10,7 +10,7 @@
 use super::{IbTransfer, Kernel};
 use crate::fiber::{ForceCore, RestLength, Structure};
 use crate::fluid::{NavierStokes, StepStats};
-use anyhow::{bail, Context};
+use anyhow::Context;
 use bolus_amr::{Centring, LevelData};
 
 /// What one IB step did.
@@ -28,6 +28,44 @@ pub struct IbStepStats {
     pub node_cfl: f64,
     /// The fluid step's own statistics.
     pub fluid: StepStats,
+}
+
+/// Why an IB step (or the construction of an integrator) stopped.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum IbError {
+    /// A node is more than `tolerance` cells outside a non-periodic side of the domain.
+    #[error(
+        "IB node {node} at {x:?} left the domain (direction {dir}: [{lo}, {hi}], more than \
+         {tolerance} cells outside) at step {step}, t = {time}"
+    )]
+    NodeOutside {
+        node: usize,
+        x: [f64; 3],
+        dir: usize,
+        lo: f64,
+        hi: f64,
+        tolerance: f64,
+        step: u64,
+        time: f64,
+    },
+    /// The fluid or node state after a step is not finite.
+    #[error(
+        "non-finite state after IB step {step} (t = {time}): max fluid velocity {max_velocity:.3e} \
+         (finite values only), max node speed {max_node_speed:.3e}, CFL {cfl:.3e}; after the last \
+         finite step: max fluid velocity {last_velocity:.3e}, CFL {last_cfl:.3e}; the time step is \
+         probably too large for the structure's stiffness (see stiffness_dt)"
+    )]
+    NonFinite {
+        step: u64,
+        time: f64,
+        /// Largest finite fluid velocity component.
+        max_velocity: f64,
+        max_node_speed: f64,
+        cfl: f64,
+        /// Max fluid velocity and CFL after the last finite step.
+        last_velocity: f64,
+        last_cfl: f64,
+    },
 }
 
 /// The explicit stiffness limit of DESIGN.md §4.1: `dt <= 0.2 h_min sqrt(rho / S_max)`.
@@ -49,12 +87,31 @@ pub struct IbIntegrator {
     pub laws: Vec<Box<dyn RestLength>>,
     /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
     pub last_finite: (f64, f64),
+    /// How far a node may lie outside a non-periodic side, in cells of that direction: within
+    /// it the node is clamped onto the side for the transfer, beyond it the step fails with
+    /// [`IbError::NodeOutside`].
+    pub node_tolerance: f64,
     g: [LevelData; 3],
 }
 
 impl IbIntegrator {
-    /// Couples `fluid` with `structure` (starting at its `nodes`) through `kernel` at scale 1.
+    /// Couples `fluid` with `structure` (starting at its `nodes`) through `kernel` at scale 1,
+    /// with a node tolerance of one cell.
     pub fn new(fluid: NavierStokes, structure: Structure, kernel: Kernel) -> anyhow::Result<Self> {
+        Self::with_tolerance(fluid, structure, kernel, 1.0)
+    }
+
+    /// [`IbIntegrator::new`] with a node tolerance of `node_tolerance` cells (>= 0).
+    pub fn with_tolerance(
+        fluid: NavierStokes,
+        structure: Structure,
+        kernel: Kernel,
+        node_tolerance: f64,
+    ) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            node_tolerance >= 0.0,
+            "node tolerance must be >= 0 cells, got {node_tolerance}"
+        );
         let transfer = IbTransfer::new(fluid.level.clone(), fluid.bc.clone(), kernel);
         let core = ForceCore::new(&structure).context("building the force core")?;
         let g = [0, 1, 2].map(|d| LevelData::new(&fluid.level, Centring::Face(d), 0));
@@ -64,6 +121,7 @@ impl IbIntegrator {
             step: 0,
             laws: Vec::new(),
             last_finite: (0.0, 0.0),
+            node_tolerance,
             fluid,
             transfer,
             structure,
@@ -123,38 +181,45 @@ impl IbIntegrator {
         Ok(stats)
     }
 
-    /// Non-finite fluid or node state is an error naming step, time, max velocity and CFL.
+    /// Non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
+    /// velocity and CFL.
     fn check_finite(&mut self, st: &IbStepStats) -> anyhow::Result<()> {
-        let umax = (0..3).map(|d| self.fluid.u[d].max_abs()).fold(0.0, nan_max);
+        let umax = self.max_fluid_velocity();
         let nodes_ok = self.x.iter().flatten().all(|v| v.is_finite());
         if nodes_ok && self.fluid.is_finite() && st.cfl.is_finite() {
             self.last_finite = (umax, st.cfl);
             return Ok(());
         }
-        bail!(
-            "non-finite state after IB step {} (t = {}): max fluid velocity {umax:.3e} (finite \
-             values only), max node speed {:.3e}, CFL {:.3e}; after the last finite step: max fluid \
-             velocity {:.3e}, CFL {:.3e}; the time step is probably too large for the structure's \
-             stiffness (see stiffness_dt)",
-            self.step,
-            self.time,
-            st.max_node_speed,
-            st.cfl,
-            self.last_finite.0,
-            self.last_finite.1
-        );
+        Err(IbError::NonFinite {
+            step: self.step,
+            time: self.time,
+            max_velocity: umax,
+            max_node_speed: st.max_node_speed,
+            cfl: st.cfl,
+            last_velocity: self.last_finite.0,
+            last_cfl: self.last_finite.1,
+        }
+        .into())
     }
 
-    /// An error if a node is more than one cell outside a non-periodic side.
+    /// Largest fluid velocity component `max_d max |u_d|` (NaN once any value is NaN).
+    pub fn max_fluid_velocity(&self) -> f64 {
+        (0..3).map(|d| self.fluid.u[d].max_abs()).fold(0.0, nan_max)
+    }
+
+    /// An error if a node is more than [`IbIntegrator::node_tolerance`] cells outside a
+    /// non-periodic side.
     fn check_inside(&self, xs: &[[f64; 3]]) -> anyhow::Result<()> {
         self.inside(xs).map(|_| ())
     }
 
-    /// Positions for the transfer: nodes within one cell outside a non-periodic side are
-    /// clamped onto it (the state keeps the unclamped value); beyond one cell is an error.
-    fn inside(&self, xs: &[[f64; 3]]) -> anyhow::Result<Vec<[f64; 3]>> {
+    /// Positions for the transfer: nodes within `node_tolerance` cells outside a non-periodic
+    /// side are clamped onto it (the state keeps the unclamped value); beyond is an
+    /// [`IbError::NodeOutside`].
+    pub fn inside(&self, xs: &[[f64; 3]]) -> anyhow::Result<Vec<[f64; 3]>> {
         let g = &self.fluid.level.geom;
         let hi = g.prob_hi();
+        let tol = self.node_tolerance;
         let mut out = xs.to_vec();
         for (k, y) in out.iter_mut().enumerate() {
             for d in 0..3 {
@@ -162,14 +227,18 @@ impl IbIntegrator {
                     continue;
                 }
                 let (lo, up) = (g.prob_lo[d], hi[d]);
-                if !(y[d] >= lo - g.dx[d] && y[d] <= up + g.dx[d]) {
-                    bail!(
-                        "IB node {k} at {:?} left the domain (direction {d}: [{lo}, {up}], \
-                         more than one cell outside) at step {}, t = {}",
-                        xs[k],
-                        self.step,
-                        self.time
-                    );
+                if !(y[d] >= lo - tol * g.dx[d] && y[d] <= up + tol * g.dx[d]) {
+                    return Err(IbError::NodeOutside {
+                        node: k,
+                        x: xs[k],
+                        dir: d,
+                        lo,
+                        hi: up,
+                        tolerance: tol,
+                        step: self.step,
+                        time: self.time,
+                    }
+                    .into());
                 }
                 y[d] = y[d].clamp(lo, up);
             }
