@@ -34,6 +34,45 @@ fn check_duct_succeeds() {
 }
 
 #[test]
+fn check_tube_segment_prints_the_structure_and_the_stiffness_dt() {
+    let out = bolus(&["check", "configs/tube_segment.toml"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    assert!(
+        stdout.contains("structure  tube, radius 1 to 1.25, length 2, rings x n_theta 3 x 64, n_z 16: 3072 nodes"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("ib         kernel IB_4"), "{stdout}");
+    assert!(
+        stdout.contains("time       dt 2.5e-4 (= 0.2 h_min sqrt(rho / S_max), the stiffness rule"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("200 steps"), "{stdout}");
+    // a bad structure key: exit 2, the key, its value and the range, all errors at once
+    let bad = bolus(&[
+        "check",
+        "configs/tube_segment.toml",
+        "--set",
+        "structure.thickness=-1",
+        "--set",
+        "structure.layers=[[3, 64], [1, 96]]",
+    ]);
+    let stderr = text(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("2 errors"), "{stderr}");
+    assert!(
+        stderr.contains("structure.thickness = -1: must be > 0 (a length, nondimensional)"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(
+            "structure.layers[1][1] = 96: must be a multiple of the previous group's n_theta = 64"
+        ),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn check_bad_config_exits_2_and_names_the_key() {
     let cavity =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/cavity.toml"))

@@ -63,7 +63,7 @@ pub fn execute_with(cfg: &Config, out_dir: &Path, progress: bool) -> anyhow::Res
 
 /// The seam to the simulation driver: runs and prints the summary on stdout.
 fn run_simulation(cfg: &Config, out: &Path, progress: bool) -> anyhow::Result<()> {
-    let summary = crate::driver::fluid_run(cfg, out, progress)?;
+    let summary = crate::driver::run(cfg, out, progress)?;
     print!("{summary}");
     Ok(())
 }

@@ -1,23 +1,27 @@
-//! The simulation driver behind `bolus run`: a validated [`Config`] in, a fluid run with its
-//! output directory out. See `docs/running.md`.
+//! The simulation driver behind `bolus run`: a validated [`Config`] in, a fluid or
+//! immersed-boundary run with its output directory out. See `docs/running.md`.
 //!
-//! [`fluid_run`] builds level 0 from the config, maps the faces' conditions onto the solver's
-//! ([`bc::fluid_bc`]), sets the initial velocity ([`bc::Initial`]), steps the incompressible
-//! Navier–Stokes solver to `time.t_end`, watches every step for instability
-//! ([`monitor::Watch`]) and writes VTK steps, a `.pvd` series and `history.csv`
-//! ([`output::RunOutput`]).
+//! [`run`] picks the problem: [`fluid_run`] without a `[structure]`, [`ib::ib_run`] with one.
+//! Both build level 0 from the config, map the faces' conditions onto the solver's
+//! ([`bc::fluid_bc`]), set the initial velocity ([`bc::Initial`]), and hand a [`Simulation`]
+//! to one shared loop that steps to `time.t_end`, watches every step for instability
+//! ([`monitor::Watch`]), writes VTK steps, a `.pvd` series and `history.csv`
+//! ([`output::RunOutput`]) and prints progress.
 
 pub mod bc;
+pub mod ib;
 pub mod monitor;
 pub mod output;
 
-use crate::fluid::{FluidParams, NavierStokes};
+pub use ib::{ib_setup, IbCase};
+
+use crate::fluid::{FluidParams, NavierStokes, StepStats};
 use crate::io::atomic::write_atomic;
 use crate::io::config::Config;
 use crate::io::units::{format, format_number, Kind};
 use anyhow::{bail, Context, Result};
 use bolus_amr::mg::MgParams;
-use output::{HistoryRow, RunOutput};
+use output::{HistoryRow, IbColumns, RunOutput};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -47,6 +51,22 @@ pub struct RunSummary {
     pub outputs: usize,
     /// The `.pvd` series.
     pub pvd: PathBuf,
+    /// The structure of an IB run.
+    pub structure: Option<StructureSummary>,
+}
+
+/// The structure part of an IB run's [`RunSummary`].
+#[derive(Clone, Debug)]
+pub struct StructureSummary {
+    pub nodes: usize,
+    pub springs: usize,
+    pub beams: usize,
+    pub targets: usize,
+    /// Wall time inside the IB steps (force, spreading, fluid, interpolation) per node and
+    /// step, nanoseconds.
+    pub ns_per_node_step: f64,
+    /// Largest node CFL `dt max|U| / h_min` of any step.
+    pub max_node_cfl: f64,
 }
 
 impl std::fmt::Display for RunSummary {
@@ -68,6 +88,14 @@ impl std::fmt::Display for RunSummary {
              {:.3}",
             self.final_max_rel_div, self.max_rel_div, self.max_cfl
         )?;
+        if let Some(st) = &self.structure {
+            writeln!(
+                f,
+                "structure: {} nodes, {} springs, {} beams, {} targets; {:.0} ns per node-step; \
+                 largest node CFL {:.3}",
+                st.nodes, st.springs, st.beams, st.targets, st.ns_per_node_step, st.max_node_cfl
+            )?;
+        }
         if self.unconverged_solves > 0 {
             writeln!(
                 f,
@@ -181,6 +209,64 @@ fn hms(s: f64) -> String {
     }
 }
 
+/// Runs the validated `cfg` into `out`: an IB run ([`ib::ib_run`]) when it has a
+/// `[structure]`, else a fluid run ([`fluid_run`]).
+pub fn run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    if cfg.structure.is_some() {
+        ib::ib_run(cfg, out, progress)
+    } else {
+        fluid_run(cfg, out, progress)
+    }
+}
+
+/// One step's figures for the shared loop.
+pub(crate) struct StepReport {
+    /// The fluid step's statistics.
+    pub fluid: StepStats,
+    /// The step's IB figures (IB runs only).
+    pub ib: Option<IbColumns>,
+}
+
+/// Why a step was not accepted.
+pub(crate) enum StepFailure {
+    /// The state is no longer finite (the loop reports it like the watch's non-finite stop).
+    NonFinite,
+    /// Any other reason, e.g. a node leaving the domain.
+    Error(anyhow::Error),
+}
+
+/// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure.
+pub(crate) trait Simulation {
+    fn fluid(&self) -> &NavierStokes;
+    fn fluid_mut(&mut self) -> &mut NavierStokes;
+    /// Advances by `dt`.
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure>;
+    /// Writes the current (finite) state as output step `row.step` with its history row
+    /// (`dt` is the run's time step, for figures of the initial state).
+    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, dt: f64) -> Result<()>;
+}
+
+/// The fluid-only [`Simulation`].
+struct FluidSim(NavierStokes);
+
+impl Simulation for FluidSim {
+    fn fluid(&self) -> &NavierStokes {
+        &self.0
+    }
+    fn fluid_mut(&mut self) -> &mut NavierStokes {
+        &mut self.0
+    }
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
+        Ok(StepReport {
+            fluid: self.0.step(dt, None),
+            ib: None,
+        })
+    }
+    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
+        output.write(&mut self.0, row, None).map(|_| ())
+    }
+}
+
 /// Run the fluid problem of the validated `cfg`, writing into `out`; `progress` prints a line
 /// on stderr about every two seconds.
 ///
@@ -192,6 +278,63 @@ fn hms(s: f64) -> String {
 /// the files of the last good output stay valid.
 pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
+    let (ns, initial) = setup(cfg);
+    let mut sim = FluidSim(ns);
+    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
+    Ok(totals.summary(sim.fluid(), start, None))
+}
+
+/// What the shared loop measured.
+pub(crate) struct LoopTotals {
+    pub steps: u64,
+    pub step_seconds: f64,
+    pub max_rel_div: f64,
+    pub final_max_rel_div: f64,
+    pub max_cfl: f64,
+    pub max_node_cfl: f64,
+    pub unconverged: u64,
+    pub outputs: usize,
+    pub pvd: PathBuf,
+}
+
+impl LoopTotals {
+    pub(crate) fn summary(
+        &self,
+        ns: &NavierStokes,
+        start: Instant,
+        structure: Option<StructureSummary>,
+    ) -> RunSummary {
+        let cells = ns.level.geom.domain.num_pts() as u64;
+        RunSummary {
+            steps: self.steps,
+            cells,
+            time: ns.time,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            step_seconds: self.step_seconds,
+            ns_per_cell_step: self.step_seconds * 1e9 / (self.steps as f64 * cells as f64),
+            final_max_rel_div: self.final_max_rel_div,
+            max_rel_div: self.max_rel_div,
+            max_cfl: self.max_cfl,
+            unconverged_solves: self.unconverged,
+            outputs: self.outputs,
+            pvd: self.pvd.clone(),
+            structure,
+        }
+    }
+}
+
+/// The loop shared by fluid and IB runs: writes the effective config, the initial output
+/// (when `output.every > 0`), then `Config::num_steps()` steps of `Config::dt()` (the last
+/// one shortened onto `t_end`), each checked by [`monitor::Watch`], with output, history rows
+/// and progress lines.
+pub(crate) fn run_loop(
+    cfg: &Config,
+    out: &Path,
+    progress: bool,
+    sim: &mut dyn Simulation,
+    initial: &str,
+    start: Instant,
+) -> Result<LoopTotals> {
     let stem = cfg.run.name.as_str();
     let sys = cfg.run.units;
     write_atomic(
@@ -200,8 +343,6 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
     )
     .with_context(|| format!("writing into the output directory {}", out.display()))?;
 
-    let (mut ns, initial) = setup(cfg);
-    let cells = ns.level.geom.domain.num_pts() as u64;
     let (n, dt, t_end, every) = (cfg.num_steps(), cfg.dt(), cfg.time.t_end, cfg.output.every);
     if progress {
         eprintln!(
@@ -213,39 +354,29 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
     let mut output = RunOutput::new(out, stem);
     if every > 0 {
         let row = HistoryRow {
-            cfl: ns.cfl(dt),
-            max_rel_div: ns.max_rel_div(),
+            cfl: sim.fluid().cfl(dt),
+            max_rel_div: sim.fluid_mut().max_rel_div(),
             ..HistoryRow::default()
         };
-        output.write(&mut ns, row)?;
+        sim.write(&mut output, row, dt)?;
     }
 
     let mut watch = monitor::Watch::default();
     let mut progress = Progress::new(progress);
     let mut row = HistoryRow::default();
     let (mut step_seconds, mut max_rel_div, mut max_cfl, mut unconverged) = (0.0, 0.0, 0.0, 0);
-    let mut last_good = (max_velocity(&ns), ns.cfl(dt));
+    let mut max_node_cfl: f64 = 0.0;
+    let mut last_good = (max_velocity(sim.fluid()), sim.fluid().cfl(dt));
     for k in 1..=n {
-        let h = step_dt(k, n, ns.time, dt, t_end);
+        let h = step_dt(k, n, sim.fluid().time, dt, t_end);
         let t0 = Instant::now();
-        let st = ns.step(h, None);
+        let report = sim.advance(h);
         step_seconds += t0.elapsed().as_secs_f64();
-        let finite = ns.is_finite();
-        if let Err(alarm) = watch.check(finite, st.cfl) {
-            let umax = max_velocity(&ns);
+        let stop = |what: String, output: &RunOutput, fluid: &NavierStokes| {
             let mut msg = format!(
-                "run stopped at step {k} of {n} (t = {}): {alarm} (max velocity {}, CFL {:.4})",
-                format(ns.time, Kind::Time, sys),
-                format(umax, Kind::Velocity, sys),
-                st.cfl
+                "run stopped at step {k} of {n} (t = {}): {what}",
+                format(fluid.time, Kind::Time, sys)
             );
-            if !finite {
-                msg += &format!(
-                    "; the step before had max velocity {}, CFL {:.4}",
-                    format(last_good.0, Kind::Velocity, sys),
-                    last_good.1
-                );
-            }
             msg += &match output.last {
                 Some((s, t)) => format!(
                     ". The last good output is step {s} (t = {}) in {}",
@@ -255,13 +386,44 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
                 None => ". No output was written (output.every = 0 writes only the last step)"
                     .to_string(),
             };
-            msg += &format!(
-                ". Reduce time.dt (now {}) or time.cfl",
-                format(dt, Kind::Time, sys)
+            msg
+        };
+        let (st, ib) = match report {
+            Ok(r) => (Some(r.fluid), r.ib),
+            Err(StepFailure::NonFinite) => (None, None),
+            Err(StepFailure::Error(e)) => bail!(stop(format!("{e:#}"), &output, sim.fluid())),
+        };
+        let cfl = st.as_ref().map_or(f64::NAN, |s| s.cfl);
+        let finite = st.is_some() && sim.fluid().is_finite();
+        if let Err(alarm) = watch.check(finite, cfl) {
+            let umax = max_velocity(sim.fluid());
+            let mut what = format!(
+                "{alarm} (max velocity {}, CFL {:.4})",
+                format(umax, Kind::Velocity, sys),
+                cfl
             );
+            if !finite {
+                what += &format!(
+                    "; the step before had max velocity {}, CFL {:.4}",
+                    format(last_good.0, Kind::Velocity, sys),
+                    last_good.1
+                );
+            }
+            let mut msg = stop(what, &output, sim.fluid());
+            let now = format(dt, Kind::Time, sys);
+            msg += &match (&cfg.structure, cfg.stiffness_dt()) {
+                (None, _) => format!(". Reduce time.dt (now {now}) or time.cfl"),
+                (Some(_), Some(rule)) => format!(
+                    ". Reduce time.dt (now {now}; the stiffness rule 0.2 h_min sqrt(rho / S_max) \
+                     gives {})",
+                    format(rule, Kind::Time, sys)
+                ),
+                (Some(_), None) => format!(". Reduce time.dt (now {now})"),
+            };
             bail!(msg);
         }
-        last_good = (max_velocity(&ns), st.cfl);
+        let st = st.expect("a finite step has statistics");
+        last_good = (max_velocity(sim.fluid()), st.cfl);
         let helm = st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0);
         unconverged += st
             .helmholtz
@@ -270,29 +432,30 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
             .filter(|s| !s.converged)
             .count() as u64;
         row.absorb(st.cfl, st.max_rel_div, st.poisson.cycles, helm);
+        if let Some(ib) = ib {
+            max_node_cfl = max_node_cfl.max(ib.node_cfl);
+            row.absorb_ib(ib);
+        }
         max_rel_div = f64::max(max_rel_div, st.max_rel_div);
         max_cfl = f64::max(max_cfl, st.cfl);
         if is_output_step(k, n, every) {
             row.step = k;
-            row.time = ns.time;
+            row.time = sim.fluid().time;
             row.dt = h;
             row.wall_seconds = start.elapsed().as_secs_f64();
-            output.write(&mut ns, row)?;
+            sim.write(&mut output, row, dt)?;
             row = HistoryRow::default();
         }
-        progress.tick(cfg, k, n, ns.time, st.cfl);
+        progress.tick(cfg, k, n, sim.fluid().time, st.cfl);
     }
-    Ok(RunSummary {
+    Ok(LoopTotals {
         steps: n,
-        cells,
-        time: ns.time,
-        wall_seconds: start.elapsed().as_secs_f64(),
         step_seconds,
-        ns_per_cell_step: step_seconds * 1e9 / (n as f64 * cells as f64),
-        final_max_rel_div: ns.max_rel_div(),
         max_rel_div,
+        final_max_rel_div: sim.fluid_mut().max_rel_div(),
         max_cfl,
-        unconverged_solves: unconverged,
+        max_node_cfl,
+        unconverged,
         outputs: output.written(),
         pvd: output.pvd_path().to_path_buf(),
     })

@@ -28,7 +28,10 @@ pub enum Alarm {
 impl std::fmt::Display for Alarm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Alarm::NonFinite => write!(f, "the velocity or pressure is no longer finite"),
+            Alarm::NonFinite => write!(
+                f,
+                "the state (velocity, pressure or structure) is no longer finite"
+            ),
             Alarm::CflAbove(_) => write!(f, "the CFL number exceeds {CFL_LIMIT}"),
             Alarm::CflGrowing { steps, from, to } => write!(
                 f,

@@ -3,7 +3,7 @@
 use crate::fluid::mac::divergence;
 use crate::fluid::NavierStokes;
 use crate::io::atomic::write_atomic;
-use crate::io::vtk::{write_step, LevelOutput, PvdSeries};
+use crate::io::vtk::{write_step, write_structure_step, LevelOutput, PvdSeries, StructureFrame};
 use anyhow::{Context, Result};
 use bolus_amr::{Centring, LevelData};
 use std::fmt::Write as _;
@@ -12,6 +12,23 @@ use std::path::{Path, PathBuf};
 /// Column names of `history.csv`.
 pub const HISTORY_HEADER: &str =
     "step,time,dt,cfl,max_rel_div,pressure_cycles,max_helmholtz_cycles,wall_seconds";
+/// The extra columns of an IB run's `history.csv`, after [`HISTORY_HEADER`].
+pub const IB_HISTORY_HEADER: &str = "elastic_energy,max_node_speed,node_cfl,max_force";
+
+/// The IB figures of a `history.csv` row (IB runs only).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IbColumns {
+    /// Elastic energy of the structure (energy units): of the output state in a row, of
+    /// `X^{n+1/2}` in one step's figures.
+    pub elastic_energy: f64,
+    /// Largest node speed `|X^{n+1} - X^n| / dt` (velocity units) of the steps covered (of the
+    /// initial state, `|J u|`, in row 0).
+    pub max_node_speed: f64,
+    /// Largest node CFL `dt max_node_speed / h_min` of the steps covered.
+    pub node_cfl: f64,
+    /// Largest nodal force `|F_k|` (force units) of the steps covered.
+    pub max_force: f64,
+}
 
 /// One `history.csv` row: the output step and the steps since the previous row.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -30,6 +47,8 @@ pub struct HistoryRow {
     pub max_helmholtz_cycles: usize,
     /// Wall time since the run started, seconds.
     pub wall_seconds: f64,
+    /// The IB columns (IB runs only).
+    pub ib: Option<IbColumns>,
 }
 
 impl HistoryRow {
@@ -40,8 +59,16 @@ impl HistoryRow {
         self.pressure_cycles = self.pressure_cycles.max(pressure);
         self.max_helmholtz_cycles = self.max_helmholtz_cycles.max(helmholtz);
     }
+    /// Fold one IB step's figures into the row (maxima; the energy is the latest).
+    pub fn absorb_ib(&mut self, step: IbColumns) {
+        let ib = self.ib.get_or_insert_with(IbColumns::default);
+        ib.elastic_energy = step.elastic_energy;
+        ib.max_node_speed = ib.max_node_speed.max(step.max_node_speed);
+        ib.node_cfl = ib.node_cfl.max(step.node_cfl);
+        ib.max_force = ib.max_force.max(step.max_force);
+    }
     fn csv(&self) -> String {
-        format!(
+        let mut s = format!(
             "{},{:e},{:e},{:e},{:e},{},{},{:.3}",
             self.step,
             self.time,
@@ -51,7 +78,15 @@ impl HistoryRow {
             self.pressure_cycles,
             self.max_helmholtz_cycles,
             self.wall_seconds
-        )
+        );
+        if let Some(ib) = &self.ib {
+            let _ = write!(
+                s,
+                ",{:e},{:e},{:e},{:e}",
+                ib.elastic_energy, ib.max_node_speed, ib.node_cfl, ib.max_force
+            );
+        }
+        s
     }
 }
 
@@ -85,10 +120,17 @@ impl RunOutput {
         self.dir.join("history.csv")
     }
 
-    /// Write the state of `ns` (which must be finite) as step `row.step`, then add it to the
-    /// `.pvd` and `row` to `history.csv`. Every file is replaced atomically, the `.vthb` after
-    /// its patches and the `.pvd` after the `.vthb`, so the series only lists complete steps.
-    pub fn write(&mut self, ns: &mut NavierStokes, row: HistoryRow) -> Result<PathBuf> {
+    /// Write the state of `ns` (which must be finite) as step `row.step`, and the
+    /// structure's `frame` when given, then add the step to the `.pvd` (the `.vthb` as part 0,
+    /// the `.vtp` as part 1) and `row` to `history.csv`. Every file is replaced atomically, the
+    /// `.vthb` after its patches and the `.pvd` after the `.vthb` and `.vtp`, so the series
+    /// only lists complete steps. Returns the `.vthb` path relative to the directory.
+    pub fn write(
+        &mut self,
+        ns: &mut NavierStokes,
+        row: HistoryRow,
+        frame: Option<&StructureFrame>,
+    ) -> Result<PathBuf> {
         let level = ns.level.clone();
         let rho = ns.params.rho;
         // physical pressure p = rho pi (at t - dt/2), mean-free when nothing fixes its level
@@ -110,8 +152,15 @@ impl RunOutput {
             .scalar("divergence", &div)];
         let vthb = write_step(&self.dir, &self.stem, row.step, &fields)
             .with_context(|| format!("writing output step {}", row.step))?;
+        let mut parts = vec![vthb.clone()];
+        if let Some(frame) = frame {
+            let vtp =
+                write_structure_step(&self.dir, &self.stem, row.step, frame, &Default::default())
+                    .with_context(|| format!("writing the structure of output step {}", row.step))?;
+            parts.push(vtp);
+        }
         self.series
-            .push(ns.time, vthb.clone())
+            .push_parts(ns.time, &parts)
             .with_context(|| format!("writing {}", self.series.path().display()))?;
         self.history.push(row);
         let path = self.history_path();
@@ -129,6 +178,10 @@ impl RunOutput {
     /// `history.csv` as written so far.
     pub fn history_csv(&self) -> String {
         let mut s = String::from(HISTORY_HEADER);
+        if self.history.first().is_some_and(|r| r.ib.is_some()) {
+            s.push(',');
+            s.push_str(IB_HISTORY_HEADER);
+        }
         s.push('\n');
         for r in &self.history {
             let _ = writeln!(s, "{}", r.csv());

@@ -7,8 +7,9 @@
 //! - family ids: [`FAMILY_RADIAL`], [`FAMILY_CIRCUMFERENTIAL`], [`FAMILY_AXIAL`]; layer id: the
 //!   layer group of the spring's first node's ring (groups are told apart by their `N_θ`, so
 //!   two consecutive groups with equal `N_θ` share an id);
-//! - `z_ref` is the reference z of the spring's midpoint (periodic wrap ignored: the first
-//!   node's z plus half the reference axial offset);
+//! - `z_ref` is the reference height of the spring's midpoint above the tube's first
+//!   cross-section (tube-local, whatever [`TubeMesh::origin`] is; periodic wrap ignored: the
+//!   first node's z plus half the reference axial offset);
 //! - a beam becomes a straight [`Beam`] with `c = V_b c_b / dq⁴` (the mesh's `stiffness`);
 //! - a target node becomes a [`Target`] at its reference position with the options' `kappa`
 //!   and `eta`.
@@ -70,7 +71,10 @@ pub fn tube_structure(mesh: &TubeMesh, opts: &TubeStructureOptions) -> Structure
     let spring = |s: &TubeSpring, family: u16, tension_only: bool| {
         let [i, j] = s.nodes;
         let [ring, _, _] = mesh.node_site(i);
-        let (zi, zj) = (mesh.reference[i][2], mesh.reference[j][2]);
+        let (zi, zj) = (
+            mesh.reference[i][2] - mesh.origin[2],
+            mesh.reference[j][2] - mesh.origin[2],
+        );
         let dz = if family == FAMILY_AXIAL {
             mesh.dz
         } else {

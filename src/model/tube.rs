@@ -108,6 +108,11 @@ pub struct TubeMesh {
     pub outer_radius: f64,
     /// Reference length `l`.
     pub length: f64,
+    /// Where the reference tube's axis meets its first cross-section: `[0, 0, 0]` from
+    /// [`generate_tube`], moved by [`TubeMesh::translate`]. Node positions are
+    /// `origin + (r cos θ, r sin θ, z)` with the tube-local `r, θ, z` of the patch formulas
+    /// ([`TubeMesh::spring_patch`], [`TubeMesh::beam_patch`] stay tube-local).
+    pub origin: [f64; 3],
     /// Node positions (pre-dilated if asked), ordered section by section:
     /// `index = k * nodes_per_section + ring_offset[i] + j`.
     pub nodes: Vec<[f64; 3]>,
@@ -187,6 +192,17 @@ impl CylPatch {
 }
 
 impl TubeMesh {
+    /// Moves the tube rigidly by `offset` (length units): nodes, reference positions and
+    /// [`TubeMesh::origin`].
+    pub fn translate(&mut self, offset: [f64; 3]) {
+        let points = self.nodes.iter_mut().chain(self.reference.iter_mut());
+        for x in points.chain(std::iter::once(&mut self.origin)) {
+            for (c, o) in x.iter_mut().zip(offset) {
+                *c += o;
+            }
+        }
+    }
+
     /// Index of node `j` of ring `i` in cross-section `k`.
     pub fn node_index(&self, ring: usize, j: usize, k: usize) -> usize {
         k * self.nodes_per_section + self.ring_offset[ring] + j
@@ -508,6 +524,7 @@ pub fn generate_tube(spec: &TubeSpec) -> Result<TubeMesh, TubeError> {
     };
 
     Ok(TubeMesh {
+        origin: [0.0; 3],
         inner_radius: a,
         outer_radius: b,
         length: l,

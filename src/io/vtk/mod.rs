@@ -8,6 +8,10 @@
 //! dir/run.pvd                      time series of the .vthb files (PvdSeries)
 //! ```
 //!
+//! A Lagrangian structure of the same step is `dir/run_<s:06>.vtp` (PolyData: nodes, springs
+//! as lines, [`StructureFrame`]), listed in the same `.pvd` as part 1 ([`write_structure_step`],
+//! [`PvdSeries::push_parts`]).
+//!
 //! Each `.vti` holds the named cell-centred scalars, the named face-centred (MAC) vectors
 //! averaged to cell centres, and the Int32 cell arrays `patch_id` and `level`. Every file is
 //! written with [`write_atomic`](crate::io::atomic::write_atomic): a reader never sees a
@@ -16,10 +20,12 @@
 mod pvd;
 mod vthb;
 mod vti;
+mod vtp;
 
-pub use pvd::PvdSeries;
+pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
 pub use vti::{patch_vti, LEVEL, PATCH_ID};
+pub use vtp::{structure_vtp, StructureFrame, FAMILY, FORCE, LAYER, STRAIN, TENSION, VELOCITY};
 
 use crate::io::atomic::write_atomic;
 use anyhow::{bail, ensure, Context, Result};
@@ -80,6 +86,18 @@ pub enum Compression {
         level: u32,
     },
     Lz4,
+}
+
+impl Compression {
+    /// vtkio's compressor and level for this choice (zlib levels clamped to 1..=9).
+    pub(crate) fn vtkio(self) -> (vtkio::xml::Compressor, u32) {
+        use vtkio::xml::Compressor;
+        match self {
+            Compression::None => (Compressor::None, 0),
+            Compression::ZLib { level } => (Compressor::ZLib, level.clamp(1, 9)),
+            Compression::Lz4 => (Compressor::LZ4, 1),
+        }
+    }
 }
 
 impl Default for Compression {
@@ -165,6 +183,26 @@ pub fn write_step_with(
     write_atomic(&path, index.to_xml().as_bytes())
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(vthb)
+}
+
+/// Write `frame` as `<dir>/<stem>_<step:06>.vtp` (see [`structure_vtp`]); returns the path
+/// relative to `dir`, ready for [`PvdSeries::push_parts`] beside the step's `.vthb`.
+pub fn write_structure_step(
+    dir: &Path,
+    stem: &str,
+    step: u64,
+    frame: &StructureFrame,
+    opts: &VtkOptions,
+) -> Result<PathBuf> {
+    ensure!(
+        !stem.is_empty() && !stem.contains(['/', '\\']),
+        "write_structure_step: stem {stem:?} must be a plain file name"
+    );
+    let bytes = structure_vtp(frame, opts.compression).context("building the structure .vtp")?;
+    let vtp = PathBuf::from(format!("{}.vtp", step_name(stem, step)));
+    let path = dir.join(&vtp);
+    write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    Ok(vtp)
 }
 
 /// Path of a patch file relative to the output dir, `/`-separated.

@@ -7,7 +7,6 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, Extent, ImageDataPiece, Piece, Version,
     Vtk,
 };
-use vtkio::xml::Compressor;
 
 /// Name of the automatic cell array holding the patch index within its level (Int32).
 pub const PATCH_ID: &str = "patch_id";
@@ -67,11 +66,7 @@ pub fn patch_vti(
             }))],
         },
     };
-    let (compressor, level) = match compression {
-        Compression::None => (Compressor::None, 0),
-        Compression::ZLib { level } => (Compressor::ZLib, level.clamp(1, 9)),
-        Compression::Lz4 => (Compressor::LZ4, 1),
-    };
+    let (compressor, level) = compression.vtkio();
     let file = vtk
         .try_into_xml_format(compressor, level)
         .context("vtkio: building the ImageData XML model")?;

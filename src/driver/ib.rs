@@ -1,0 +1,194 @@
+//! Immersed-boundary runs: a config with a `[structure]` as an [`IbCase`] ([`ib_setup`]), and
+//! the run behind `bolus run` for it ([`ib_run`]), which uses the shared loop of the fluid runs
+//! and adds the structure's `.vtp` output and IB history columns.
+
+use super::output::{HistoryRow, IbColumns, RunOutput};
+use super::{run_loop, RunSummary, Simulation, StepFailure, StepReport, StructureSummary};
+use crate::fiber::{image_near, spring_tension, RestLength};
+use crate::fluid::NavierStokes;
+use crate::ib::{IbError, IbIntegrator};
+use crate::io::config::{Config, StructureSpec};
+use crate::io::ibamr::read_structure;
+use crate::io::vtk::StructureFrame;
+use crate::model::{generate_tube, tube_structure, TubeMesh};
+use anyhow::{Context, Result};
+use std::path::Path;
+use std::time::Instant;
+
+/// An IB problem ready to step: the coupled integrator at `t = 0`, the generated tube (for
+/// `kind = "tube"`), the run's time step and a description of the initial fluid state.
+pub struct IbCase {
+    /// Fluid (as [`super::setup`] builds it for fluid runs), structure and transfer.
+    pub integrator: IbIntegrator,
+    /// The tube mesh, translated to the config's `center` and `z0` like the structure's
+    /// nodes ([`TubeMesh::origin`]); `None` for IBAMR files.
+    pub tube: Option<TubeMesh>,
+    /// `Config::dt()`: `time.dt`, or the stiffness rule (time units).
+    pub dt: f64,
+    /// The initial fluid state, for log lines (`rest`, ...).
+    pub initial: String,
+}
+
+/// The IB problem of `cfg`, which must have a `[structure]`: the fluid exactly as
+/// [`super::setup`] builds it for a fluid run, the structure (a tube generated from the
+/// config and moved by `[center[0], center[1], z0]`, or IBAMR files read from
+/// `structure.files`), coupled through `ib.kernel` with `ib.node_tolerance`. Writes nothing.
+///
+/// Fails when the IBAMR files are malformed (naming the file and line) or a node starts
+/// more than `ib.node_tolerance` cells outside a non-periodic side.
+pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
+    let spec = cfg
+        .structure
+        .as_ref()
+        .context("the config has no [structure]: not an IB run")?;
+    let (fluid, initial) = super::setup(cfg);
+    let (structure, tube) = match spec {
+        StructureSpec::Tube(t) => {
+            let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
+            mesh.translate([t.center[0], t.center[1], t.z0]);
+            (tube_structure(&mesh, &t.options), Some(mesh))
+        }
+        StructureSpec::Ibamr { files, .. } => {
+            let s = read_structure(files)
+                .with_context(|| format!("reading the IBAMR structure {}", files.display()))?;
+            (s, None)
+        }
+    };
+    let integrator =
+        IbIntegrator::with_tolerance(fluid, structure, cfg.ib.kernel, cfg.ib.node_tolerance)
+            .context("coupling the structure to the fluid")?;
+    Ok(IbCase {
+        integrator,
+        tube,
+        dt: cfg.dt(),
+        initial,
+    })
+}
+
+/// The structure at the integrator's current time `t` as an output frame, and its elastic
+/// energy.
+///
+/// Positions `X` as stored (unwrapped in periodic directions); node velocities `U = J[X] u`
+/// interpolated from the current fluid velocity; forces `F(X, t)` from the force core (target
+/// damping sees `U`); per spring, with `l` the minimum-image length and `L` the rest length at
+/// `t` ([`crate::fiber::ForceCore::rest_lengths`]): `tension = f(l)` of the spring's law
+/// ([`spring_tension`], force units, 0 for a compressed tension-only spring) and
+/// `strain = l / L - 1` (NaN for `L = 0`). Recomputes the forces into the integrator's force
+/// core, which every step recomputes anyway.
+pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
+    let x = it.x.clone();
+    let xin = it.inside(&x)?;
+    let velocity = it.transfer.interpolate(&it.fluid.u, &xin);
+    let laws: Vec<&dyn RestLength> = it.laws.iter().map(|l| l.as_ref()).collect();
+    let energy = it
+        .core
+        .compute(&it.structure, &x, Some(&velocity), it.time, &laws)?;
+    let rest = it.core.rest_lengths();
+    let s = &it.structure;
+    let mut frame = StructureFrame {
+        force: it.core.forces().to_vec(),
+        velocity,
+        lines: Vec::with_capacity(s.springs.len()),
+        tension: Vec::with_capacity(s.springs.len()),
+        strain: Vec::with_capacity(s.springs.len()),
+        family: Vec::with_capacity(s.springs.len()),
+        layer: Vec::with_capacity(s.springs.len()),
+        ..Default::default()
+    };
+    for (sp, &r) in s.springs.iter().zip(rest) {
+        let xj = image_near(x[sp.i], x[sp.j], &s.period);
+        let l = norm(std::array::from_fn(|d| xj[d] - x[sp.i][d]));
+        frame.lines.push([sp.i, sp.j]);
+        frame.tension.push(spring_tension(sp, r, l));
+        frame
+            .strain
+            .push(if r > 0.0 { l / r - 1.0 } else { f64::NAN });
+        frame.family.push(sp.family);
+        frame.layer.push(sp.layer);
+    }
+    frame.points = x;
+    Ok((frame, energy))
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// The IB [`Simulation`] of the shared loop.
+struct IbSim(IbIntegrator);
+
+impl Simulation for IbSim {
+    fn fluid(&self) -> &NavierStokes {
+        &self.0.fluid
+    }
+    fn fluid_mut(&mut self) -> &mut NavierStokes {
+        &mut self.0.fluid
+    }
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
+        match self.0.step(dt) {
+            Ok(st) => Ok(StepReport {
+                ib: Some(IbColumns {
+                    elastic_energy: st.energy,
+                    max_node_speed: st.max_node_speed,
+                    node_cfl: st.node_cfl,
+                    max_force: st.max_force,
+                }),
+                fluid: st.fluid,
+            }),
+            Err(e) => match e.downcast_ref::<IbError>() {
+                Some(IbError::NonFinite { .. }) => Err(StepFailure::NonFinite),
+                _ => Err(StepFailure::Error(e)),
+            },
+        }
+    }
+    /// The grid and the structure frame of the current state; the row's `elastic_energy` is
+    /// the frame's, and row 0 (no steps covered) takes the initial state's node speed, node
+    /// CFL (at the run's `dt`) and force.
+    fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
+        let (frame, energy) = structure_frame(&mut self.0)?;
+        let h_min = self
+            .0
+            .fluid
+            .level
+            .geom
+            .dx
+            .iter()
+            .copied()
+            .fold(f64::MAX, f64::min);
+        let ib = row.ib.get_or_insert_with(|| {
+            let speed = frame.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+            IbColumns {
+                elastic_energy: energy,
+                max_node_speed: speed,
+                node_cfl: dt * speed / h_min,
+                max_force: frame.force.iter().map(|f| norm(*f)).fold(0.0, f64::max),
+            }
+        });
+        ib.elastic_energy = energy;
+        output.write(&mut self.0.fluid, row, Some(&frame))?;
+        Ok(())
+    }
+}
+
+/// Run the IB problem of the validated `cfg` (which has a `[structure]`) into `out`: the
+/// files of [`super::fluid_run`], plus per output step `<run.name>_<step>.vtp` (the structure,
+/// part 1 of the `.pvd` step) and the IB columns of `history.csv`. Everything is set up
+/// ([`ib_setup`]) before anything is written. Stops like a fluid run on a non-finite or
+/// unstable step, and with an error naming the node and its position when a node leaves the
+/// domain; the last good output stays.
+pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    let start = Instant::now();
+    let case = ib_setup(cfg)?;
+    let mut sim = IbSim(case.integrator);
+    let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
+    let s = &sim.0.structure;
+    let structure = StructureSummary {
+        nodes: s.n_nodes(),
+        springs: s.springs.len(),
+        beams: s.beams.len(),
+        targets: s.targets.len(),
+        ns_per_node_step: totals.step_seconds * 1e9 / (totals.steps as f64 * s.n_nodes() as f64),
+        max_node_cfl: totals.max_node_cfl,
+    };
+    Ok(totals.summary(&sim.0.fluid, start, Some(structure)))
+}

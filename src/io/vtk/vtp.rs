@@ -1,0 +1,181 @@
+//! A Lagrangian structure as a VTK XML PolyData (`.vtp`) file: nodes as points, springs as
+//! two-point lines, per-node and per-spring data.
+//!
+//! The writer works on the plain [`StructureFrame`] (no fiber or grid types), so callers can
+//! add arrays (e.g. a node's interaction level, a leak flag, a spring's activation) without
+//! touching the writer. Same encoding as the `.vti` patches: binary, base64 inline,
+//! little-endian, UInt64 headers, compressed as chosen by [`Compression`].
+
+use super::Compression;
+use anyhow::{ensure, Context, Result};
+use std::collections::HashSet;
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, DataArray, DataSet, IOBuffer, Piece, PolyDataPiece, Version,
+    VertexNumbers, Vtk,
+};
+
+/// Point array: force on each node (force units of the run).
+pub const FORCE: &str = "force";
+/// Point array: velocity of each node (velocity units).
+pub const VELOCITY: &str = "velocity";
+/// Cell array: signed spring tension `f(l)` (force units, positive when stretched).
+pub const TENSION: &str = "tension";
+/// Cell array: spring strain `l / L - 1` (dimensionless, `L` the rest length in use).
+pub const STRAIN: &str = "strain";
+/// Cell array (Int32): fiber family id of each spring.
+pub const FAMILY: &str = "family";
+/// Cell array (Int32): layer id of each spring.
+pub const LAYER: &str = "layer";
+
+/// One output state of a structure, as plain data. Point arrays have one entry per point,
+/// cell arrays one per line.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StructureFrame {
+    /// Node positions (length units; z-periodic structures unwrapped, as stored).
+    pub points: Vec<[f64; 3]>,
+    /// Force on each node (force units).
+    pub force: Vec<[f64; 3]>,
+    /// Velocity of each node (velocity units).
+    pub velocity: Vec<[f64; 3]>,
+    /// Two-point lines (springs), as point indices.
+    pub lines: Vec<[usize; 2]>,
+    /// Signed tension of each line (force units).
+    pub tension: Vec<f64>,
+    /// Strain `l / L - 1` of each line.
+    pub strain: Vec<f64>,
+    /// Family id of each line.
+    pub family: Vec<u16>,
+    /// Layer id of each line.
+    pub layer: Vec<u16>,
+    /// Further named scalar point arrays (Float64), written after `force` and `velocity`.
+    pub extra_point_data: Vec<(String, Vec<f64>)>,
+    /// Further named scalar cell arrays (Float64), written after `layer`.
+    pub extra_cell_data: Vec<(String, Vec<f64>)>,
+}
+
+impl StructureFrame {
+    /// Checks array lengths, line indices and array names (unique, not reserved, non-empty).
+    pub fn validate(&self) -> Result<()> {
+        let (np, nl) = (self.points.len(), self.lines.len());
+        ensure!(np > 0, "a structure frame needs at least one point");
+        for (name, len) in [(FORCE, self.force.len()), (VELOCITY, self.velocity.len())] {
+            ensure!(
+                len == np,
+                "point array {name:?} has {len} entries for {np} points"
+            );
+        }
+        for (name, len) in [
+            (TENSION, self.tension.len()),
+            (STRAIN, self.strain.len()),
+            (FAMILY, self.family.len()),
+            (LAYER, self.layer.len()),
+        ] {
+            ensure!(
+                len == nl,
+                "cell array {name:?} has {len} entries for {nl} lines"
+            );
+        }
+        if let Some((k, l)) = self
+            .lines
+            .iter()
+            .enumerate()
+            .find(|(_, l)| l[0] >= np || l[1] >= np)
+        {
+            anyhow::bail!("line {k} {l:?} refers to a point >= {np}");
+        }
+        let mut names = HashSet::from([FORCE, VELOCITY]);
+        for (name, v) in &self.extra_point_data {
+            ensure!(
+                !name.is_empty() && names.insert(name),
+                "point array name {name:?} empty, used twice or reserved"
+            );
+            ensure!(
+                v.len() == np,
+                "point array {name:?} has {} entries for {np} points",
+                v.len()
+            );
+        }
+        let mut names = HashSet::from([TENSION, STRAIN, FAMILY, LAYER]);
+        for (name, v) in &self.extra_cell_data {
+            ensure!(
+                !name.is_empty() && names.insert(name),
+                "cell array name {name:?} empty, used twice or reserved"
+            );
+            ensure!(
+                v.len() == nl,
+                "cell array {name:?} has {} entries for {nl} lines",
+                v.len()
+            );
+        }
+        Ok(())
+    }
+}
+
+fn flat(v: &[[f64; 3]]) -> Vec<f64> {
+    v.iter().flatten().copied().collect()
+}
+
+fn int32(name: &str, v: &[u16]) -> Attribute {
+    Attribute::generic(name, 1).with_data(v.iter().map(|&x| i32::from(x)).collect::<Vec<i32>>())
+}
+
+/// The `.vtp` bytes of `frame`: a PolyData of `points` (Float64) with `lines` as two-point
+/// `Lines` cells; point data `force`, `velocity` (3 components), then the extra point arrays;
+/// cell data `tension`, `strain` (Float64), `family`, `layer` (Int32), then the extra cell
+/// arrays.
+pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result<Vec<u8>> {
+    frame.validate()?;
+    let mut point = vec![
+        Attribute::DataArray(DataArray::vectors(FORCE).with_data(flat(&frame.force))),
+        Attribute::DataArray(DataArray::vectors(VELOCITY).with_data(flat(&frame.velocity))),
+    ];
+    for (name, v) in &frame.extra_point_data {
+        point.push(Attribute::DataArray(
+            DataArray::scalars(name.as_str(), 1).with_data(v.clone()),
+        ));
+    }
+    let mut cell = vec![
+        Attribute::DataArray(DataArray::scalars(TENSION, 1).with_data(frame.tension.clone())),
+        Attribute::DataArray(DataArray::scalars(STRAIN, 1).with_data(frame.strain.clone())),
+        int32(FAMILY, &frame.family),
+        int32(LAYER, &frame.layer),
+    ];
+    for (name, v) in &frame.extra_cell_data {
+        cell.push(Attribute::DataArray(
+            DataArray::scalars(name.as_str(), 1).with_data(v.clone()),
+        ));
+    }
+    let lines = (!frame.lines.is_empty()).then(|| VertexNumbers::XML {
+        connectivity: frame
+            .lines
+            .iter()
+            .flat_map(|l| [l[0] as u64, l[1] as u64])
+            .collect(),
+        offsets: (1..=frame.lines.len() as u64).map(|k| 2 * k).collect(),
+    });
+    let vtk = Vtk {
+        version: Version::new_xml(1, 0),
+        title: String::new(),
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::PolyData {
+            meta: None,
+            pieces: vec![Piece::Inline(Box::new(PolyDataPiece {
+                points: IOBuffer::F64(flat(&frame.points)),
+                verts: None,
+                lines,
+                polys: None,
+                strips: None,
+                data: Attributes { point, cell },
+            }))],
+        },
+    };
+    let (compressor, level) = compression.vtkio();
+    let file = vtk
+        .try_into_xml_format(compressor, level)
+        .context("vtkio: building the PolyData XML model")?;
+    let mut xml = Vec::new();
+    file.write(&mut xml)
+        .context("vtkio: writing PolyData XML")?;
+    Ok(xml)
+}
