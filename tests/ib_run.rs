@@ -318,3 +318,68 @@ fn a_much_too_large_dt_stops_naming_step_time_velocity_cfl_and_keeps_its_output(
     assert!(last.points.iter().flatten().all(|v| v.is_finite()));
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// A contracting ring given as IBAMR files beside its config: `files` resolves against the
+/// config's directory, `ib_setup` reads them, a run steps and writes both parts; a malformed
+/// spring file is an error naming the file and the line.
+#[test]
+fn an_ibamr_structure_runs_from_files_beside_the_config() {
+    use bolus::fiber::{Spring, Structure};
+    let dir = fresh_dir("ibamr");
+    let (n, r) = (48usize, 0.6);
+    let chord = 2.0 * r * (std::f64::consts::PI / n as f64).sin();
+    let mut s = Structure::default();
+    for k in 0..n {
+        let th = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+        s.nodes.push([r * th.cos(), r * th.sin(), 1.0]);
+        s.springs
+            .push(Spring::new(k, (k + 1) % n, 50.0, 0.8 * chord));
+    }
+    std::fs::create_dir_all(dir.join("mesh")).unwrap();
+    bolus::io::ibamr::write_structure(&dir.join("mesh/ring"), &s).unwrap();
+    let seg = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(SEGMENT)).unwrap();
+    let (head, rest) = seg.split_once("[structure]").unwrap();
+    let tail = rest.split_once("[ib]").unwrap().1;
+    let text = format!("{head}[structure]\nkind = \"ibamr\"\nfiles = \"mesh/ring\"\n\n[ib]{tail}");
+    let path = dir.join("ring.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = [
+        "time.dt=1e-3".to_string(),
+        "time.t_end=0.01".into(),
+        "output.every=5".into(),
+    ];
+    let cfg = Config::from_file(&path, &o).unwrap();
+    let case = ib_setup(&cfg).unwrap();
+    assert!(case.tube.is_none());
+    assert_eq!(case.integrator.structure.springs, s.springs);
+    assert_eq!(case.integrator.x, s.nodes);
+
+    let out = dir.join("out");
+    let summary = bolus::driver::run(&cfg, &out, false).unwrap();
+    let st = summary.structure.expect("an IB run");
+    assert_eq!(
+        (summary.steps, st.nodes, st.springs, st.beams),
+        (10, 48, 48, 0)
+    );
+    let parts = pvd_parts(&out.join("tube_segment.pvd"));
+    assert_eq!(
+        parts.len(),
+        6,
+        "steps 0, 5, 10 with two parts each: {parts:?}"
+    );
+    let last = Vtp::read(&out.join("tube_segment_000010.vtp"));
+    let mean_r = last
+        .points
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .sum::<f64>()
+        / n as f64;
+    // measured 0.599954 (viscosity 1 slows it)
+    assert!(mean_r < r - 2e-5, "the stretched ring contracts: {mean_r}");
+    assert!(last.cell("tension").iter().all(|&t| t > 0.0));
+
+    std::fs::write(dir.join("mesh/ring.spring"), "2\n0 1 5 0.1\n").unwrap();
+    let e = format!("{:#}", ib_setup(&cfg).err().expect("malformed spring file"));
+    assert!(e.contains("mesh/ring.spring:1: wrong count"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

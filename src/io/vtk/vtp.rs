@@ -179,3 +179,80 @@ pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result
         .context("vtkio: writing PolyData XML")?;
     Ok(xml)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame() -> StructureFrame {
+        StructureFrame {
+            points: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 2.0, 0.5]],
+            force: vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]],
+            velocity: vec![[0.1, 0.2, 0.3]; 3],
+            lines: vec![[0, 1], [1, 2]],
+            tension: vec![-1.5, 2.5],
+            strain: vec![-0.1, 0.2],
+            family: vec![0, 2],
+            layer: vec![1, 0],
+            extra_point_data: vec![("interaction_level".into(), vec![0.0, 1.0, 1.0])],
+            extra_cell_data: vec![("activation".into(), vec![0.0, 0.75])],
+        }
+    }
+
+    #[test]
+    fn frames_round_trip_with_their_extra_arrays_in_order() {
+        for c in [Compression::None, Compression::default(), Compression::Lz4] {
+            let bytes = structure_vtp(&frame(), c).unwrap();
+            let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).unwrap();
+            let DataSet::PolyData { pieces, .. } = vtk.data else {
+                panic!("not PolyData")
+            };
+            let Piece::Inline(p) = &pieces[0] else {
+                panic!("not inline")
+            };
+            let pts: Vec<f64> = p.points.cast_into().unwrap();
+            assert_eq!(pts, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0, 0.5]);
+            let (conn, offsets) = p.lines.clone().unwrap().into_xml();
+            assert_eq!((conn, offsets), (vec![0, 1, 1, 2], vec![2, 4]));
+            let names =
+                |a: &[Attribute]| a.iter().map(|a| a.name().to_string()).collect::<Vec<_>>();
+            assert_eq!(names(&p.data.point), [FORCE, VELOCITY, "interaction_level"]);
+            assert_eq!(
+                names(&p.data.cell),
+                [TENSION, STRAIN, FAMILY, LAYER, "activation"]
+            );
+            let Attribute::DataArray(fam) = &p.data.cell[2] else {
+                panic!()
+            };
+            assert_eq!(fam.data.cast_into::<i32>().unwrap(), [0, 2]);
+            let Attribute::DataArray(t) = &p.data.cell[0] else {
+                panic!()
+            };
+            assert_eq!(t.data.cast_into::<f64>().unwrap(), [-1.5, 2.5]);
+        }
+    }
+
+    #[test]
+    fn inconsistent_frames_are_rejected() {
+        let mut f = frame();
+        f.tension.pop();
+        assert!(f
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("\"tension\" has 1 entries for 2 lines"));
+        let mut f = frame();
+        f.lines[1] = [1, 3];
+        assert!(f
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("refers to a point >= 3"));
+        let mut f = frame();
+        f.extra_point_data.push(("force".into(), vec![0.0; 3]));
+        assert!(structure_vtp(&f, Compression::None).is_err());
+        let mut f = frame();
+        f.extra_cell_data[0].1.push(1.0);
+        assert!(f.validate().is_err());
+    }
+}
