@@ -2,8 +2,11 @@
 """Outside-reader check of bolus's ParaView output with VTK's own readers (`pip install vtk`).
 
 Usage: read_vtk.py FILE [--expect-levels N] [--expect-blocks N] [--expect-blanked N]
+                   [--expect-points N] [--expect-lines N]
 
-FILE is a `.pvd` (every step is checked), a `.vthb` or a `.vti`. A `.vthb` is read with
+FILE is a `.pvd` (every step and part is checked), a `.vthb`, a `.vti` or a `.vtp`. A `.vtp`
+(an IB run's structure) is read with vtkXMLPolyDataReader: points (must be Float64), lines,
+the range of every point and cell array. A `.vthb` is read with
 vtkXMLUniformGridAMRReader (all levels), which also blanks coarse cells covered by finer ones,
 and each patch it references is read again on its own with vtkXMLImageDataReader and compared
 with the index (extent vs amr_box, spacing). Prints levels, blocks, cells, blanked cells and the
@@ -17,7 +20,11 @@ import xml.etree.ElementTree as ET
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLUniformGridAMRReader
+from vtkmodules.vtkIOXML import (
+    vtkXMLImageDataReader,
+    vtkXMLPolyDataReader,
+    vtkXMLUniformGridAMRReader,
+)
 
 LOG = vtkStringOutputWindow()
 vtkOutputWindow.SetInstance(LOG)
@@ -38,11 +45,11 @@ def check_log(what):
         raise Failure(f"VTK reported errors reading {what}:\n{text}")
 
 
-def ranges(datasets):
-    """Per cell array: (min, max) over all given datasets (vectors: magnitude)."""
+def ranges(datasets, point=False):
+    """Per cell (or point) array: (min, max) over all given datasets (vectors: magnitude)."""
     out = {}
     for ds in datasets:
-        cd = ds.GetCellData()
+        cd = ds.GetPointData() if point else ds.GetCellData()
         for i in range(cd.GetNumberOfArrays()):
             a = cd.GetArray(i)
             if a is None or a.GetName() == "vtkGhostType":
@@ -63,6 +70,27 @@ def read_vti(path):
     if img is None or img.GetNumberOfCells() == 0:
         raise Failure(f"{path}: no cells")
     return img
+
+
+def read_vtp(path, args):
+    r = vtkXMLPolyDataReader()
+    r.SetFileName(path)
+    r.Update()
+    check_log(path)
+    pd = r.GetOutput()
+    n, lines = pd.GetNumberOfPoints(), pd.GetNumberOfLines()
+    if n == 0:
+        raise Failure(f"{path}: no points")
+    if pd.GetPoints().GetDataType() != 11:  # VTK_DOUBLE
+        raise Failure(f"{path}: points are not Float64")
+    print(f"{os.path.basename(path)}: points={n} lines={lines} bounds={pd.GetBounds()}")
+    for kind, point in (("point", True), ("cell", False)):
+        for name, (lo, hi) in sorted(ranges([pd], point).items()):
+            print(f"  {kind} {name}: [{lo:.6g}, {hi:.6g}]")
+    if args.expect_points is not None and n != args.expect_points:
+        raise Failure(f"{path}: {n} points, expected {args.expect_points}")
+    if args.expect_lines is not None and lines != args.expect_lines:
+        raise Failure(f"{path}: {lines} lines, expected {args.expect_lines}")
 
 
 def read_vthb(path, args):
@@ -133,6 +161,8 @@ def main():
     ap.add_argument("--expect-levels", type=int)
     ap.add_argument("--expect-blocks", type=int, help="total blocks over all levels")
     ap.add_argument("--expect-blanked", type=int, help="coarse cells hidden by finer levels")
+    ap.add_argument("--expect-points", type=int, help="points of every .vtp")
+    ap.add_argument("--expect-lines", type=int, help="lines of every .vtp")
     args = ap.parse_args()
     path = args.file
     try:
@@ -143,8 +173,13 @@ def main():
                 raise Failure(f"{path}: no DataSet entries")
             for s in steps:
                 f = os.path.join(os.path.dirname(path), s.get("file"))
-                print(f"timestep {s.get('timestep')}:", end=" ")
-                read_vthb(f, args)
+                print(f"timestep {s.get('timestep')} part {s.get('part')}:", end=" ")
+                if f.endswith(".vtp"):
+                    read_vtp(f, args)
+                else:
+                    read_vthb(f, args)
+        elif path.endswith(".vtp"):
+            read_vtp(path, args)
         elif path.endswith(".vthb"):
             read_vthb(path, args)
         elif path.endswith(".vti"):
@@ -154,7 +189,7 @@ def main():
             for name, (lo, hi) in sorted(ranges([img]).items()):
                 print(f"  {name}: [{lo:.6g}, {hi:.6g}]")
         else:
-            raise Failure(f"{path}: expected .pvd, .vthb or .vti")
+            raise Failure(f"{path}: expected .pvd, .vthb, .vti or .vtp")
     except Failure as e:
         print(f"FAIL: {e}", file=sys.stderr)
         return 1
