@@ -1,87 +1,119 @@
-//! The dilation runs: a tube in a box, built programmatically (the configs in `configs/`
-//! describe the same cases for `bolus run`).
+//! The dilation runs: each is a shipped config (`configs/dilation_*.toml`, embedded in the
+//! binary) plus `--set`-style overrides (the spring law, the grid of a quick or refinement
+//! run), built by [`crate::driver::ib_setup`] exactly as `bolus run` builds it.
 use super::measure::{measure, Section, SectionState};
 use crate::analytic::dilation::TubeDilation;
+use crate::driver::{ib_setup, IbCase};
 use crate::fiber::SpringLaw;
-use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
-use crate::ib::{stiffness_dt, DeltaKernel, IbIntegrator, Kernel};
-use crate::model::{generate_tube, lumen_volume, tube_structure, TubeMesh, TubeSpec, TubeStructureOptions};
-use bolus_amr::{Geometry, PatchLevel};
+use crate::ib::{DeltaKernel, IbIntegrator};
+use crate::io::config::{Config, StructureSpec};
+use crate::model::{lumen_volume, TubeMesh};
+use anyhow::Context;
 
-/// One pre-dilated dilation run.
+/// A shipped config and the overrides of one run.
 #[derive(Clone, Debug)]
-pub struct DilationCase {
-    /// Wall thickness `T`.
-    pub thickness: f64,
-    /// Lagrangian `(rings, N_θ)` groups.
-    pub layers: Vec<(usize, usize)>,
-    /// Sections `N_z` (rings along z).
-    pub n_z: usize,
-    /// Tube (and box) length along z.
-    pub length: f64,
-    /// Box half-width: `[-w, w]²`.
-    pub half_width: f64,
-    /// Cells across x and y.
-    pub n: i64,
-    /// Cells along z.
-    pub nz: i64,
-    pub law: SpringLaw,
-    pub radial_tension_only: bool,
-    /// Deformed inner radius of the pre-dilated start.
-    pub predilate: Option<f64>,
-    pub periodic_z: bool,
-    pub kernel: Kernel,
+pub struct ConfigCase {
+    /// The config's name in `configs/` (without `.toml`).
+    pub name: &'static str,
+    /// Its text.
+    pub text: &'static str,
+    /// `key=value` overrides, as `bolus run --set`.
+    pub overrides: Vec<String>,
 }
 
-impl DilationCase {
-    /// The box geometry.
-    pub fn geometry(&self) -> Geometry {
-        let w = self.half_width;
-        Geometry::new(
-            [self.n, self.n, self.nz],
-            [-w, -w, 0.0],
-            [w, w, self.length],
-            [false, false, self.periodic_z],
-        )
-    }
+/// The shipped dilation configs, by name.
+pub fn config_text(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "dilation_t02_level1" => include_str!("../../../configs/dilation_t02_level1.toml"),
+        "dilation_t02_level2" => include_str!("../../../configs/dilation_t02_level2.toml"),
+        "dilation_t02_level3" => include_str!("../../../configs/dilation_t02_level3.toml"),
+        "dilation_t02_level4" => include_str!("../../../configs/dilation_t02_level4.toml"),
+        "dilation_t05" => include_str!("../../../configs/dilation_t05.toml"),
+        "dilation_t1" => include_str!("../../../configs/dilation_t1.toml"),
+        "dilation_segment" => include_str!("../../../configs/dilation_segment.toml"),
+        "dilation_inflation" => include_str!("../../../configs/dilation_inflation.toml"),
+        _ => return None,
+    })
+}
 
-    /// The explicit stiffness dt of DESIGN §4.1 for `S = 4e4`, `rho = 1`.
-    pub fn dt(&self) -> f64 {
-        let g = self.geometry();
-        stiffness_dt(g.dx.iter().copied().fold(f64::MAX, f64::min), 1.0, 4.0e4)
-    }
+/// A built case: the validated config, the coupled problem, its tube and where to measure.
+pub struct Built {
+    pub config: Config,
+    pub case: IbCase,
+    pub mesh: TubeMesh,
+    pub section: Section,
+    /// The tube's exact plane-strain states (rest radii and modulus of the config).
+    pub dilation: TubeDilation,
+    /// The spring law of every spring.
+    pub law: SpringLaw,
+}
 
-    /// Fluid at rest, traction on the lateral faces, walls (or periodic) in z.
-    pub fn build(&self) -> anyhow::Result<(IbIntegrator, TubeMesh)> {
-        let geom = self.geometry();
-        let level = PatchLevel::chopped(geom, [32; 3], 4);
-        let mut sides: [SideBc; 6] = std::array::from_fn(|_| SideBc::Traction { backflow: 1.0 });
-        for s in &mut sides[4..] {
-            *s = if self.periodic_z {
-                SideBc::Periodic
-            } else {
-                SideBc::Wall
-            };
+impl ConfigCase {
+    /// The shipped config `name` with `overrides`.
+    pub fn new(name: &'static str, overrides: Vec<String>) -> Self {
+        let text = config_text(name).unwrap_or_else(|| panic!("no shipped config {name}"));
+        ConfigCase {
+            name,
+            text,
+            overrides,
         }
-        let params = FluidParams {
-            rho: 1.0,
-            mu: 1.0,
-            ..FluidParams::default()
+    }
+
+    /// Validates the config and builds the problem. The mid-section window is the middle
+    /// fifth of the tube (`0.4 l <= z - z0 <= 0.6 l`), or the whole period of a z-periodic
+    /// tube.
+    pub fn build(&self) -> anyhow::Result<Built> {
+        let origin = format!("configs/{}.toml (built in)", self.name);
+        let config = Config::from_str(self.text, &origin, &self.overrides)?;
+        let Some(StructureSpec::Tube(tube)) = &config.structure else {
+            anyhow::bail!("{origin}: a dilation case needs [structure] kind = \"tube\"");
         };
-        let ns = NavierStokes::new(level, FluidBc { sides }, params);
-        let mut spec = TubeSpec::paper(self.thickness, &self.layers);
-        spec.n_z = self.n_z;
-        spec.length = self.length;
-        spec.periodic_z = self.periodic_z;
-        spec.predilate_inner_radius = self.predilate;
-        let mesh = generate_tube(&spec)?;
-        let opts = TubeStructureOptions {
+        let (spec, center, z0) = (tube.spec.clone(), tube.center, tube.z0);
+        let law = tube.options.law;
+        let case = ib_setup(&config)?;
+        let mesh = case.tube.clone().context("a tube case has a mesh")?;
+        let l = spec.length;
+        let window = if spec.periodic_z {
+            [z0, z0 + l]
+        } else {
+            [z0 + 0.4 * l, z0 + 0.6 * l]
+        };
+        Ok(Built {
+            section: Section {
+                center,
+                rest_inner: spec.inner_radius,
+                window,
+            },
+            dilation: TubeDilation {
+                rest_inner: spec.inner_radius,
+                thickness: spec.outer_radius - spec.inner_radius,
+                modulus: spec.modulus,
+            },
+            law,
+            config,
+            case,
+            mesh,
+        })
+    }
+}
+
+impl Built {
+    /// Runs to the config's `time.t_end` with its `dt`, sampling every `sample_dt`.
+    pub fn run(&mut self, sample_dt: f64) -> anyhow::Result<RunRecord> {
+        let dt = self.case.dt;
+        let plan = RunPlan {
             law: self.law,
-            radial_tension_only: self.radial_tension_only,
-            ..Default::default()
+            dilation: self.dilation,
+            dt,
+            t_end: self.config.time.t_end,
+            every: ((sample_dt / dt).round() as u64).max(1),
         };
-        let s = tube_structure(&mesh, &opts);
-        Ok((IbIntegrator::new(ns, s, self.kernel)?, mesh))
+        run_case(&mut self.case.integrator, &self.mesh, &self.section, &plan)
+    }
+
+    /// Cells across x.
+    pub fn cells_across(&self) -> i64 {
+        self.config.domain.cells[0]
     }
 }
 
@@ -128,9 +160,8 @@ impl RunRecord {
     }
 }
 
-/// The exact inner pressure of `law` for the tube of thickness `t` at inner radius `ri`.
-pub fn exact_pressure(law: SpringLaw, thickness: f64, ri: f64) -> f64 {
-    let d = TubeDilation::paper(thickness);
+/// The exact inner pressure of `law` for the tube `d` at deformed inner radius `ri`.
+pub fn exact_pressure(law: SpringLaw, d: &TubeDilation, ri: f64) -> f64 {
     match law {
         SpringLaw::Linear => d.linear_pressure(ri),
         SpringLaw::Appendix => d.appendix_pressure(ri),
@@ -142,8 +173,8 @@ pub fn exact_pressure(law: SpringLaw, thickness: f64, ri: f64) -> f64 {
 pub struct RunPlan {
     /// The law whose exact state the samples are compared with.
     pub law: SpringLaw,
-    /// Wall thickness `T` of the exact state.
-    pub thickness: f64,
+    /// The tube of the exact state.
+    pub dilation: TubeDilation,
     pub dt: f64,
     pub t_end: f64,
     /// Measure every this many steps (and at the end).
@@ -160,7 +191,7 @@ pub fn run_case(
 ) -> anyhow::Result<RunRecord> {
     let RunPlan {
         law,
-        thickness,
+        dilation,
         dt,
         t_end,
         every,
@@ -174,7 +205,7 @@ pub fn run_case(
         it.step(dt)?;
         if s % every == 0 || s == steps {
             let state = measure(it, mesh, sec, hw);
-            let p_exact = exact_pressure(law, thickness, sec.rest_inner + state.u_ri);
+            let p_exact = exact_pressure(law, &dilation, sec.rest_inner + state.u_ri);
             samples.push(Sample {
                 time: it.time,
                 state,
@@ -190,7 +221,7 @@ pub fn run_case(
         dt,
         wall_seconds: start.elapsed().as_secs_f64(),
         nodes: it.x.len(),
-        cells: it.fluid.level.geom.domain.num_pts() as usize,
+        cells: it.fluid.level.geom.domain.num_pts(),
         lumen0,
     })
 }

@@ -40,7 +40,12 @@ pub struct SectionState {
 }
 
 /// Measures `it`'s current state (positions `it.x`, pressure `it.fluid.pi`).
-pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section, kernel_half_width: f64) -> SectionState {
+pub fn measure(
+    it: &IbIntegrator,
+    mesh: &TubeMesh,
+    sec: &Section,
+    kernel_half_width: f64,
+) -> SectionState {
     let [cx, cy] = sec.center;
     let inside = |z: f64| z >= sec.window[0] && z <= sec.window[1];
     let rho = |x: &[f64; 3]| ((x[0] - cx).powi(2) + (x[1] - cy).powi(2)).sqrt();
@@ -48,7 +53,11 @@ pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section, kernel_half_wi
     let sections: Vec<usize> = (0..mesh.n_z)
         .filter(|&k| inside(mesh.reference[k * mesh.nodes_per_section][2]))
         .collect();
-    assert!(!sections.is_empty(), "no tube section inside the window {:?}", sec.window);
+    assert!(
+        !sections.is_empty(),
+        "no tube section inside the window {:?}",
+        sec.window
+    );
     let ring_mean = |ring: usize| {
         let (off, n) = (mesh.ring_offset[ring], mesh.ring_n_theta[ring]);
         let s: f64 = sections
@@ -106,7 +115,10 @@ pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section, kernel_half_wi
             }
         }
     }
-    assert!(nin > 0 && nout > 0, "no cells inside or outside the tube in the window");
+    assert!(
+        nin > 0 && nout > 0,
+        "no cells inside or outside the tube in the window"
+    );
     let (pin, pout) = (pin / nin as f64, pout / nout as f64);
     let mut line = 0.0;
     for q in 0..p.num_patches() {
@@ -131,4 +143,59 @@ pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section, kernel_half_wi
         hoop,
         balance_err: (p_line - hoop).abs() / hoop,
     }
+}
+
+/// The steady-state residual of DESIGN §2 / the paper's relaxation criterion: the inertial
+/// term against the pressure term, `rho max|u^{n+1} - u^n| / dt` over `max |G p|`, with
+/// `u_old` the velocity before the last step of length `dt`. `G p` is taken on the faces
+/// between two cells of the same patch (every face but the patch-boundary ones).
+pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], dt: f64) -> f64 {
+    let ns = &it.fluid;
+    let mut du: f64 = 0.0;
+    for (u, o) in ns.u.iter().zip(u_old) {
+        for q in 0..u.num_patches() {
+            let (a, b) = (u.patch(q), o.patch(q));
+            for c in u.owned(q).iter() {
+                du = du.max((a.get(c[0], c[1], c[2]) - b.get(c[0], c[1], c[2])).abs());
+            }
+        }
+    }
+    let dudt = du / dt;
+    let g = &ns.level.geom;
+    let p = &ns.pi;
+    let mut gp: f64 = 0.0;
+    for q in 0..p.num_patches() {
+        let a = p.patch(q);
+        let b = p.owned(q);
+        for c in b.iter() {
+            for d in 0..3 {
+                let mut m = [c[0], c[1], c[2]];
+                m[d] -= 1;
+                if m[d] < b.lo[d] {
+                    continue;
+                }
+                let v = (a.get(c[0], c[1], c[2]) - a.get(m[0], m[1], m[2])) / g.dx[d];
+                gp = gp.max(v.abs());
+            }
+        }
+    }
+    ns.params.rho * dudt / gp
+}
+
+/// Volume flux into the domain through its high z face (length³ per time): minus the sum
+/// of `u_z dx dy` over the face's owned points.
+pub fn inflow_through_top(it: &IbIntegrator) -> f64 {
+    let ns = &it.fluid;
+    let g = &ns.level.geom;
+    let top = g.domain.hi[2] + 1;
+    let u = &ns.u[2];
+    let mut q = 0.0;
+    for p in 0..u.num_patches() {
+        for f in u.owned(p).iter() {
+            if f[2] == top {
+                q -= u.patch(p).get(f[0], f[1], f[2]) * g.dx[0] * g.dx[1];
+            }
+        }
+    }
+    q
 }

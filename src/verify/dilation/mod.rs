@@ -9,7 +9,7 @@ pub mod measure;
 pub mod refinement;
 pub mod rows;
 
-pub use case::{exact_pressure, run_case, DilationCase, RunPlan, RunRecord, Sample};
+pub use case::{exact_pressure, run_case, Built, ConfigCase, RunPlan, RunRecord, Sample};
 pub use measure::{measure, Section, SectionState};
 
 use crate::fiber::SpringLaw;
@@ -52,8 +52,9 @@ fn row_json(r: &rows::RowResult) -> Value {
         "dt": r.record.dt,
         "cells": r.record.cells,
         "nodes": r.record.nodes,
-        "n": r.case.n,
-        "half_width": r.case.half_width,
+        "n": r.n,
+        "half_width": r.half_width,
+        "config": r.config,
         "wall_seconds": r.record.wall_seconds,
     })
 }
@@ -88,7 +89,18 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     let _ = writeln!(
         text,
         "{:>4} {:>5} {:>8} {:>4} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7}",
-        "T", "level", "law", "N", "U", "P_num", "P_exact", "rel_err", "bal_err", "paper_P", "paper_Pa", "wall_s"
+        "T",
+        "level",
+        "law",
+        "N",
+        "U",
+        "P_num",
+        "P_exact",
+        "rel_err",
+        "bal_err",
+        "paper_P",
+        "paper_Pa",
+        "wall_s"
     );
     for r in &results {
         let s = r.record.last();
@@ -98,7 +110,7 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
             r.paper.thickness,
             r.paper.dilation_level.map_or("-".into(), |l| l.to_string()),
             r.law.name(),
-            r.case.n,
+            r.n,
             s.state.u_ri,
             s.state.p_inner,
             s.p_exact,
@@ -113,7 +125,10 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         text,
         "max_rel_err = {max_rel:.3e} (<= {rel_tol}), max_balance_err = {max_bal:.3e} (<= {bal_tol})\n"
     );
-    fig.insert("rows".into(), Value::Array(results.iter().map(row_json).collect()));
+    fig.insert(
+        "rows".into(),
+        Value::Array(results.iter().map(row_json).collect()),
+    );
     fig.insert("max_rel_err".into(), json!(max_rel));
     fig.insert("max_balance_err".into(), json!(max_bal));
 
