@@ -5,6 +5,7 @@
 //! - [`refinement`]: a z-periodic plane-strain segment at N = 20, 40, 80;
 //! - the paper's inflation protocol for T = 0.2, dilation level 2.
 pub mod case;
+pub mod inflation;
 pub mod measure;
 pub mod refinement;
 pub mod rows;
@@ -13,6 +14,7 @@ pub use case::{exact_pressure, run_case, Built, ConfigCase, RunPlan, RunRecord, 
 pub use measure::{measure, Section, SectionState};
 
 use crate::fiber::SpringLaw;
+use inflation::RESIDUAL_TARGET;
 use serde_json::{json, Value};
 use std::fmt::Write;
 
@@ -25,8 +27,31 @@ pub const MAX_BALANCE_ERR: f64 = 0.02;
 pub const QUICK_MAX_REL_ERR: f64 = 0.10;
 /// See [`QUICK_MAX_REL_ERR`].
 pub const QUICK_MAX_BALANCE_ERR: f64 = 0.05;
+/// The inflation run's `U(r_i)` against the paper's level 2 (relative).
+pub const MAX_INFLATION_U_REL: f64 = 0.10;
+/// Leakage bound of the full inflation run, % of the injected volume: the N = 20 run of the
+/// full protocol leaked 2.1 %, and leakage falls with h.
+pub const MAX_LEAK_PCT: f64 = 5.0;
+/// Leakage bound of the quick inflation (N = 20, twice the inflow rate).
+pub const QUICK_MAX_LEAK_PCT: f64 = 5.0;
 /// The refinement study's least observed order.
 pub const MIN_REFINEMENT_ORDER: f64 = 0.7;
+
+fn other_law(law: SpringLaw) -> SpringLaw {
+    match law {
+        SpringLaw::Linear => SpringLaw::Appendix,
+        SpringLaw::Appendix => SpringLaw::Linear,
+    }
+}
+
+/// Table 2's level-2 `U(r_i)`.
+fn level2_u() -> f64 {
+    crate::analytic::dilation::PAPER_TABLES
+        .iter()
+        .find(|r| r.dilation_level == Some(2))
+        .expect("Table 2 has level 2")
+        .u_ri
+}
 
 /// The JSON row of one pre-dilated run (the field names, plus run facts).
 fn row_json(r: &rows::RowResult) -> Value {
@@ -164,6 +189,65 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     fig.insert("refinement_errors".into(), json!(errors));
     fig.insert("refinement_balance_errors".into(), json!(balance));
     fig.insert("refinement_order".into(), json!(order));
+
+    // 3. the paper's inflation protocol
+    let inf = inflation::run(quick, 0.01)?;
+    let last = *inf.last();
+    let u_paper = level2_u();
+    let u_rel = (last.state.u_ri - u_paper).abs() / u_paper;
+    let leak_tol = if quick { QUICK_MAX_LEAK_PCT } else { MAX_LEAK_PCT };
+    let inf_pass = inf.rel_err <= MAX_REL_ERR
+        && inf.leak_pct.abs() <= leak_tol
+        && (quick || (u_rel <= MAX_INFLATION_U_REL && inf.settled));
+    pass &= inf_pass;
+    let _ = writeln!(
+        text,
+        "\nInflation protocol (T = 0.2, level 2, law {}): tau = {}, {} steps of {:.1e} to t = {:.3}, {} cells, {} nodes, {:.0} s",
+        inf.law.name(), inf.duration, inf.steps, inf.dt, last.time, inf.cells, inf.nodes, inf.wall_seconds
+    );
+    let _ = writeln!(text, "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9}", "t", "V_in", "V-V0", "leak_%", "U", "P_num", "bal_err", "residual");
+    let stride = (inf.samples.len() / 20).max(1);
+    for (k, s) in inf.samples.iter().enumerate() {
+        if k % stride == 0 || k + 1 == inf.samples.len() {
+            let _ = writeln!(
+                text,
+                "  {:>6.3} {:>9.4} {:>9.4} {:>8.3} {:>9.5} {:>9.2} {:>9.2e} {:>9.2e}",
+                s.time, s.injected, s.growth, 100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                s.state.u_ri, s.state.p_inner, s.state.balance_err, s.residual
+            );
+        }
+    }
+    let _ = writeln!(
+        text,
+        "  U = {:.5} (paper {u_paper}, {:.1} % off; <= 10 % full only), P_num = {:.2}: exact {} {:.2} (inflation_rel_err = {:.3e} <= {MAX_REL_ERR}), exact {} {:.2}; leak_pct = {:.3} (<= {leak_tol}); residual {:.2e} ({}settled to {RESIDUAL_TARGET:e})",
+        last.state.u_ri, 100.0 * u_rel, last.state.p_inner, inf.law.name(), inf.p_exact, inf.rel_err,
+        other_law(inf.law).name(), inf.p_exact_other, inf.leak_pct, last.residual, if inf.settled { "" } else { "not " }
+    );
+    fig.insert("inflation_rel_err".into(), json!(inf.rel_err));
+    fig.insert("leak_pct".into(), json!(inf.leak_pct));
+    fig.insert("inflation_U".into(), json!(last.state.u_ri));
+    fig.insert("inflation_U_paper_rel".into(), json!(u_rel));
+    fig.insert("inflation_P_num".into(), json!(last.state.p_inner));
+    fig.insert("inflation_P_exact".into(), json!(inf.p_exact));
+    fig.insert("inflation_P_exact_other_law".into(), json!(inf.p_exact_other));
+    fig.insert("inflation_law".into(), json!(inf.law.name()));
+    fig.insert("inflation_balance_err".into(), json!(last.state.balance_err));
+    fig.insert("inflation_residual".into(), json!(last.residual));
+    fig.insert("inflation_settled".into(), json!(inf.settled));
+    fig.insert("inflation_wall_seconds".into(), json!(inf.wall_seconds));
+    fig.insert(
+        "inflation_history".into(),
+        Value::Array(
+            inf.samples
+                .iter()
+                .map(|s| {
+                    json!({"t": s.time, "injected": s.injected, "lumen_growth": s.growth,
+                           "leak_pct": 100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                           "U": s.state.u_ri, "P_num": s.state.p_inner, "residual": s.residual})
+                })
+                .collect(),
+        ),
+    );
 
     Ok(super::Report {
         name: "dilation".into(),
