@@ -12,6 +12,7 @@ use crate::fiber::{ForceCore, RestLength, Structure};
 use crate::fluid::{NavierStokes, StepStats};
 use anyhow::{bail, Context};
 use bolus_amr::{Centring, LevelData};
+use std::time::{Duration, Instant};
 
 /// What one IB step did.
 #[derive(Clone, Debug, Default)]
@@ -28,6 +29,42 @@ pub struct IbStepStats {
     pub node_cfl: f64,
     /// The fluid step's own statistics.
     pub fluid: StepStats,
+}
+
+/// Wall time of [`IbIntegrator::step`] by phase, accumulated over the steps since the last
+/// [`reset`](IbTimers::reset). `total = force + spread + fluid + interp + other`, where
+/// `other` (the remainder: node updates, clamping, copies of `u`, statistics and checks) is
+/// computed, not timed. Timing costs two `Instant::now()` per phase (tens of ns per step).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IbTimers {
+    /// Steps timed.
+    pub steps: u64,
+    /// `ForceCore::compute`.
+    pub force: Duration,
+    /// `IbTransfer::spread` (one call per step).
+    pub spread: Duration,
+    /// `NavierStokes::step`.
+    pub fluid: Duration,
+    /// The three `IbTransfer::interpolate` calls of a step.
+    pub interp: Duration,
+    /// Spread calls timed (`steps`).
+    pub spread_calls: u64,
+    /// Interpolate calls timed (`3 steps`).
+    pub interp_calls: u64,
+    /// Whole steps.
+    pub total: Duration,
+}
+
+impl IbTimers {
+    /// Zero every accumulator.
+    pub fn reset(&mut self) {
+        *self = IbTimers::default();
+    }
+    /// `total - force - spread - fluid - interp` (zero if the parts exceed the total).
+    pub fn other(&self) -> Duration {
+        self.total
+            .saturating_sub(self.force + self.spread + self.fluid + self.interp)
+    }
 }
 
 /// The explicit stiffness limit of DESIGN.md §4.1: `dt <= 0.2 h_min sqrt(rho / S_max)`.
@@ -49,6 +86,8 @@ pub struct IbIntegrator {
     pub laws: Vec<Box<dyn RestLength>>,
     /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
     pub last_finite: (f64, f64),
+    /// Wall time per phase of [`step`](Self::step), accumulated; reset it freely.
+    pub timers: IbTimers,
     g: [LevelData; 3],
 }
 
@@ -64,6 +103,7 @@ impl IbIntegrator {
             step: 0,
             laws: Vec::new(),
             last_finite: (0.0, 0.0),
+            timers: IbTimers::default(),
             fluid,
             transfer,
             structure,
@@ -74,26 +114,41 @@ impl IbIntegrator {
         Ok(it)
     }
 
-    /// One midpoint step of length `dt`.
+    /// One midpoint step of length `dt`; its phases are added to [`timers`](Self::timers).
     pub fn step(&mut self, dt: f64) -> anyhow::Result<IbStepStats> {
+        let t_step = Instant::now();
+        let mut tm = self.timers;
         let (t, xn) = (self.time, &self.x);
         // 1. X^{n+1/2} = X^n + dt/2 J[X^n] u^n
-        let un = self.transfer.interpolate(&self.fluid.u, &self.inside(xn)?);
+        let xn_in = self.inside(xn)?;
+        let t0 = Instant::now();
+        let un = self.transfer.interpolate(&self.fluid.u, &xn_in);
+        tm.interp += t0.elapsed();
         let xh = axpy(xn, 0.5 * dt, &un);
         // 2. F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}), g = S[X^{n+1/2}] F^{n+1/2}
         let xh_in = self.inside(&xh)?;
         let laws: Vec<&dyn RestLength> = self.laws.iter().map(|l| l.as_ref()).collect();
+        let t0 = Instant::now();
         let energy = self
             .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &laws)?;
+        tm.force += t0.elapsed();
         let f = self.core.forces();
+        let t0 = Instant::now();
         self.transfer.spread(&xh_in, f, &mut self.g);
+        tm.spread += t0.elapsed();
         // 3. the fluid step with g
         let u_old = self.fluid.u.clone();
+        let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&self.g));
+        tm.fluid += t0.elapsed();
         // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
+        let t0 = Instant::now();
         let u0 = self.transfer.interpolate(&u_old, &xh_in);
         let u1 = self.transfer.interpolate(&self.fluid.u, &xh_in);
+        tm.interp += t0.elapsed();
+        tm.spread_calls += 1;
+        tm.interp_calls += 3;
         let ubar: Vec<[f64; 3]> = u0.iter().zip(&u1).map(|(a, b)| avg(a, b)).collect();
         let xnew = axpy(xn, dt, &ubar);
 
@@ -118,9 +173,13 @@ impl IbIntegrator {
         self.x = xnew;
         self.time = t + dt;
         self.step += 1;
-        self.check_finite(&stats)?;
-        self.check_inside(&self.x)?;
-        Ok(stats)
+        let checked = self
+            .check_finite(&stats)
+            .and_then(|()| self.check_inside(&self.x));
+        tm.steps += 1;
+        tm.total += t_step.elapsed();
+        self.timers = tm;
+        checked.map(|()| stats)
     }
 
     /// Non-finite fluid or node state is an error naming step, time, max velocity and CFL.

@@ -12,7 +12,7 @@ pub mod interp;
 pub mod kernel;
 pub mod spread;
 
-pub use integrator::{stiffness_dt, IbIntegrator, IbStepStats};
+pub use integrator::{stiffness_dt, IbIntegrator, IbStepStats, IbTimers};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
 
 use crate::fluid::FluidBc;
