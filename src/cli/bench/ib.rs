@@ -1,0 +1,182 @@
+//! The immersed-boundary case of `bolus bench`: the explicit midpoint step of the paper's
+//! T = 0.2 dilation tube (Kou et al. 2015 §3, DESIGN.md §2) at N = 40, split by phase
+//! ([`IbTimers`]), with ns per node per call of spreading and interpolation.
+
+use super::min_med;
+use crate::fiber::SpringLaw;
+use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
+use crate::ib::{stiffness_dt, IbIntegrator, IbTimers, Kernel};
+use crate::model::{generate_tube, tube_structure, TubeSpec, TubeStructureOptions};
+use bolus_amr::{Geometry, PatchLevel};
+use serde_json::{json, Value};
+use std::time::Duration;
+
+/// Deformed inner radius of the pre-dilated start: the paper's U(r_i) of T = 0.2, dilation
+/// level 2 (Table 1).
+pub const PREDILATED_INNER_RADIUS: f64 = 1.07989;
+
+/// Fiber modulus of every element of the dilation tube (DESIGN.md §2).
+const MODULUS: f64 = 4.0e4;
+
+/// The T = 0.2, N = 40 dilation problem, pre-dilated: the tube `1 <= r <= 1.2`, `0 <= z <= 10`,
+/// 4 rings x 128 nodes x 100 sections (51 200 nodes), `linear` springs, in the fluid box
+/// `[-2, 2]^2 x [0, 10]` of 40 x 40 x 50 cells (`h = 0.1, 0.1, 0.2`; patches of at most 32
+/// cells, blocking 8), `rho = mu = 1`, traction (backflow 1) on the four lateral faces, walls
+/// at `z = 0, 10`, `IB_4`. Returns the integrator and `dt = stiffness_dt(h_min, 1, 4e4)`
+/// (`= 1e-4`).
+pub fn dilation_tube() -> anyhow::Result<(IbIntegrator, f64)> {
+    let spec = TubeSpec {
+        predilate_inner_radius: Some(PREDILATED_INNER_RADIUS),
+        ..TubeSpec::paper(0.2, &[(4, 128)])
+    };
+    let mesh = generate_tube(&spec)?;
+    let structure = tube_structure(
+        &mesh,
+        &TubeStructureOptions {
+            law: SpringLaw::Linear,
+            ..TubeStructureOptions::default()
+        },
+    );
+    let geom = Geometry::new(
+        [40, 40, 50],
+        [-2.0, -2.0, 0.0],
+        [2.0, 2.0, 10.0],
+        [false; 3],
+    );
+    let level = PatchLevel::chopped(geom, [32; 3], 8);
+    let traction = SideBc::Traction { backflow: 1.0 };
+    let bc = FluidBc {
+        sides: [
+            traction.clone(),
+            traction.clone(),
+            traction.clone(),
+            traction,
+            SideBc::Wall,
+            SideBc::Wall,
+        ],
+    };
+    let params = FluidParams {
+        rho: 1.0,
+        mu: 1.0,
+        ..FluidParams::default()
+    };
+    let h_min = level.geom.dx.iter().copied().fold(f64::MAX, f64::min);
+    let dt = stiffness_dt(h_min, params.rho, MODULUS);
+    let fluid = NavierStokes::new(level, bc, params);
+    Ok((IbIntegrator::new(fluid, structure, Kernel::Ib4)?, dt))
+}
+
+/// Per-step figures of the timed steps: min and median over steps of each phase.
+pub(super) struct IbBench {
+    pub(super) nodes: usize,
+    pub(super) cells: usize,
+    pub(super) patches: usize,
+    pub(super) dt: f64,
+    pub(super) steps: usize,
+    /// `(name, min ms, median ms)` per step: total, force, spread, fluid, interp (3 calls),
+    /// other.
+    pub(super) phases: Vec<(&'static str, f64, f64)>,
+    /// ns per node per call, (min, median) over steps.
+    pub(super) spread_ns_per_node: (f64, f64),
+    pub(super) interp_ns_per_node: (f64, f64),
+}
+
+/// Build [`dilation_tube`], take `warm` steps (the fluid's first step is special), then time
+/// `steps` steps one by one.
+pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
+    let (mut ib, dt) = dilation_tube()?;
+    let (warm, steps) = if quick { (1, 3) } else { (2, 8) };
+    for _ in 0..warm {
+        ib.step(dt)?;
+    }
+    let mut per: Vec<IbTimers> = Vec::new();
+    for _ in 0..steps {
+        ib.timers.reset();
+        ib.step(dt)?;
+        per.push(ib.timers);
+    }
+    let nodes = ib.x.len();
+    let ms = |f: &dyn Fn(&IbTimers) -> Duration| {
+        min_med(per.iter().map(|t| f(t).as_secs_f64() * 1e3).collect())
+    };
+    let phase = |name, f: &dyn Fn(&IbTimers) -> Duration| {
+        let (lo, med) = ms(f);
+        (name, lo, med)
+    };
+    let phases = vec![
+        phase("total", &|t| t.total),
+        phase("force", &|t| t.force),
+        phase("spread", &|t| t.spread),
+        phase("fluid", &|t| t.fluid),
+        phase("interp", &|t| t.interp),
+        phase("other", &|t| t.other()),
+    ];
+    let per_node = |f: &dyn Fn(&IbTimers) -> (Duration, u64)| {
+        min_med(
+            per.iter()
+                .map(|t| {
+                    let (d, calls) = f(t);
+                    d.as_secs_f64() * 1e9 / (calls as f64 * nodes as f64)
+                })
+                .collect(),
+        )
+    };
+    Ok(IbBench {
+        nodes,
+        cells: ib.fluid.level.num_cells(),
+        patches: ib.fluid.level.num_patches(),
+        dt,
+        steps,
+        phases,
+        spread_ns_per_node: per_node(&|t| (t.spread, t.spread_calls)),
+        interp_ns_per_node: per_node(&|t| (t.interp, t.interp_calls)),
+    })
+}
+
+impl IbBench {
+    pub(super) fn json(&self, threads: usize) -> Value {
+        let ph: serde_json::Map<String, Value> = self
+            .phases
+            .iter()
+            .map(|(k, lo, med)| (k.to_string(), json!({"ms": lo, "ms_median": med})))
+            .collect();
+        json!({
+            "case": "dilation T=0.2 N=40 pre-dilated, IB_4",
+            "threads": threads,
+            "nodes": self.nodes,
+            "cells": self.cells,
+            "patches": self.patches,
+            "dt": self.dt,
+            "steps_timed": self.steps,
+            "ms_per_step": Value::Object(ph),
+            "spread_ns_per_node": self.spread_ns_per_node.0,
+            "spread_ns_per_node_median": self.spread_ns_per_node.1,
+            "interp_ns_per_node": self.interp_ns_per_node.0,
+            "interp_ns_per_node_median": self.interp_ns_per_node.1,
+        })
+    }
+
+    pub(super) fn print(&self, threads: usize) {
+        let total = self.phases[0].1;
+        let parts: Vec<String> = self.phases[1..]
+            .iter()
+            .map(|(k, lo, med)| format!("{k} {lo:.1} ({med:.1})"))
+            .collect();
+        println!(
+            "ib     dilation T=0.2 N=40 ({} nodes, {} cells, {} patches, dt {:.1e}) threads {threads}: {total:.1} ms/step (median {:.1}); ms/step min (median): {}",
+            self.nodes,
+            self.cells,
+            self.patches,
+            self.dt,
+            self.phases[0].2,
+            parts.join(", ")
+        );
+        println!(
+            "  ns/node/call threads {threads}: spread {:.1} (median {:.1}), interpolate {:.1} (median {:.1}); target <= 250 on 1 thread",
+            self.spread_ns_per_node.0,
+            self.spread_ns_per_node.1,
+            self.interp_ns_per_node.0,
+            self.interp_ns_per_node.1
+        );
+    }
+}
