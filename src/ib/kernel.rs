@@ -186,6 +186,35 @@ impl Stencil1 {
     }
 }
 
+/// The four `IB_4` weights at scale 1 of a point at continuous index `t`, with one square root
+/// (the two branches of `phi` share it): with `i = floor(t)`, `r = t - i` in `[0, 1)` and
+/// `q = sqrt(1 + 4r - 4r^2)`,
+///
+/// ```text
+/// phi(i - 1 - t) = (3 - 2r - q)/8     phi(i - t)     = (3 - 2r + q)/8
+/// phi(i + 1 - t) = (1 + 2r + q)/8     phi(i + 2 - t) = (1 + 2r - q)/8
+/// ```
+///
+/// Returns `(i - 1, w)`: the same points as [`Stencil1::new`] (which drops the last, zero,
+/// weight when `t` is an integer), the weights equal to `phi`'s to round-off.
+#[inline(always)]
+pub fn ib4_weights(t: f64) -> (i64, [f64; 4]) {
+    let i = super::floor_i64(t);
+    let r = t - i as f64;
+    let q = (1.0 + 4.0 * r * (1.0 - r)).sqrt();
+    let a = 3.0 - 2.0 * r;
+    let b = 1.0 + 2.0 * r;
+    (
+        i - 1,
+        [
+            0.125 * (a - q),
+            0.125 * (a + q),
+            0.125 * (b + q),
+            0.125 * (b - q),
+        ],
+    )
+}
+
 /// Ghost width a level's arrays need for kernel `k` with scale `s` (docs/ib.md).
 pub fn ghost_width(k: &impl DeltaKernel, s: [f64; 3]) -> i64 {
     s.iter()
@@ -204,6 +233,34 @@ mod tests {
             assert_eq!(Kernel::from_name(k.name()).unwrap(), k);
         }
         assert!(Kernel::from_name("IB_5").is_err());
+    }
+
+    #[test]
+    fn ib4_closed_form_is_phi() {
+        let k = Kernel::Ib4;
+        let mut st = 0x2545f4914f6cdd1du64;
+        for n in 0..10_000 {
+            let t = if n < 8 {
+                [0.0, 1.0, -3.0, 7.5, 0.25, -0.5, 41.0, 1e-17][n]
+            } else {
+                st ^= st << 13;
+                st ^= st >> 7;
+                st ^= st << 17;
+                (st >> 11) as f64 / (1u64 << 53) as f64 * 100.0 - 50.0
+            };
+            let (i0, w) = ib4_weights(t);
+            let old = Stencil1::new(&k, t, 1.0);
+            assert_eq!(i0, old.i0, "t {t}");
+            for (m, wm) in w.iter().enumerate() {
+                let p = k.phi((i0 + m as i64) as f64 - t);
+                assert!((wm - p).abs() <= 2e-16, "t {t} m {m}: {wm} vs {p}");
+            }
+            let sum: f64 = w.iter().sum();
+            let even = w[0] + w[2];
+            let sq: f64 = w.iter().map(|v| v * v).sum();
+            assert!((sum - 1.0).abs() < 1e-15 && (even - 0.5).abs() < 1e-15, "t {t}");
+            assert!((sq - 0.375).abs() < 1e-15, "t {t}: {sq}");
+        }
     }
 
     #[test]

@@ -17,7 +17,168 @@ pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
 
 use crate::fluid::FluidBc;
 use bolus_amr::{Geometry, IntVect, PatchLevel};
+use rayon::prelude::*;
 use std::sync::Arc;
+
+/// Nodes grouped by the patch owning their cell ([`IbTransfer::bin_nodes`]), flat: patch `p`
+/// holds entries `offsets[p] .. offsets[p + 1]`. Within a patch the entries are sorted by the
+/// linear index of the node's cell in the patch box (x fastest), ties by node index, so the
+/// nodes of one cell are adjacent and their stencils share cache lines. The order depends only
+/// on the positions, never on the thread count.
+#[derive(Clone, Debug, Default)]
+pub struct NodeBins {
+    /// Node index of each entry.
+    pub nodes: Vec<usize>,
+    /// Position of each entry moved into the domain (see [`IbTransfer::locate`]).
+    pub pos: Vec<[f64; 3]>,
+    /// `num_patches + 1` offsets into `nodes` and `pos`.
+    pub offsets: Vec<usize>,
+}
+
+impl NodeBins {
+    /// The entries of every patch: `(node indices, positions)`.
+    pub fn patches(&self) -> impl Iterator<Item = (&[usize], &[[f64; 3]])> + '_ {
+        self.offsets
+            .windows(2)
+            .map(|w| (&self.nodes[w[0]..w[1]], &self.pos[w[0]..w[1]]))
+    }
+    /// `v` (one entry per binned node) cut into the patches' runs.
+    pub fn split_mut<'a, T>(&self, mut v: &'a mut [T]) -> Vec<&'a mut [T]> {
+        assert_eq!(v.len(), self.nodes.len(), "one entry per binned node");
+        let mut out = Vec::with_capacity(self.offsets.len().saturating_sub(1));
+        for w in self.offsets.windows(2) {
+            let (head, tail) = v.split_at_mut(w[1] - w[0]);
+            out.push(head);
+            v = tail;
+        }
+        out
+    }
+}
+
+/// How a node's 1-D stencils are computed: the first lattice point and the weights
+/// `w[m] = phi((i0 + m - t)/s)/s` of a point at continuous index `t` in direction `e`.
+/// `W` is a fixed-size array where the width is known (scale 1), so the transfer loops unroll.
+pub(crate) trait StencilRule: Sync {
+    type W: AsRef<[f64]> + Copy;
+    fn stencil(&self, t: f64, e: usize) -> (i64, Self::W);
+}
+
+/// `IB_4` at scale 1, closed form ([`kernel::ib4_weights`]).
+pub(crate) struct Ib4Rule;
+
+impl StencilRule for Ib4Rule {
+    type W = [f64; 4];
+    #[inline(always)]
+    fn stencil(&self, t: f64, _e: usize) -> (i64, [f64; 4]) {
+        kernel::ib4_weights(t)
+    }
+}
+
+/// Any kernel at scale 1 whose support `2 w` is `N` points: `i0 = floor(t - w) + 1`, the `N`
+/// points from there (a point at distance `w` gets `phi = 0`).
+pub(crate) struct FixedRule<const N: usize>(pub Kernel);
+
+impl<const N: usize> StencilRule for FixedRule<N> {
+    type W = [f64; N];
+    #[inline(always)]
+    fn stencil(&self, t: f64, _e: usize) -> (i64, [f64; N]) {
+        let i0 = floor_i64(t - self.0.half_width()) + 1;
+        (
+            i0,
+            std::array::from_fn(|m| self.0.phi((i0 + m as i64) as f64 - t)),
+        )
+    }
+}
+
+/// The general case (any scale): [`Stencil1`], with a run-time width.
+pub(crate) struct ScaledRule {
+    pub kernel: Kernel,
+    pub scale: [f64; 3],
+}
+
+impl AsRef<[f64]> for Stencil1 {
+    #[inline]
+    fn as_ref(&self) -> &[f64] {
+        self.weights()
+    }
+}
+
+impl StencilRule for ScaledRule {
+    type W = Stencil1;
+    #[inline]
+    fn stencil(&self, t: f64, e: usize) -> (i64, Stencil1) {
+        let st = Stencil1::new(&self.kernel, t, self.scale[e]);
+        (st.i0, st)
+    }
+}
+
+/// The stencils of a node at `y` (inside the domain) in each direction `e`: `[e][0]` for the
+/// component normal to `e` (`t = (y_e - x0_e)/h_e`, node-centred in `e`), `[e][1]` for the
+/// other two (`t - 1/2`, cell-centred in `e`); `t` in the domain's index space. (Written out
+/// per direction: `array::from_fn` here compiled to a call returning the 240 bytes through
+/// memory.)
+#[inline(always)]
+pub(crate) fn node_stencils<R: StencilRule>(
+    rule: &R,
+    g: &Geometry,
+    y: [f64; 3],
+) -> [[(i64, R::W); 2]; 3] {
+    let dir = |e: usize| {
+        let u = (y[e] - g.prob_lo[e]) / g.dx[e];
+        let lo = g.domain.lo[e] as f64;
+        [rule.stencil(u + lo, e), rule.stencil(u - 0.5 + lo, e)]
+    };
+    [dir(0), dir(1), dir(2)]
+}
+
+/// `floor(t)` as an integer, for `|t| < 2^62`: truncation, then one down for negative
+/// non-integers. (The plain-x86-64 target has no rounding instruction; `f64::floor` is a libm
+/// call there.)
+#[inline(always)]
+pub(crate) fn floor_i64(t: f64) -> i64 {
+    let i = t as i64;
+    i - i64::from((i as f64) > t)
+}
+
+/// Runs `$body` with `$r` bound to the [`StencilRule`] of `$t` (an `IbTransfer`): the
+/// closed-form `IB_4` at scale 1, [`FixedRule`] for the other kernels at scale 1, else
+/// [`ScaledRule`].
+macro_rules! with_rule {
+    ($t:expr, $r:ident => $body:expr) => {{
+        let t: &$crate::ib::IbTransfer = $t;
+        if t.scale == [1.0; 3] {
+            match t.kernel {
+                $crate::ib::Kernel::Ib4 => {
+                    let $r = &$crate::ib::Ib4Rule;
+                    $body
+                }
+                $crate::ib::Kernel::Bspline3 => {
+                    let $r = &$crate::ib::FixedRule::<4>(t.kernel);
+                    $body
+                }
+                $crate::ib::Kernel::Ib3 => {
+                    let $r = &$crate::ib::FixedRule::<3>(t.kernel);
+                    $body
+                }
+                $crate::ib::Kernel::Ib6 => {
+                    let $r = &$crate::ib::FixedRule::<6>(t.kernel);
+                    $body
+                }
+                $crate::ib::Kernel::PiecewiseLinear => {
+                    let $r = &$crate::ib::FixedRule::<2>(t.kernel);
+                    $body
+                }
+            }
+        } else {
+            let $r = &$crate::ib::ScaledRule {
+                kernel: t.kernel,
+                scale: t.scale,
+            };
+            $body
+        }
+    }};
+}
+pub(crate) use with_rule;
 
 /// Spreading and interpolation between Lagrangian nodes and the MAC faces of one level.
 #[derive(Clone, Debug)]
@@ -94,15 +255,58 @@ impl IbTransfer {
         bins
     }
 
-    /// The three 1-D stencils of a node at `x` for points of component `comp` (Face(comp)).
-    #[inline]
-    pub(crate) fn stencils(&self, x: [f64; 3], comp: usize) -> [Stencil1; 3] {
-        let g = &self.level.geom;
-        std::array::from_fn(|e| {
-            let off = if e == comp { 0.0 } else { 0.5 };
-            let t = (x[e] - g.prob_lo[e]) / g.dx[e] - off + g.domain.lo[e] as f64;
-            Stencil1::new(&self.kernel, t, self.scale[e])
-        })
+    /// Every node located once ([`locate`](Self::locate)) and grouped by the patch owning its
+    /// cell, sorted by cell within a patch ([`NodeBins`]).
+    pub fn bin_nodes(&self, xs: &[[f64; 3]]) -> NodeBins {
+        let boxes = self.level.boxes();
+        assert!(
+            xs.len() < u32::MAX as usize,
+            "at most 2^32 - 1 nodes per transfer"
+        );
+        // (patch, cell index in the patch box, position), in node order
+        let located: Vec<(u32, u32, [f64; 3])> = xs
+            .par_iter()
+            .map(|&x| {
+                let (y, c) = self.locate(x);
+                let p = boxes
+                    .iter()
+                    .position(|b| b.contains(c))
+                    .expect("level covers the domain");
+                let b = &boxes[p];
+                let cell = (c[0] - b.lo[0])
+                    + b.len(0) * ((c[1] - b.lo[1]) + b.len(1) * (c[2] - b.lo[2]));
+                (p as u32, cell as u32, y)
+            })
+            .collect();
+        let mut offsets = vec![0usize; boxes.len() + 1];
+        for &(p, _, _) in &located {
+            offsets[p as usize + 1] += 1;
+        }
+        for p in 0..boxes.len() {
+            offsets[p + 1] += offsets[p];
+        }
+        // counting sort by patch (node order kept), then each patch sorted by (cell, node)
+        let mut keys = vec![0u64; xs.len()];
+        let mut next = offsets.clone();
+        for (k, &(p, cell, _)) in located.iter().enumerate() {
+            keys[next[p as usize]] = (u64::from(cell) << 32) | k as u64;
+            next[p as usize] += 1;
+        }
+        let mut runs = Vec::with_capacity(boxes.len());
+        let mut rest = &mut keys[..];
+        for w in offsets.windows(2) {
+            let (head, tail) = rest.split_at_mut(w[1] - w[0]);
+            runs.push(head);
+            rest = tail;
+        }
+        runs.par_iter_mut().for_each(|r| r.sort_unstable());
+        let nodes: Vec<usize> = keys.iter().map(|&key| (key & 0xffff_ffff) as usize).collect();
+        let pos = nodes.iter().map(|&k| located[k].2).collect();
+        NodeBins {
+            nodes,
+            pos,
+            offsets,
+        }
     }
 }
 

@@ -7,9 +7,9 @@ use crate::fiber::SpringLaw;
 use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
 use crate::ib::{stiffness_dt, IbIntegrator, IbTimers, Kernel};
 use crate::model::{generate_tube, tube_structure, TubeSpec, TubeStructureOptions};
-use bolus_amr::{Geometry, PatchLevel};
+use bolus_amr::{Centring, Geometry, LevelData, PatchLevel};
 use serde_json::{json, Value};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Deformed inner radius of the pre-dilated start: the paper's U(r_i) of T = 0.2, dilation
 /// level 2 (Table 1).
@@ -131,6 +131,90 @@ pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
         spread_ns_per_node: per_node(&|t| (t.spread, t.spread_calls)),
         interp_ns_per_node: per_node(&|t| (t.interp, t.interp_calls)),
     })
+}
+
+/// Spreading and interpolation alone, at the tube's nodes after one step (with that step's
+/// forces and velocity), ns per node per call, (min, median) over repeats.
+pub(super) struct TransferBench {
+    pub(super) nodes: usize,
+    /// `spread(xs, ..)` and `interpolate(u, xs)`, binning included.
+    pub(super) spread: (f64, f64),
+    pub(super) interp: (f64, f64),
+    /// The parts: `bin_nodes`, `spread_binned`, `interpolate_binned`.
+    pub(super) bin: (f64, f64),
+    pub(super) spread_binned: (f64, f64),
+    pub(super) interp_binned: (f64, f64),
+}
+
+pub(super) fn ib_transfer(quick: bool) -> anyhow::Result<TransferBench> {
+    let (mut ib, dt) = dilation_tube()?;
+    ib.step(dt)?;
+    let reps = if quick { 5 } else { 15 };
+    let xs = ib.x.clone();
+    let fs = ib.core.forces().to_vec();
+    let mut g = [0, 1, 2].map(|d| LevelData::new(&ib.fluid.level, Centring::Face(d), 0));
+    let n = xs.len() as f64;
+    let time = |f: &mut dyn FnMut()| {
+        f();
+        let v = (0..reps)
+            .map(|_| {
+                let t0 = Instant::now();
+                f();
+                t0.elapsed().as_secs_f64() * 1e9 / n
+            })
+            .collect();
+        min_med(v)
+    };
+    let tr = &ib.transfer;
+    let u = &ib.fluid.u;
+    let spread = time(&mut || tr.spread(&xs, &fs, &mut g));
+    let interp = time(&mut || {
+        std::hint::black_box(tr.interpolate(u, &xs));
+    });
+    let bins = tr.bin_nodes(&xs);
+    let bin = time(&mut || {
+        std::hint::black_box(tr.bin_nodes(&xs));
+    });
+    let spread_binned = time(&mut || tr.spread_binned(&bins, &fs, &mut g));
+    let interp_binned = time(&mut || {
+        std::hint::black_box(tr.interpolate_binned(u, &bins));
+    });
+    Ok(TransferBench {
+        nodes: xs.len(),
+        spread,
+        interp,
+        bin,
+        spread_binned,
+        interp_binned,
+    })
+}
+
+impl TransferBench {
+    pub(super) fn json(&self, threads: usize) -> Value {
+        let f = |(lo, med): (f64, f64)| json!({"ns_per_node": lo, "ns_per_node_median": med});
+        json!({
+            "threads": threads,
+            "nodes": self.nodes,
+            "spread": f(self.spread),
+            "interpolate": f(self.interp),
+            "bin_nodes": f(self.bin),
+            "spread_binned": f(self.spread_binned),
+            "interpolate_binned": f(self.interp_binned),
+        })
+    }
+
+    pub(super) fn print(&self, threads: usize) {
+        let f = |(lo, med): (f64, f64)| format!("{lo:.1} (median {med:.1})");
+        println!(
+            "transfer dilation T=0.2 N=40 ({} nodes) threads {threads}: ns/node/call spread {}, interpolate {}; of which bin_nodes {}, spread_binned {}, interpolate_binned {}",
+            self.nodes,
+            f(self.spread),
+            f(self.interp),
+            f(self.bin),
+            f(self.spread_binned),
+            f(self.interp_binned)
+        );
+    }
 }
 
 impl IbBench {

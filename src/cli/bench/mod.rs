@@ -45,7 +45,8 @@ pub struct BenchArgs {
     /// Grid sizes n (n^3 cells); default 64,128 (quick: 32,64).
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<i64>,
-    /// Only these parts: vcycle, split, step, ib, triad, memory (comma separated; default all).
+    /// Only these parts: vcycle, split, step, ib, transfer, triad,
+    /// memory (comma separated; default all).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Triad array size in MiB (each of the three arrays); default 256 (quick: 64).
@@ -194,6 +195,18 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
             v.push(r.json(t));
         }
         out.insert("ib".into(), Value::Array(v));
+    }
+    if wants(a, "transfer") {
+        let mut v = Vec::new();
+        for &t in &a.threads {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            let r = pool.install(|| ib::ib_transfer(a.quick))?;
+            if text {
+                r.print(t);
+            }
+            v.push(r.json(t));
+        }
+        out.insert("transfer".into(), Value::Array(v));
     }
     if wants(a, "memory") {
         let n = if a.quick { 64 } else { 128 };
