@@ -79,25 +79,77 @@ pub struct IbGhostFill<'a> {
     pub comp: usize,
 }
 
+/// The rule of [`ghost_rule`] for the plane `q[n] = qn` beyond `side`, as offsets in `a`'s
+/// storage: every ghost of the plane reads the same points along `n` (its sources differ from
+/// it only in the `n` coordinate), so `v(i) = sum_t c_t v(i + off_t)` for each of its points.
+fn plane_rule(
+    a: &FArray,
+    bc: &FluidBc,
+    comp: usize,
+    side: Side,
+    q: IntVect,
+    dom: &IBox,
+) -> ([(isize, f64); 2], usize) {
+    let n = side.dir;
+    let stride = a.strides()[n] as isize;
+    let (src, cnt) = ghost_rule(bc, comp, side, q, dom);
+    (
+        src.map(|(s, c)| ((s[n] - q[n]) as isize * stride, c)),
+        cnt,
+    )
+}
+
+/// Calls `f(data, i)` with the storage index `i` of every point of `plane` (a box in `a`'s
+/// `gbox`), x fastest.
+#[inline]
+fn for_plane_points(a: &mut FArray, plane: &IBox, mut f: impl FnMut(&mut [f64], usize)) {
+    let nx = plane.len(0) as usize;
+    let [_, sy, sz] = a.strides();
+    let i0 = a.idx(plane.lo[0], plane.lo[1], plane.lo[2]);
+    let data = a.data_mut();
+    for k in 0..plane.len(2) as usize {
+        for j in 0..plane.len(1) as usize {
+            let row = i0 + j * sy + k * sz;
+            for i in row..row + nx {
+                f(data, i);
+            }
+        }
+    }
+}
+
 impl BoundaryFill for IbGhostFill<'_> {
+    /// Plane by plane along the side's normal: the rule is computed once per plane and applied
+    /// to its points by storage offsets (the same values as [`ghost_rule`] point by point).
     fn fill(&self, _p: usize, a: &mut FArray, region: &IBox, side: Side, g: &Geometry) {
         let dom = g.domain.convert(Centring::Face(self.comp));
         let r = region.intersect(a.gbox());
-        for q in r.iter() {
-            let (src, n) = ghost_rule(self.bc, self.comp, side, q, &dom);
-            let mut v = 0.0;
-            for (s, c) in &src[..n] {
-                v += c * a.data()[a.at(*s)];
-            }
-            let i = a.at(q);
-            a.data_mut()[i] = v;
+        if r.is_empty() {
+            return;
+        }
+        let n = side.dir;
+        for qn in r.lo[n]..=r.hi[n] {
+            let mut plane = r;
+            plane.lo[n] = qn;
+            plane.hi[n] = qn;
+            let (terms, cnt) = plane_rule(a, self.bc, self.comp, side, plane.lo, &dom);
+            let terms = &terms[..cnt];
+            for_plane_points(a, &plane, |data, i| {
+                let mut v = 0.0;
+                for &(off, c) in terms {
+                    v += c * data[(i as isize + off) as usize];
+                }
+                data[i] = v;
+            });
         }
     }
 }
 
 /// The transpose of [`IbGhostFill`] applied through `fill_boundary` on one patch array: sides
 /// in the reverse order (z high, z low, ..., x low), each ghost's value added to its sources
-/// with the rule's coefficients, then cleared.
+/// with the rule's coefficients, then cleared. Plane by plane along each side's normal, with
+/// the planes in increasing order: every source receives its contributions in the order of the
+/// point-by-point loop (ghosts of one column, increasing along the normal), so the sums are
+/// the same bit for bit.
 pub fn transpose_boundary(a: &mut FArray, bc: &FluidBc, comp: usize, g: &Geometry) {
     let dom = g.domain.convert(Centring::Face(comp));
     for d in (0..3).rev() {
@@ -110,18 +162,21 @@ pub fn transpose_boundary(a: &mut FArray, bc: &FluidBc, comp: usize, g: &Geometr
             if r.is_empty() {
                 continue;
             }
-            for q in r.iter() {
-                let iq = a.at(q);
-                let v = a.data()[iq];
-                if v == 0.0 {
-                    continue;
-                }
-                let (src, n) = ghost_rule(bc, comp, side, q, &dom);
-                for (s, c) in &src[..n] {
-                    let is = a.at(*s);
-                    a.data_mut()[is] += c * v;
-                }
-                a.data_mut()[iq] = 0.0;
+            for qn in r.lo[d]..=r.hi[d] {
+                let mut plane = r;
+                plane.lo[d] = qn;
+                plane.hi[d] = qn;
+                let (terms, cnt) = plane_rule(a, bc, comp, side, plane.lo, &dom);
+                let terms = &terms[..cnt];
+                for_plane_points(a, &plane, |data, iq| {
+                    let v = data[iq];
+                    if v != 0.0 {
+                        for &(off, c) in terms {
+                            data[(iq as isize + off) as usize] += c * v;
+                        }
+                        data[iq] = 0.0;
+                    }
+                });
             }
         }
     }

@@ -263,21 +263,30 @@ impl IbTransfer {
             xs.len() < u32::MAX as usize,
             "at most 2^32 - 1 nodes per transfer"
         );
-        // (patch, cell index in the patch box, position), in node order
-        let located: Vec<(u32, u32, [f64; 3])> = xs
-            .par_iter()
-            .map(|&x| {
-                let (y, c) = self.locate(x);
-                let p = boxes
-                    .iter()
-                    .position(|b| b.contains(c))
-                    .expect("level covers the domain");
-                let b = &boxes[p];
-                let cell = (c[0] - b.lo[0])
-                    + b.len(0) * ((c[1] - b.lo[1]) + b.len(1) * (c[2] - b.lo[2]));
-                (p as u32, cell as u32, y)
-            })
-            .collect();
+        // (patch, cell index in the patch box, position), in node order; consecutive nodes
+        // are mostly in one patch, so each chunk tries the last patch found first
+        let loc = Locator::new(&self.level.geom);
+        let mut located: Vec<(u32, u32, [f64; 3])> = vec![(0, 0, [0.0; 3]); xs.len()];
+        located
+            .par_chunks_mut(4096)
+            .zip(xs.par_chunks(4096))
+            .for_each(|(out, xs)| {
+                let mut p = 0;
+                for (o, &x) in out.iter_mut().zip(xs) {
+                    let (y, c) = loc.locate(x);
+                    if !boxes[p].contains(c) {
+                        p = boxes
+                            .iter()
+                            .position(|b| b.contains(c))
+                            .expect("level covers the domain");
+                    }
+                    let b = &boxes[p];
+                    let cell = (c[0] - b.lo[0])
+                        + (b.hi[0] - b.lo[0] + 1)
+                            * ((c[1] - b.lo[1]) + (b.hi[1] - b.lo[1] + 1) * (c[2] - b.lo[2]));
+                    *o = (p as u32, cell as u32, y);
+                }
+            });
         let mut offsets = vec![0usize; boxes.len() + 1];
         for &(p, _, _) in &located {
             offsets[p as usize + 1] += 1;
@@ -312,26 +321,59 @@ impl IbTransfer {
 
 /// See [`IbTransfer::locate`].
 pub fn locate(g: &Geometry, x: [f64; 3]) -> ([f64; 3], IntVect) {
-    let hi = g.prob_hi();
-    let mut y = x;
-    let mut c = IntVect::ZERO;
-    for d in 0..3 {
-        let len = hi[d] - g.prob_lo[d];
-        if g.periodic[d] {
-            y[d] = g.prob_lo[d] + (x[d] - g.prob_lo[d]).rem_euclid(len);
-            if y[d] >= hi[d] {
-                y[d] = g.prob_lo[d];
-            }
-        } else {
-            let tol = 1e-10 * len;
-            assert!(
-                x[d] >= g.prob_lo[d] - tol && x[d] <= hi[d] + tol,
-                "IB node {x:?} outside the domain in direction {d}"
-            );
-            y[d] = x[d].clamp(g.prob_lo[d], hi[d]);
+    Locator::new(g).locate(x)
+}
+
+/// [`locate`] with the geometry's constants computed once (for loops over many nodes).
+#[derive(Clone, Copy, Debug)]
+pub struct Locator {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    len: [f64; 3],
+    dx: [f64; 3],
+    periodic: [bool; 3],
+    dom_lo: [i64; 3],
+    n: [i64; 3],
+}
+
+impl Locator {
+    pub fn new(g: &Geometry) -> Self {
+        let hi = g.prob_hi();
+        Locator {
+            lo: g.prob_lo,
+            hi,
+            len: std::array::from_fn(|d| hi[d] - g.prob_lo[d]),
+            dx: g.dx,
+            periodic: g.periodic,
+            dom_lo: g.domain.lo.0,
+            n: std::array::from_fn(|d| g.domain.len(d)),
         }
-        let i = ((y[d] - g.prob_lo[d]) / g.dx[d]).floor() as i64;
-        c[d] = g.domain.lo[d] + i.clamp(0, g.domain.len(d) - 1);
     }
-    (y, c)
+
+    /// See [`IbTransfer::locate`].
+    #[inline]
+    pub fn locate(&self, x: [f64; 3]) -> ([f64; 3], IntVect) {
+        let mut y = x;
+        let mut c = IntVect::ZERO;
+        for d in 0..3 {
+            let (lo, hi) = (self.lo[d], self.hi[d]);
+            if self.periodic[d] {
+                y[d] = lo + (x[d] - lo).rem_euclid(self.len[d]);
+                if y[d] >= hi {
+                    y[d] = lo;
+                }
+            } else {
+                let tol = 1e-10 * self.len[d];
+                assert!(
+                    x[d] >= lo - tol && x[d] <= hi + tol,
+                    "IB node {x:?} outside the domain in direction {d}"
+                );
+                y[d] = x[d].clamp(lo, hi);
+            }
+            // y >= lo, so truncation is the floor
+            let i = ((y[d] - lo) / self.dx[d]) as i64;
+            c[d] = self.dom_lo[d] + i.clamp(0, self.n[d] - 1);
+        }
+        (y, c)
+    }
 }
