@@ -3,10 +3,11 @@
 
 use bolus::fluid::bc::VelocityGhosts;
 use bolus::fluid::FluidBc;
-use bolus::ib::boundary::{zero_dirichlet_planes, IbGhostFill};
+use bolus::ib::boundary::{ghost_rule, transpose_boundary, zero_dirichlet_planes, IbGhostFill};
 use bolus::ib::{DeltaKernel, IbTransfer, Kernel, ALL_KERNELS};
 use bolus::verify::{self, kernels};
 use bolus_amr::geom::Centring;
+use bolus_amr::ghost::{outside_region, Side};
 use bolus_amr::{Geometry, LevelData, PatchLevel};
 
 #[test]
@@ -138,30 +139,131 @@ fn normal_force_on_wall_node_is_dropped() {
     }
 }
 
-/// Throughput on 32^3 cells, 8 patches, 20 000 nodes (`cargo test --release -- --ignored`).
+/// The plane-by-plane boundary fill of interpolation gives, bit for bit, the point-by-point
+/// rule (`ghost_rule` at every ghost, x, y, z in turn over the full extent of the others), and
+/// its transpose the point-by-point transpose, on every kind of side.
 #[test]
-#[ignore]
-fn timing_32_cubed() {
-    let bc = FluidBc::all_walls();
-    let geom = Geometry::new([32; 3], [0.0; 3], [1.0; 3], [false; 3]);
-    let level = PatchLevel::chopped(geom.clone(), [16; 3], 8);
-    let (xs, fs) = kernels::random_nodes(&geom, 20_000, 3);
-    for k in [Kernel::Ib4, Kernel::Ib6] {
-        let ib = IbTransfer::new(level.clone(), bc.clone(), k);
-        let mut g: [LevelData; 3] =
-            std::array::from_fn(|d| LevelData::new(&level, Centring::Face(d), 1));
-        let t0 = std::time::Instant::now();
-        ib.spread(&xs, &fs, &mut g);
-        let t1 = std::time::Instant::now();
-        let u = ib.interpolate(&g, &xs);
-        let t2 = std::time::Instant::now();
-        eprintln!(
-            "{}: {} nodes, spread {:.1} ms, interpolate {:.1} ms ({})",
-            k.name(),
-            xs.len(),
-            (t1 - t0).as_secs_f64() * 1e3,
-            (t2 - t1).as_secs_f64() * 1e3,
-            u.len()
-        );
+fn plane_boundary_fill_matches_pointwise_rule() {
+    let bc = kernels::mixed_bc();
+    let level = kernels::mixed_level(true);
+    let g = &level.geom;
+    for comp in 0..3 {
+        let dom = g.domain.convert(Centring::Face(comp));
+        let mut a = LevelData::new(&level, Centring::Face(comp), 3);
+        kernels_fill(&mut a, 7 + comp as u64);
+        let mut b = a.clone();
+        a.fill_boundary(&IbGhostFill { bc: &bc, comp });
+        // the reference, point by point
+        for arr in b.arrays_mut() {
+            for d in 0..3 {
+                if g.periodic[d] {
+                    continue;
+                }
+                for high in [false, true] {
+                    let side = Side { dir: d, high };
+                    let r = outside_region(arr.gbox(), &dom, side).intersect(arr.gbox());
+                    for q in r.iter() {
+                        let (src, n) = ghost_rule(&bc, comp, side, q, &dom);
+                        let mut v = 0.0;
+                        for (sp, c) in &src[..n] {
+                            v += c * arr.data()[arr.at(*sp)];
+                        }
+                        let i = arr.at(q);
+                        arr.data_mut()[i] = v;
+                    }
+                }
+            }
+        }
+        for (pa, pb) in a.arrays().iter().zip(b.arrays()) {
+            assert!(
+                pa.data()
+                    .iter()
+                    .zip(pb.data())
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "fill, comp {comp}"
+            );
+        }
+        // the transpose on random data with ghosts
+        let mut a = LevelData::new(&level, Centring::Face(comp), 3);
+        bolus::verify::multigrid::random_fill(&mut a, 99 + comp as u64);
+        let mut b = a.clone();
+        for arr in a.arrays_mut() {
+            transpose_boundary(arr, &bc, comp, g);
+        }
+        for arr in b.arrays_mut() {
+            for d in (0..3).rev() {
+                if g.periodic[d] {
+                    continue;
+                }
+                for high in [true, false] {
+                    let side = Side { dir: d, high };
+                    let r = outside_region(arr.gbox(), &dom, side).intersect(arr.gbox());
+                    for q in r.iter() {
+                        let iq = arr.at(q);
+                        let v = arr.data()[iq];
+                        if v == 0.0 {
+                            continue;
+                        }
+                        let (src, n) = ghost_rule(&bc, comp, side, q, &dom);
+                        for (sp, c) in &src[..n] {
+                            let is = arr.at(*sp);
+                            arr.data_mut()[is] += c * v;
+                        }
+                        arr.data_mut()[iq] = 0.0;
+                    }
+                }
+            }
+        }
+        for (pa, pb) in a.arrays().iter().zip(b.arrays()) {
+            assert!(
+                pa.data()
+                    .iter()
+                    .zip(pb.data())
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "transpose, comp {comp}"
+            );
+        }
     }
+}
+
+/// `bin_nodes`: every node once, in the patch owning its cell, at its located position, sorted
+/// by (cell, node) within the patch; `spread`/`interpolate` equal their binned forms.
+#[test]
+fn bins_cover_every_node_sorted_by_cell() {
+    let bc = kernels::mixed_bc();
+    let level = kernels::mixed_level(true);
+    let ib = IbTransfer::new(level.clone(), bc, Kernel::Ib4);
+    let (xs, fs) = kernels::random_nodes(&level.geom, 3000, 5);
+    let bins = ib.bin_nodes(&xs);
+    assert_eq!(bins.offsets.len(), level.num_patches() + 1);
+    let mut seen = vec![false; xs.len()];
+    for (p, (nodes, pos)) in bins.patches().enumerate() {
+        let b = level.boxes()[p];
+        let mut last = None;
+        for (&k, y) in nodes.iter().zip(pos) {
+            assert!(!seen[k], "node {k} twice");
+            seen[k] = true;
+            let (yl, c) = ib.locate(xs[k]);
+            assert_eq!(*y, yl);
+            assert!(b.contains(c), "node {k} in patch {p}");
+            let cell =
+                (c[0] - b.lo[0]) + b.len(0) * ((c[1] - b.lo[1]) + b.len(1) * (c[2] - b.lo[2]));
+            if let Some(l) = last {
+                assert!((cell, k) > l, "not sorted");
+            }
+            last = Some((cell, k));
+        }
+    }
+    assert!(seen.iter().all(|&s| s));
+    let mut g1: [LevelData; 3] =
+        std::array::from_fn(|d| LevelData::new(&level, Centring::Face(d), 1));
+    let mut g2 = g1.clone();
+    ib.spread(&xs, &fs, &mut g1);
+    ib.spread_binned(&bins, &fs, &mut g2);
+    for d in 0..3 {
+        for (a, b) in g1[d].arrays().iter().zip(g2[d].arrays()) {
+            assert_eq!(a.data(), b.data());
+        }
+    }
+    assert_eq!(ib.interpolate(&g1, &xs), ib.interpolate_binned(&g1, &bins));
 }

@@ -93,10 +93,7 @@ fn plane_rule(
     let n = side.dir;
     let stride = a.strides()[n] as isize;
     let (src, cnt) = ghost_rule(bc, comp, side, q, dom);
-    (
-        src.map(|(s, c)| ((s[n] - q[n]) as isize * stride, c)),
-        cnt,
-    )
+    (src.map(|(s, c)| ((s[n] - q[n]) as isize * stride, c)), cnt)
 }
 
 /// Calls `f(data, i)` with the storage index `i` of every point of `plane` (a box in `a`'s

@@ -32,21 +32,29 @@ pub struct IbStepStats {
 }
 
 /// Wall time of [`IbIntegrator::step`] by phase, accumulated over the steps since the last
-/// [`reset`](IbTimers::reset). `total = force + spread + fluid + interp + other`, where
+/// [`reset`](IbTimers::reset). `total = force + bin + spread + fluid + interp + other`, where
 /// `other` (the remainder: node updates, clamping, copies of `u`, statistics and checks) is
 /// computed, not timed. Timing costs two `Instant::now()` per phase (tens of ns per step).
+///
+/// A step bins its nodes twice ([`IbTransfer::bin_nodes`](super::IbTransfer::bin_nodes), at
+/// `X^n` and at `X^{n+1/2}`); the spread and the two interpolations at `X^{n+1/2}` share one
+/// binning, so `spread` and `interp` exclude it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct IbTimers {
     /// Steps timed.
     pub steps: u64,
     /// `ForceCore::compute`.
     pub force: Duration,
-    /// `IbTransfer::spread` (one call per step).
+    /// `IbTransfer::bin_nodes` (two calls per step).
+    pub bin: Duration,
+    /// `IbTransfer::spread_binned` (one call per step).
     pub spread: Duration,
     /// `NavierStokes::step`.
     pub fluid: Duration,
-    /// The three `IbTransfer::interpolate` calls of a step.
+    /// The three `IbTransfer::interpolate_binned` calls of a step.
     pub interp: Duration,
+    /// Binnings timed (`2 steps`).
+    pub bin_calls: u64,
     /// Spread calls timed (`steps`).
     pub spread_calls: u64,
     /// Interpolate calls timed (`3 steps`).
@@ -60,10 +68,10 @@ impl IbTimers {
     pub fn reset(&mut self) {
         *self = IbTimers::default();
     }
-    /// `total - force - spread - fluid - interp` (zero if the parts exceed the total).
+    /// `total - force - bin - spread - fluid - interp` (zero if the parts exceed the total).
     pub fn other(&self) -> Duration {
         self.total
-            .saturating_sub(self.force + self.spread + self.fluid + self.interp)
+            .saturating_sub(self.force + self.bin + self.spread + self.fluid + self.interp)
     }
 }
 
@@ -122,7 +130,10 @@ impl IbIntegrator {
         // 1. X^{n+1/2} = X^n + dt/2 J[X^n] u^n
         let xn_in = self.inside(xn)?;
         let t0 = Instant::now();
-        let un = self.transfer.interpolate(&self.fluid.u, &xn_in);
+        let bins_n = self.transfer.bin_nodes(&xn_in);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
+        let un = self.transfer.interpolate_binned(&self.fluid.u, &bins_n);
         tm.interp += t0.elapsed();
         let xh = axpy(xn, 0.5 * dt, &un);
         // 2. F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}), g = S[X^{n+1/2}] F^{n+1/2}
@@ -135,7 +146,10 @@ impl IbIntegrator {
         tm.force += t0.elapsed();
         let f = self.core.forces();
         let t0 = Instant::now();
-        self.transfer.spread(&xh_in, f, &mut self.g);
+        let bins_h = self.transfer.bin_nodes(&xh_in);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
+        self.transfer.spread_binned(&bins_h, f, &mut self.g);
         tm.spread += t0.elapsed();
         // 3. the fluid step with g
         let u_old = self.fluid.u.clone();
@@ -144,9 +158,10 @@ impl IbIntegrator {
         tm.fluid += t0.elapsed();
         // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
         let t0 = Instant::now();
-        let u0 = self.transfer.interpolate(&u_old, &xh_in);
-        let u1 = self.transfer.interpolate(&self.fluid.u, &xh_in);
+        let u0 = self.transfer.interpolate_binned(&u_old, &bins_h);
+        let u1 = self.transfer.interpolate_binned(&self.fluid.u, &bins_h);
         tm.interp += t0.elapsed();
+        tm.bin_calls += 2;
         tm.spread_calls += 1;
         tm.interp_calls += 3;
         let ubar: Vec<[f64; 3]> = u0.iter().zip(&u1).map(|(a, b)| avg(a, b)).collect();

@@ -258,7 +258,10 @@ mod tests {
             let sum: f64 = w.iter().sum();
             let even = w[0] + w[2];
             let sq: f64 = w.iter().map(|v| v * v).sum();
-            assert!((sum - 1.0).abs() < 1e-15 && (even - 0.5).abs() < 1e-15, "t {t}");
+            assert!(
+                (sum - 1.0).abs() < 1e-15 && (even - 0.5).abs() < 1e-15,
+                "t {t}"
+            );
             assert!((sq - 0.375).abs() < 1e-15, "t {t}: {sq}");
         }
     }

@@ -240,21 +240,6 @@ impl IbTransfer {
         locate(&self.level.geom, x)
     }
 
-    /// For every patch, the indices of the nodes in its cells, in increasing order.
-    pub fn bin(&self, xs: &[[f64; 3]]) -> Vec<Vec<usize>> {
-        let boxes = self.level.boxes();
-        let mut bins = vec![Vec::new(); boxes.len()];
-        for (k, x) in xs.iter().enumerate() {
-            let (_, c) = self.locate(*x);
-            let p = boxes
-                .iter()
-                .position(|b| b.contains(c))
-                .expect("level covers the domain");
-            bins[p].push(k);
-        }
-        bins
-    }
-
     /// Every node located once ([`locate`](Self::locate)) and grouped by the patch owning its
     /// cell, sorted by cell within a patch ([`NodeBins`]).
     pub fn bin_nodes(&self, xs: &[[f64; 3]]) -> NodeBins {
@@ -309,7 +294,10 @@ impl IbTransfer {
             rest = tail;
         }
         runs.par_iter_mut().for_each(|r| r.sort_unstable());
-        let nodes: Vec<usize> = keys.iter().map(|&key| (key & 0xffff_ffff) as usize).collect();
+        let nodes: Vec<usize> = keys
+            .iter()
+            .map(|&key| (key & 0xffff_ffff) as usize)
+            .collect();
         let pos = nodes.iter().map(|&k| located[k].2).collect();
         NodeBins {
             nodes,

@@ -31,6 +31,7 @@ impl IbTransfer {
     /// [`spread`](Self::spread) with the nodes already binned (`bins` from
     /// [`bin_nodes`](Self::bin_nodes) of the same positions; `fs` indexed by node).
     pub fn spread_binned(&self, bins: &NodeBins, fs: &[[f64; 3]], g: &mut [LevelData; 3]) {
+        assert_eq!(fs.len(), bins.nodes.len(), "one force per binned node");
         let geom = &self.level.geom;
         for (comp, gd) in g.iter().enumerate() {
             assert_eq!(

@@ -73,12 +73,14 @@ pub(super) struct IbBench {
     pub(super) patches: usize,
     pub(super) dt: f64,
     pub(super) steps: usize,
-    /// `(name, min ms, median ms)` per step: total, force, spread, fluid, interp (3 calls),
-    /// other.
+    /// `(name, min ms, median ms)` per step: total, force, bin (2 calls), spread, fluid,
+    /// interp (3 calls), other.
     pub(super) phases: Vec<(&'static str, f64, f64)>,
-    /// ns per node per call, (min, median) over steps.
+    /// ns per node per call, (min, median) over steps: spread and interpolation of binned
+    /// nodes, and one binning.
     pub(super) spread_ns_per_node: (f64, f64),
     pub(super) interp_ns_per_node: (f64, f64),
+    pub(super) bin_ns_per_node: (f64, f64),
 }
 
 /// Build [`dilation_tube`], take `warm` steps (the fluid's first step is special), then time
@@ -106,6 +108,7 @@ pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
     let phases = vec![
         phase("total", &|t| t.total),
         phase("force", &|t| t.force),
+        phase("bin", &|t| t.bin),
         phase("spread", &|t| t.spread),
         phase("fluid", &|t| t.fluid),
         phase("interp", &|t| t.interp),
@@ -130,6 +133,7 @@ pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
         phases,
         spread_ns_per_node: per_node(&|t| (t.spread, t.spread_calls)),
         interp_ns_per_node: per_node(&|t| (t.interp, t.interp_calls)),
+        bin_ns_per_node: per_node(&|t| (t.bin, t.bin_calls)),
     })
 }
 
@@ -237,6 +241,8 @@ impl IbBench {
             "spread_ns_per_node_median": self.spread_ns_per_node.1,
             "interp_ns_per_node": self.interp_ns_per_node.0,
             "interp_ns_per_node_median": self.interp_ns_per_node.1,
+            "bin_ns_per_node": self.bin_ns_per_node.0,
+            "bin_ns_per_node_median": self.bin_ns_per_node.1,
         })
     }
 
@@ -256,11 +262,13 @@ impl IbBench {
             parts.join(", ")
         );
         println!(
-            "  ns/node/call threads {threads}: spread {:.1} (median {:.1}), interpolate {:.1} (median {:.1}); target <= 250 on 1 thread",
+            "  ns/node/call threads {threads}: spread {:.1} (median {:.1}), interpolate {:.1} (median {:.1}), binning {:.1} (median {:.1}; 2 per step, shared by the spread and 2 of the 3 interpolations); target <= 250 on 1 thread",
             self.spread_ns_per_node.0,
             self.spread_ns_per_node.1,
             self.interp_ns_per_node.0,
-            self.interp_ns_per_node.1
+            self.interp_ns_per_node.1,
+            self.bin_ns_per_node.0,
+            self.bin_ns_per_node.1
         );
     }
 }
