@@ -12,6 +12,7 @@ use crate::fiber::{ForceCore, RestLength, Structure};
 use crate::fluid::{NavierStokes, StepStats};
 use anyhow::Context;
 use bolus_amr::{Centring, LevelData};
+use std::time::{Duration, Instant};
 
 /// What one IB step did.
 #[derive(Clone, Debug, Default)]
@@ -28,6 +29,50 @@ pub struct IbStepStats {
     pub node_cfl: f64,
     /// The fluid step's own statistics.
     pub fluid: StepStats,
+}
+
+/// Wall time of [`IbIntegrator::step`] by phase, accumulated over the steps since the last
+/// [`reset`](IbTimers::reset). `total = force + bin + spread + fluid + interp + other`, where
+/// `other` (the remainder: node updates, clamping, copies of `u`, statistics and checks) is
+/// computed, not timed. Timing costs two `Instant::now()` per phase (tens of ns per step).
+///
+/// A step bins its nodes twice ([`IbTransfer::bin_nodes`](super::IbTransfer::bin_nodes), at
+/// `X^n` and at `X^{n+1/2}`); the spread and the two interpolations at `X^{n+1/2}` share one
+/// binning, so `spread` and `interp` exclude it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IbTimers {
+    /// Steps timed.
+    pub steps: u64,
+    /// `ForceCore::compute`.
+    pub force: Duration,
+    /// `IbTransfer::bin_nodes` (two calls per step).
+    pub bin: Duration,
+    /// `IbTransfer::spread_binned` (one call per step).
+    pub spread: Duration,
+    /// `NavierStokes::step`.
+    pub fluid: Duration,
+    /// The three `IbTransfer::interpolate_binned` calls of a step.
+    pub interp: Duration,
+    /// Binnings timed (`2 steps`).
+    pub bin_calls: u64,
+    /// Spread calls timed (`steps`).
+    pub spread_calls: u64,
+    /// Interpolate calls timed (`3 steps`).
+    pub interp_calls: u64,
+    /// Whole steps.
+    pub total: Duration,
+}
+
+impl IbTimers {
+    /// Zero every accumulator.
+    pub fn reset(&mut self) {
+        *self = IbTimers::default();
+    }
+    /// `total - force - bin - spread - fluid - interp` (zero if the parts exceed the total).
+    pub fn other(&self) -> Duration {
+        self.total
+            .saturating_sub(self.force + self.bin + self.spread + self.fluid + self.interp)
+    }
 }
 
 /// Why an IB step (or the construction of an integrator) stopped.
@@ -87,6 +132,8 @@ pub struct IbIntegrator {
     pub laws: Vec<Box<dyn RestLength>>,
     /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
     pub last_finite: (f64, f64),
+    /// Wall time per phase of [`step`](Self::step), accumulated; reset it freely.
+    pub timers: IbTimers,
     /// How far a node may lie outside a non-periodic side, in cells of that direction: within
     /// it the node is clamped onto the side for the transfer, beyond it the step fails with
     /// [`IbError::NodeOutside`].
@@ -121,6 +168,7 @@ impl IbIntegrator {
             step: 0,
             laws: Vec::new(),
             last_finite: (0.0, 0.0),
+            timers: IbTimers::default(),
             node_tolerance,
             fluid,
             transfer,
@@ -132,26 +180,48 @@ impl IbIntegrator {
         Ok(it)
     }
 
-    /// One midpoint step of length `dt`.
+    /// One midpoint step of length `dt`; its phases are added to [`timers`](Self::timers).
     pub fn step(&mut self, dt: f64) -> anyhow::Result<IbStepStats> {
+        let t_step = Instant::now();
+        let mut tm = self.timers;
         let (t, xn) = (self.time, &self.x);
         // 1. X^{n+1/2} = X^n + dt/2 J[X^n] u^n
-        let un = self.transfer.interpolate(&self.fluid.u, &self.inside(xn)?);
+        let xn_in = self.inside(xn)?;
+        let t0 = Instant::now();
+        let bins_n = self.transfer.bin_nodes(&xn_in);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
+        let un = self.transfer.interpolate_binned(&self.fluid.u, &bins_n);
+        tm.interp += t0.elapsed();
         let xh = axpy(xn, 0.5 * dt, &un);
         // 2. F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}), g = S[X^{n+1/2}] F^{n+1/2}
         let xh_in = self.inside(&xh)?;
         let laws: Vec<&dyn RestLength> = self.laws.iter().map(|l| l.as_ref()).collect();
+        let t0 = Instant::now();
         let energy = self
             .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &laws)?;
+        tm.force += t0.elapsed();
         let f = self.core.forces();
-        self.transfer.spread(&xh_in, f, &mut self.g);
+        let t0 = Instant::now();
+        let bins_h = self.transfer.bin_nodes(&xh_in);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
+        self.transfer.spread_binned(&bins_h, f, &mut self.g);
+        tm.spread += t0.elapsed();
         // 3. the fluid step with g
         let u_old = self.fluid.u.clone();
+        let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&self.g));
+        tm.fluid += t0.elapsed();
         // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
-        let u0 = self.transfer.interpolate(&u_old, &xh_in);
-        let u1 = self.transfer.interpolate(&self.fluid.u, &xh_in);
+        let t0 = Instant::now();
+        let u0 = self.transfer.interpolate_binned(&u_old, &bins_h);
+        let u1 = self.transfer.interpolate_binned(&self.fluid.u, &bins_h);
+        tm.interp += t0.elapsed();
+        tm.bin_calls += 2;
+        tm.spread_calls += 1;
+        tm.interp_calls += 3;
         let ubar: Vec<[f64; 3]> = u0.iter().zip(&u1).map(|(a, b)| avg(a, b)).collect();
         let xnew = axpy(xn, dt, &ubar);
 
@@ -176,9 +246,13 @@ impl IbIntegrator {
         self.x = xnew;
         self.time = t + dt;
         self.step += 1;
-        self.check_finite(&stats)?;
-        self.check_inside(&self.x)?;
-        Ok(stats)
+        let checked = self
+            .check_finite(&stats)
+            .and_then(|()| self.check_inside(&self.x));
+        tm.steps += 1;
+        tm.total += t_step.elapsed();
+        self.timers = tm;
+        checked.map(|()| stats)
     }
 
     /// Non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
