@@ -242,10 +242,28 @@ fn bolus_run_of_the_segment_writes_grid_and_structure_parts() {
     let (header, rows) = history(&out);
     assert_eq!(
         header[8..],
-        ["elastic_energy", "max_node_speed", "node_cfl", "max_force"]
+        [
+            "elastic_energy",
+            "max_node_speed",
+            "node_cfl",
+            "max_force",
+            "lumen_volume",
+            "inflow_volume"
+        ]
     );
     assert_eq!(rows.len(), 3);
+    // the lumen starts as the inscribed 64-gon prism of radius 1.1 over the period 2, and no
+    // volume is injected (no velocity face)
+    let prism = 0.5 * 64.0 * 1.1f64.powi(2) * (2.0 * std::f64::consts::PI / 64.0).sin() * 2.0;
+    assert!(
+        (rows[0][12] - prism).abs() <= 1e-12 * prism,
+        "lumen {:?}",
+        rows[0]
+    );
     for r in &rows {
+        assert_eq!(r[13], 0.0, "inflow {r:?}");
+        // a pre-dilated segment near equilibrium keeps its lumen to IB leakage, far below 1 %
+        assert!((r[12] - prism).abs() <= 1e-2 * prism, "lumen {r:?}");
         // the pre-dilated tube's hoop energy, nearly at equilibrium
         assert!(r[8] > 400.0 && r[8] < 500.0, "energy {r:?}");
         assert!(r[11] > 0.0, "max force {r:?}");

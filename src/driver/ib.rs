@@ -2,7 +2,7 @@
 //! the run behind `bolus run` for it ([`ib_run`]), which uses the shared loop of the fluid runs
 //! and adds the structure's `.vtp` output and IB history columns.
 
-use super::output::{HistoryRow, IbColumns, RunOutput};
+use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
 use super::{run_loop, RunSummary, Simulation, StepFailure, StepReport, StructureSummary};
 use crate::fiber::{image_near, spring_tension, RestLength};
 use crate::fluid::NavierStokes;
@@ -10,7 +10,7 @@ use crate::ib::{IbError, IbIntegrator};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
 use crate::io::vtk::StructureFrame;
-use crate::model::{generate_tube, tube_structure, TubeMesh};
+use crate::model::{generate_tube, lumen_volume, tube_structure, TubeMesh};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -114,8 +114,28 @@ fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// The IB [`Simulation`] of the shared loop.
-struct IbSim(IbIntegrator);
+/// The IB [`Simulation`] of the shared loop, and the leakage account of a tube run.
+struct IbSim(IbIntegrator, Option<Lumen>);
+
+/// Leakage of a tube run (docs/dilation.md, "Leakage"): the lumen volume from the inner
+/// surface, and the volume injected through prescribed-velocity faces,
+/// `sum (Q^n + Q^{n+1})/2 dt` with `Q` = [`NavierStokes::prescribed_inflow`].
+struct Lumen {
+    mesh: TubeMesh,
+    center: [f64; 2],
+    inflow: f64,
+    q: f64,
+}
+
+impl Lumen {
+    fn columns(&self, x: &[[f64; 3]]) -> LumenColumns {
+        let volume = lumen_volume(&self.mesh, x, self.center);
+        LumenColumns {
+            volume,
+            inflow: self.inflow,
+        }
+    }
+}
 
 impl Simulation for IbSim {
     fn fluid(&self) -> &NavierStokes {
@@ -125,13 +145,20 @@ impl Simulation for IbSim {
         &mut self.0.fluid
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
-        match self.0.step(dt) {
+        let step = self.0.step(dt);
+        if let (Ok(_), Some(l)) = (&step, self.1.as_mut()) {
+            let q = self.0.fluid.prescribed_inflow();
+            l.inflow += 0.5 * (l.q + q) * dt;
+            l.q = q;
+        }
+        match step {
             Ok(st) => Ok(StepReport {
                 ib: Some(IbColumns {
                     elastic_energy: st.energy,
                     max_node_speed: st.max_node_speed,
                     node_cfl: st.node_cfl,
                     max_force: st.max_force,
+                    lumen: None,
                 }),
                 fluid: st.fluid,
             }),
@@ -162,9 +189,11 @@ impl Simulation for IbSim {
                 max_node_speed: speed,
                 node_cfl: dt * speed / h_min,
                 max_force: frame.force.iter().map(|f| norm(*f)).fold(0.0, f64::max),
+                lumen: None,
             }
         });
         ib.elastic_energy = energy;
+        ib.lumen = self.1.as_ref().map(|l| l.columns(&self.0.x));
         output.write(&mut self.0.fluid, row, Some(&frame))?;
         Ok(())
     }
@@ -179,7 +208,16 @@ impl Simulation for IbSim {
 pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
-    let mut sim = IbSim(case.integrator);
+    let lumen = match (&case.tube, &cfg.structure) {
+        (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen {
+            mesh: mesh.clone(),
+            center: t.center,
+            inflow: 0.0,
+            q: case.integrator.fluid.prescribed_inflow(),
+        }),
+        _ => None,
+    };
+    let mut sim = IbSim(case.integrator, lumen);
     let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
     let s = &sim.0.structure;
     let structure = StructureSummary {

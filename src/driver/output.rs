@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 pub const HISTORY_HEADER: &str =
     "step,time,dt,cfl,max_rel_div,pressure_cycles,max_helmholtz_cycles,wall_seconds";
 /// The extra columns of an IB run's `history.csv`, after [`HISTORY_HEADER`].
-pub const IB_HISTORY_HEADER: &str = "elastic_energy,max_node_speed,node_cfl,max_force";
+pub const IB_HISTORY_HEADER: &str =
+    "elastic_energy,max_node_speed,node_cfl,max_force,lumen_volume,inflow_volume";
 
 /// The IB figures of a `history.csv` row (IB runs only).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,6 +29,18 @@ pub struct IbColumns {
     pub node_cfl: f64,
     /// Largest nodal force `|F_k|` (force units) of the steps covered.
     pub max_force: f64,
+    /// Tube runs: the lumen volume and the volume injected so far (empty cells otherwise).
+    pub lumen: Option<LumenColumns>,
+}
+
+/// The leakage columns of a tube run's `history.csv` row (docs/dilation.md, "Leakage"):
+/// leaked volume = `inflow - (volume - volume at t = 0)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LumenColumns {
+    /// Volume enclosed by the tube's inner surface (length³).
+    pub volume: f64,
+    /// Volume injected through prescribed-velocity faces since t = 0 (length³).
+    pub inflow: f64,
 }
 
 /// One `history.csv` row: the output step and the steps since the previous row.
@@ -85,6 +98,12 @@ impl HistoryRow {
                 ",{:e},{:e},{:e},{:e}",
                 ib.elastic_energy, ib.max_node_speed, ib.node_cfl, ib.max_force
             );
+            match ib.lumen {
+                Some(l) => {
+                    let _ = write!(s, ",{:e},{:e}", l.volume, l.inflow);
+                }
+                None => s.push_str(",,"),
+            }
         }
         s
     }

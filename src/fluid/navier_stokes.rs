@@ -1,8 +1,11 @@
 //! The incompressible Navier–Stokes step on a patch level (docs/numerics.md).
 
 use super::advection::convection;
-use super::bc::{set_normal_planes, FluidBc, PressureGhosts, VelocityGhosts, VelocityProfile};
+use super::bc::{
+    set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityGhosts, VelocityProfile,
+};
 use super::mac::{add_gradient, divergence};
+use bolus_amr::ghost::Side;
 use bolus_amr::mg::{HelmholtzOp, MgParams, Multigrid, SolveStats};
 use bolus_amr::{Centring, IBox, LevelData, PatchLevel};
 use rayon::prelude::*;
@@ -363,6 +366,42 @@ impl NavierStokes {
             .map(|d| self.u[d].max_abs() / self.level.geom.dx[d])
             .sum::<f64>()
             * dt
+    }
+    /// Volume flux into the domain through its prescribed-velocity sides (length³/time): the
+    /// sum over those sides' boundary faces of the inward normal velocity times the face
+    /// area. With the boundary planes holding exact face averages this is the exact inflow
+    /// of the prescribed profile at the current time.
+    pub fn prescribed_inflow(&self) -> f64 {
+        let g = &self.level.geom;
+        let mut q = 0.0;
+        for side in (0..6).map(|k| Side {
+            dir: k / 2,
+            high: k % 2 == 1,
+        }) {
+            if !matches!(self.bc.side(side), SideBc::Velocity(_)) {
+                continue;
+            }
+            let d = side.dir;
+            let area: f64 = (0..3).filter(|&e| e != d).map(|e| g.dx[e]).product();
+            let dom = self.level.domain(Centring::Face(d));
+            let (plane, inward) = if side.high {
+                (dom.hi[d], -1.0)
+            } else {
+                (dom.lo[d], 1.0)
+            };
+            let u = &self.u[d];
+            for p in 0..u.num_patches() {
+                let mut r = *u.owned(p);
+                if plane < r.lo[d] || plane > r.hi[d] {
+                    continue;
+                }
+                r.lo[d] = plane;
+                r.hi[d] = plane;
+                let a = u.patch(p);
+                q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+            }
+        }
+        q
     }
     /// Kinematic pressure with its mean over the domain removed.
     pub fn pressure_mean_free(&self) -> LevelData {

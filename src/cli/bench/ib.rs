@@ -3,67 +3,22 @@
 //! ([`IbTimers`]), with ns per node per call of spreading and interpolation.
 
 use super::min_med;
-use crate::fiber::SpringLaw;
-use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
-use crate::ib::{stiffness_dt, IbIntegrator, IbTimers, Kernel};
-use crate::model::{generate_tube, tube_structure, TubeSpec, TubeStructureOptions};
-use bolus_amr::{Centring, Geometry, LevelData, PatchLevel};
+use crate::ib::{IbIntegrator, IbTimers};
+use crate::verify::dilation::ConfigCase;
+use bolus_amr::{Centring, LevelData};
 use serde_json::{json, Value};
 use std::time::{Duration, Instant};
 
-/// Deformed inner radius of the pre-dilated start: the paper's U(r_i) of T = 0.2, dilation
-/// level 2 (Table 1).
-pub const PREDILATED_INNER_RADIUS: f64 = 1.07989;
-
-/// Fiber modulus of every element of the dilation tube (DESIGN.md §2).
-const MODULUS: f64 = 4.0e4;
-
-/// The T = 0.2, N = 40 dilation problem, pre-dilated: the tube `1 <= r <= 1.2`, `0 <= z <= 10`,
-/// 4 rings x 128 nodes x 100 sections (51 200 nodes), `linear` springs, in the fluid box
-/// `[-2, 2]^2 x [0, 10]` of 40 x 40 x 50 cells (`h = 0.1, 0.1, 0.2`; patches of at most 32
-/// cells, blocking 8), `rho = mu = 1`, traction (backflow 1) on the four lateral faces, walls
-/// at `z = 0, 10`, `IB_4`. Returns the integrator and `dt = stiffness_dt(h_min, 1, 4e4)`
-/// (`= 1e-4`).
+/// The T = 0.2, N = 40 dilation problem, pre-dilated, exactly as `bolus run
+/// configs/dilation_t02_level2.toml` and `bolus verify dilation` build it: the tube
+/// `1 <= r <= 1.2`, `0 <= z <= 10`, 4 rings x 128 nodes x 100 sections (51 200 nodes),
+/// `linear` springs (radial tension-only), in `[-2, 2]^2 x [0, 10]` with 40 x 40 x 50 cells
+/// (`h = 0.1, 0.1, 0.2`; 4 patches of 20 x 20 x 50), `rho = mu = 1`, traction on the four
+/// lateral faces, walls at `z = 0, 10`, `IB_4`. Returns the integrator and the stiffness
+/// `dt` (`= 1e-4`).
 pub fn dilation_tube() -> anyhow::Result<(IbIntegrator, f64)> {
-    let spec = TubeSpec {
-        predilate_inner_radius: Some(PREDILATED_INNER_RADIUS),
-        ..TubeSpec::paper(0.2, &[(4, 128)])
-    };
-    let mesh = generate_tube(&spec)?;
-    let structure = tube_structure(
-        &mesh,
-        &TubeStructureOptions {
-            law: SpringLaw::Linear,
-            ..TubeStructureOptions::default()
-        },
-    );
-    let geom = Geometry::new(
-        [40, 40, 50],
-        [-2.0, -2.0, 0.0],
-        [2.0, 2.0, 10.0],
-        [false; 3],
-    );
-    let level = PatchLevel::chopped(geom, [32; 3], 8);
-    let traction = SideBc::Traction { backflow: 1.0 };
-    let bc = FluidBc {
-        sides: [
-            traction.clone(),
-            traction.clone(),
-            traction.clone(),
-            traction,
-            SideBc::Wall,
-            SideBc::Wall,
-        ],
-    };
-    let params = FluidParams {
-        rho: 1.0,
-        mu: 1.0,
-        ..FluidParams::default()
-    };
-    let h_min = level.geom.dx.iter().copied().fold(f64::MAX, f64::min);
-    let dt = stiffness_dt(h_min, params.rho, MODULUS);
-    let fluid = NavierStokes::new(level, bc, params);
-    Ok((IbIntegrator::new(fluid, structure, Kernel::Ib4)?, dt))
+    let built = ConfigCase::new("dilation_t02_level2", Vec::new()).build()?;
+    Ok((built.case.integrator, built.case.dt))
 }
 
 /// Per-step figures of the timed steps: min and median over steps of each phase.

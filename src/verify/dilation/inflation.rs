@@ -5,14 +5,14 @@
 //! the pressure term) is below [`RESIDUAL_TARGET`] or `t_end` is reached.
 //!
 //! Leakage over time: the injected volume `V_in(t) = sum (Q^n + Q^{n+1})/2 dt` (`Q` the
-//! discrete flux through the top face) against the lumen growth `V(t) - V(0)`
+//! discrete flux through the top face, `NavierStokes::prescribed_inflow`) against the lumen growth `V(t) - V(0)`
 //! ([`crate::model::lumen_volume`]).
 use super::case::{exact_pressure, ConfigCase};
-use super::measure::{inflow_through_top, measure, momentum_residual, SectionState};
+use super::measure::{measure, momentum_residual, SectionState};
 use crate::fiber::SpringLaw;
+use crate::fluid::Schedule;
 use crate::ib::DeltaKernel;
 use crate::io::config::FaceBc;
-use crate::fluid::Schedule;
 use crate::model::lumen_volume;
 
 /// The paper's relaxation criterion: inertial terms about three orders of magnitude below
@@ -62,18 +62,17 @@ impl InflationRun {
 }
 
 /// The inflation case. Quick (CI-sized): 20 cells across (h = 0.2, the z spacing kept),
-/// `N_θ` = 64, the same volume injected twice as fast (`tau` = 0.1, `u0` = 64) and a
-/// relaxation cut at t = 0.2; it checks the pressure against the exact state and the
-/// leakage, not the paper's `U(r_i)` (the tube is still sloshing then).
+/// `N_θ` = 64, the same inflation, cut at t = 0.25 (0.05 into the relaxation): it checks the
+/// pressure against the exact state at the measured `U(r_i)` and the leakage, not the
+/// paper's `U(r_i)` (the tube still sloshes then; the samples follow the exact state
+/// quasi-statically).
 pub fn case(quick: bool) -> ConfigCase {
     let o = if quick {
         vec![
             "domain.cells=[20, 20, 50]".into(),
             "domain.max_box_size=[10, 10, 50]".into(),
             "structure.layers=[[4, 64]]".into(),
-            "boundary.z_hi.peak=64".into(),
-            "boundary.z_hi.duration=0.1".into(),
-            "time.t_end=0.2".into(),
+            "time.t_end=0.25".into(),
         ]
     } else {
         Vec::new()
@@ -90,7 +89,10 @@ pub fn run(quick: bool, sample_dt: f64) -> anyhow::Result<InflationRun> {
             schedule: Schedule::CosineDecay(tau),
             ..
         } => *tau,
-        other => anyhow::bail!("dilation_inflation: z_hi must be a cosine-decay velocity face, found {}", other.kind_name()),
+        other => anyhow::bail!(
+            "dilation_inflation: z_hi must be a cosine-decay velocity face, found {}",
+            other.kind_name()
+        ),
     };
     let dt = b.case.dt;
     let t_end = b.config.time.t_end;
@@ -100,14 +102,14 @@ pub fn run(quick: bool, sample_dt: f64) -> anyhow::Result<InflationRun> {
     let hw = it.transfer.kernel.half_width();
     let v0 = lumen_volume(&b.mesh, &it.x, b.section.center);
     let mut injected = 0.0;
-    let mut q_old = inflow_through_top(it);
+    let mut q_old = it.fluid.prescribed_inflow();
     let mut samples = Vec::new();
     let mut settled = false;
     let mut done = 0;
     for s in 1..=steps {
         let u_old = (s % every == 0).then(|| it.fluid.u.clone());
         it.step(dt)?;
-        let q = inflow_through_top(it);
+        let q = it.fluid.prescribed_inflow();
         injected += 0.5 * (q_old + q) * dt;
         q_old = q;
         done = s;

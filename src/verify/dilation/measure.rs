@@ -96,7 +96,9 @@ pub fn measure(
         "the cut y = {cy} must lie on a cell face"
     );
     let w = kernel_half_width * g.dx[0];
+    // the solver holds the kinematic pressure pi = p / rho
     let p = &it.fluid.pi;
+    let rho_f = it.fluid.params.rho;
     let (mut pin, mut nin, mut pout, mut nout) = (0.0, 0usize, 0.0, 0usize);
     for q in 0..p.num_patches() {
         for c in p.owned(q).iter() {
@@ -105,7 +107,7 @@ pub fn measure(
                 continue;
             }
             let r = rho(&x);
-            let v = p.patch(q).get(c[0], c[1], c[2]);
+            let v = rho_f * p.patch(q).get(c[0], c[1], c[2]);
             if r < r_i - w {
                 pin += v;
                 nin += 1;
@@ -126,7 +128,7 @@ pub fn measure(
             let y = g.coord(1, c[1], Centring::Cell);
             let z = g.coord(2, c[2], Centring::Cell);
             if inside(z) && (y - cy).abs() < g.dx[1] {
-                line += (p.patch(q).get(c[0], c[1], c[2]) - pout) * g.dx[0];
+                line += (rho_f * p.patch(q).get(c[0], c[1], c[2]) - pout) * g.dx[0];
             }
         }
     }
@@ -146,7 +148,8 @@ pub fn measure(
 }
 
 /// The steady-state residual of DESIGN §2 / the paper's relaxation criterion: the inertial
-/// term against the pressure term, `rho max|u^{n+1} - u^n| / dt` over `max |G p|`, with
+/// term against the pressure term, `rho max|u^{n+1} - u^n| / dt` over `max |G p|` (`p = rho
+/// pi`, `pi` the solver's kinematic pressure), with
 /// `u_old` the velocity before the last step of length `dt`. `G p` is taken on the faces
 /// between two cells of the same patch (every face but the patch-boundary ones).
 pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], dt: f64) -> f64 {
@@ -179,23 +182,6 @@ pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], d
             }
         }
     }
-    ns.params.rho * dudt / gp
-}
-
-/// Volume flux into the domain through its high z face (length³ per time): minus the sum
-/// of `u_z dx dy` over the face's owned points.
-pub fn inflow_through_top(it: &IbIntegrator) -> f64 {
-    let ns = &it.fluid;
-    let g = &ns.level.geom;
-    let top = g.domain.hi[2] + 1;
-    let u = &ns.u[2];
-    let mut q = 0.0;
-    for p in 0..u.num_patches() {
-        for f in u.owned(p).iter() {
-            if f[2] == top {
-                q -= u.patch(p).get(f[0], f[1], f[2]) * g.dx[0] * g.dx[1];
-            }
-        }
-    }
-    q
+    // rho du/dt against G p = rho G pi: rho cancels
+    dudt / gp
 }

@@ -195,7 +195,11 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     let last = *inf.last();
     let u_paper = level2_u();
     let u_rel = (last.state.u_ri - u_paper).abs() / u_paper;
-    let leak_tol = if quick { QUICK_MAX_LEAK_PCT } else { MAX_LEAK_PCT };
+    let leak_tol = if quick {
+        QUICK_MAX_LEAK_PCT
+    } else {
+        MAX_LEAK_PCT
+    };
     let inf_pass = inf.rel_err <= MAX_REL_ERR
         && inf.leak_pct.abs() <= leak_tol
         && (quick || (u_rel <= MAX_INFLATION_U_REL && inf.settled));
@@ -205,15 +209,25 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         "\nInflation protocol (T = 0.2, level 2, law {}): tau = {}, {} steps of {:.1e} to t = {:.3}, {} cells, {} nodes, {:.0} s",
         inf.law.name(), inf.duration, inf.steps, inf.dt, last.time, inf.cells, inf.nodes, inf.wall_seconds
     );
-    let _ = writeln!(text, "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9}", "t", "V_in", "V-V0", "leak_%", "U", "P_num", "bal_err", "residual");
+    let _ = writeln!(
+        text,
+        "  {:>6} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9}",
+        "t", "V_in", "V-V0", "leak_%", "U", "P_num", "bal_err", "residual"
+    );
     let stride = (inf.samples.len() / 20).max(1);
     for (k, s) in inf.samples.iter().enumerate() {
         if k % stride == 0 || k + 1 == inf.samples.len() {
             let _ = writeln!(
                 text,
                 "  {:>6.3} {:>9.4} {:>9.4} {:>8.3} {:>9.5} {:>9.2} {:>9.2e} {:>9.2e}",
-                s.time, s.injected, s.growth, 100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
-                s.state.u_ri, s.state.p_inner, s.state.balance_err, s.residual
+                s.time,
+                s.injected,
+                s.growth,
+                100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                s.state.u_ri,
+                s.state.p_inner,
+                s.state.balance_err,
+                s.residual
             );
         }
     }
@@ -229,9 +243,15 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     fig.insert("inflation_U_paper_rel".into(), json!(u_rel));
     fig.insert("inflation_P_num".into(), json!(last.state.p_inner));
     fig.insert("inflation_P_exact".into(), json!(inf.p_exact));
-    fig.insert("inflation_P_exact_other_law".into(), json!(inf.p_exact_other));
+    fig.insert(
+        "inflation_P_exact_other_law".into(),
+        json!(inf.p_exact_other),
+    );
     fig.insert("inflation_law".into(), json!(inf.law.name()));
-    fig.insert("inflation_balance_err".into(), json!(last.state.balance_err));
+    fig.insert(
+        "inflation_balance_err".into(),
+        json!(last.state.balance_err),
+    );
     fig.insert("inflation_residual".into(), json!(last.residual));
     fig.insert("inflation_settled".into(), json!(inf.settled));
     fig.insert("inflation_wall_seconds".into(), json!(inf.wall_seconds));
