@@ -190,3 +190,21 @@ fn every_command_has_help() {
         "missing CONFIG is a usage error"
     );
 }
+
+/// Every shipped config validates (the dilation cases `bolus verify dilation` embeds, the
+/// examples of the README and docs).
+#[test]
+fn every_shipped_config_validates() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            if let Err(err) = bolus::io::config::Config::from_file(&path, &[]) {
+                panic!("{}: {err}", path.display());
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 11, "expected the shipped configs, found {n}");
+}
