@@ -1,14 +1,17 @@
 //! `bolus-amr`: the block-structured adaptive-mesh substrate of bolus.
 //!
 //! Layers, as in AMReX: [`geom`] (index space and boxes), [`data`] (arrays on boxes and levels),
-//! [`level`] (patches, levels, hierarchies), [`ghost`] (exchange and boundary filling) and
-//! [`mg`] (level operators and geometric multigrid). No physics lives here.
+//! [`level`] (patches, levels, hierarchies), [`ghost`] (exchange and boundary filling),
+//! [`mg`] (level operators and geometric multigrid) and [`cluster`] (tags, clustering and
+//! proper nesting for regridding). No physics lives here.
+pub mod cluster;
 pub mod data;
 pub mod geom;
 pub mod ghost;
 pub mod level;
 pub mod mg;
 
+pub use cluster::{berger_rigoutsos, properly_nested, ClusterParams, NestingRule, TagSet};
 pub use data::{FArray, LevelData};
 pub use geom::{Centring, IBox, IntVect};
 pub use ghost::{BoundaryFill, Side};
