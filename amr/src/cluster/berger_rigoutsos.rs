@@ -89,9 +89,9 @@ impl Clusterer<'_> {
         }
         // The tight box of the tags: first and last non-zero plane per direction.
         let mut t = p;
-        for d in 0..3 {
-            let first = sig[d].iter().position(|&s| s != 0).unwrap_or(0);
-            let last = sig[d].iter().rposition(|&s| s != 0).unwrap_or(0);
+        for (d, sd) in sig.iter().enumerate() {
+            let first = sd.iter().position(|&s| s != 0).unwrap_or(0);
+            let last = sd.iter().rposition(|&s| s != 0).unwrap_or(0);
             t.lo[d] = p.lo[d] + first as i64;
             t.hi[d] = p.lo[d] + last as i64;
         }
@@ -169,19 +169,19 @@ impl Clusterer<'_> {
         let mut best_hole: Option<((i64, i64, usize), i64)> = None;
         let mut best_infl: Option<((i64, i64, i64, usize), i64)> = None;
         let mut best_bisect: Option<((i64, usize), i64)> = None;
-        for d in 0..3 {
+        for (d, &sd) in sig.iter().enumerate() {
             let (amin, amax) = self.admissible(d, t, b);
             if amin > amax {
                 continue;
             }
             let cells = self.cells(d, b);
-            if let Some((at, c)) = cut::hole(sig[d], t.lo[d], amin, amax) {
+            if let Some((at, c)) = cut::hole(sd, t.lo[d], amin, amax) {
                 let key = (-cells, c, d);
                 if !matches!(best_hole, Some((k, _)) if k <= key) {
                     best_hole = Some((key, at));
                 }
             }
-            if let Some((at, s, c)) = cut::inflection(sig[d], t.lo[d], amin, amax) {
+            if let Some((at, s, c)) = cut::inflection(sd, t.lo[d], amin, amax) {
                 let key = (-s, -cells, c, d);
                 if !matches!(best_infl, Some((k, _)) if k <= key) {
                     best_infl = Some((key, at));

@@ -75,10 +75,11 @@ impl NestingRule {
                 }
             }
         }
+        // Overlapping coarse boxes (not a valid level, but harmless) are made disjoint first.
         let mut out: Vec<IBox> = coarse
             .iter()
-            .map(|c| c.intersect(&self.domain))
-            .filter(|c| !c.is_empty())
+            .enumerate()
+            .flat_map(|(n, c)| difference_list(&c.intersect(&self.domain), &coarse[..n]))
             .flat_map(|c| difference_list(&c, &poison))
             .collect();
         sort_boxes(&mut out);
