@@ -181,11 +181,50 @@ impl TagSet {
             (0..3).all(|d| r[d] >= 1),
             "coarsening ratio {r:?} must be positive"
         );
-        let mut out = TagSet::new(self.domain.coarsen(r));
-        for p in self.iter() {
-            let c = p.floor_div(r);
-            let (row, b) = (out.row(c[1], c[2]), out.bit(c[0]));
-            out.bits[row + b / 64] |= 1 << (b % 64);
+        let cd = self.domain.coarsen(r);
+        let mut out = TagSet::new(cd);
+        if self.domain.is_empty() {
+            return out;
+        }
+        // Per coarse row: OR the fine rows it covers, then mark the coarse cell of each set
+        // bit, skipping the rest of that coarse cell's bits.
+        let mut merged = vec![0u64; self.wpr];
+        let (d, r0) = (self.domain, r[0] as usize);
+        for ck in cd.lo[2]..=cd.hi[2] {
+            for cj in cd.lo[1]..=cd.hi[1] {
+                merged.iter_mut().for_each(|w| *w = 0);
+                for k in (ck * r[2]).max(d.lo[2])..=((ck + 1) * r[2] - 1).min(d.hi[2]) {
+                    for j in (cj * r[1]).max(d.lo[1])..=((cj + 1) * r[1] - 1).min(d.hi[1]) {
+                        let src = self.row(j, k);
+                        for (m, &w) in merged.iter_mut().zip(&self.bits[src..src + self.wpr]) {
+                            *m |= w;
+                        }
+                    }
+                }
+                let dst = out.row(cj, ck);
+                // Bit b of the row is cell d.lo[0] + b, in coarse cell floor((d.lo[0] + b) / r0),
+                // which is bit (b + shift) / r0 of the coarse row (cd.lo[0] = floor(d.lo[0] / r0)).
+                let shift = d.lo[0].rem_euclid(r[0]) as usize;
+                let mut w = 0;
+                while w < merged.len() {
+                    if merged[w] == 0 {
+                        w += 1;
+                        continue;
+                    }
+                    let b = w * 64 + merged[w].trailing_zeros() as usize;
+                    let cb = (b + shift) / r0;
+                    out.bits[dst + cb / 64] |= 1 << (cb % 64);
+                    // Clear the bits of this coarse cell: fine bits up to (cb + 1) r0 - shift.
+                    let end = (cb + 1) * r0 - shift;
+                    while w < merged.len() && (w + 1) * 64 <= end {
+                        merged[w] = 0;
+                        w += 1;
+                    }
+                    if w < merged.len() && end > w * 64 {
+                        merged[w] &= !0u64 << (end - w * 64);
+                    }
+                }
+            }
         }
         out
     }
