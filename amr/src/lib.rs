@@ -10,6 +10,7 @@ pub mod geom;
 pub mod ghost;
 pub mod level;
 pub mod mg;
+pub mod transfer;
 
 pub use cluster::{berger_rigoutsos, properly_nested, ClusterParams, NestingRule, TagSet};
 pub use data::{FArray, LevelData};

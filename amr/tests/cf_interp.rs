@@ -1,0 +1,191 @@
+//! Coarse-fine ghost interpolation is exact for full quadratics in 3-D (ratios 2x2x2, 4x4x4,
+//! 2x2x1; cell and face data; face, edge and corner ghosts of the fine boxes; one fine box on
+//! the domain boundary), not for cubics, and leaves ghosts covered by another fine box holding
+//! that box's valid data. Prints `cf_quadratic_err` per ratio and centring.
+
+use bolus_amr::geom::{Centring, IBox, IntVect};
+use bolus_amr::level::{Geometry, PatchLevel};
+use bolus_amr::transfer::fill_fine_ghosts;
+use bolus_amr::LevelData;
+use std::sync::Arc;
+
+const SENTINEL: f64 = -7.0e12;
+const CENTRINGS: [Centring; 4] = [
+    Centring::Cell,
+    Centring::Face(0),
+    Centring::Face(1),
+    Centring::Face(2),
+];
+
+/// A polynomial: 10 quadratic coefficients plus an optional cubic part `k (x^3 + x y z)`.
+#[derive(Clone, Copy)]
+struct Poly {
+    c: [f64; 10],
+    cubic: f64,
+}
+
+impl Poly {
+    fn random(seed: u64, cubic: f64) -> Self {
+        let mut s = seed;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            2.0 * ((s >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        };
+        let c = [0; 10].map(|_| next());
+        Poly { c, cubic }
+    }
+    fn eval(&self, x: [f64; 3]) -> f64 {
+        let [a, b, z] = x;
+        let c = &self.c;
+        c[0] + c[1] * a
+            + c[2] * b
+            + c[3] * z
+            + c[4] * a * a
+            + c[5] * b * b
+            + c[6] * z * z
+            + c[7] * a * b
+            + c[8] * b * z
+            + c[9] * z * a
+            + self.cubic * (a * a * a + a * b * z)
+    }
+}
+
+/// Coarse 8x8x8 domain on `[0,1] x [-0.5,0.5] x [0.2,1.4]`, in two patches.
+fn coarse_level() -> Arc<PatchLevel> {
+    let g = Geometry::new([8, 8, 8], [0.0, -0.5, 0.2], [1.0, 0.5, 1.4], [false; 3]);
+    PatchLevel::chopped(g, [8, 4, 8], 1)
+}
+
+/// Two abutting fine boxes, offset in y and z so that their faces, edges and corners meet
+/// coarse cells (convex and concave corners); box A touches the domain's low x side.
+fn fine_level(coarse: &PatchLevel, r: IntVect) -> Arc<PatchLevel> {
+    let a = IBox::new(IntVect::new(0, 2, 2), IntVect::new(3, 5, 4));
+    let b = IBox::new(IntVect::new(4, 3, 3), IntVect::new(5, 5, 5));
+    PatchLevel::new(coarse.geom.refine(r), vec![a.refine(r), b.refine(r)])
+}
+
+struct Outcome {
+    /// max |error| / max |q| over interpolated ghosts, per class: face, edge, corner
+    err: [f64; 3],
+    count: [usize; 3],
+    covered: usize,
+}
+
+fn run(r: IntVect, c: Centring, poly: Poly, g: i64) -> Outcome {
+    let cl = coarse_level();
+    let fl = fine_level(&cl, r);
+    let mut coarse = LevelData::new(&cl, c, 1);
+    // coarse points in or on a fine box get garbage: the interpolation must not read them
+    let covered: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r).convert(c)).collect();
+    let mut qmax = 0.0f64;
+    for p in 0..coarse.num_patches() {
+        let v = cl.valid(p, c);
+        let a = coarse.patch_mut(p);
+        for pt in v.iter() {
+            let q = poly.eval(cl.geom.position(pt, c));
+            qmax = qmax.max(q.abs());
+            let val = if covered.iter().any(|b| b.contains(pt)) {
+                1e30
+            } else {
+                q
+            };
+            a.set(pt[0], pt[1], pt[2], val);
+        }
+    }
+    let mut fine = LevelData::new(&fl, c, g);
+    fine.set_val(SENTINEL);
+    for p in 0..fine.num_patches() {
+        let v = fl.valid(p, c);
+        let a = fine.patch_mut(p);
+        for pt in v.iter() {
+            a.set(pt[0], pt[1], pt[2], poly.eval(fl.geom.position(pt, c)));
+        }
+    }
+    fill_fine_ghosts(&mut fine, &coarse, r);
+
+    let dom = fl.domain(c);
+    let mut out = Outcome {
+        err: [0.0; 3],
+        count: [0; 3],
+        covered: 0,
+    };
+    for p in 0..fine.num_patches() {
+        let v = fl.valid(p, c);
+        let a = fine.patch(p);
+        for pt in a.gbox().iter() {
+            if v.contains(pt) {
+                continue;
+            }
+            let got = a.get(pt[0], pt[1], pt[2]);
+            if !dom.contains(pt) {
+                assert_eq!(got, SENTINEL, "ghost {pt:?} beyond the domain was written");
+                continue;
+            }
+            assert_ne!(
+                got, SENTINEL,
+                "ghost {pt:?} of patch {p} ({c:?}) not filled"
+            );
+            if let Some(q) =
+                (0..fine.num_patches()).find(|&q| q != p && fl.valid(q, c).contains(pt))
+            {
+                let own = fine.patch(q).get(pt[0], pt[1], pt[2]);
+                assert_eq!(got, own, "covered ghost {pt:?} differs from patch {q}");
+                out.covered += 1;
+                continue;
+            }
+            let outside = (0..3)
+                .filter(|&d| pt[d] < v.lo[d] || pt[d] > v.hi[d])
+                .count();
+            let e = (got - poly.eval(fl.geom.position(pt, c))).abs() / qmax;
+            out.err[outside - 1] = out.err[outside - 1].max(e);
+            out.count[outside - 1] += 1;
+        }
+    }
+    out
+}
+
+const RATIOS: [[i64; 3]; 3] = [[2, 2, 2], [4, 4, 4], [2, 2, 1]];
+
+#[test]
+fn cf_interpolation_is_exact_for_quadratics_at_faces_edges_and_corners() {
+    let mut worst = 0.0f64;
+    for (n, r) in RATIOS.into_iter().enumerate() {
+        for c in CENTRINGS {
+            for g in [1, 2] {
+                let o = run(IntVect(r), c, Poly::random(11 + n as u64, 0.0), g);
+                assert!(
+                    o.count.iter().all(|&k| k > 0),
+                    "{r:?} {c:?} g={g}: face/edge/corner ghosts {:?}",
+                    o.count
+                );
+                assert!(
+                    o.covered > 0,
+                    "{r:?} {c:?}: no ghost covered by the other box"
+                );
+                let e = o.err.iter().cloned().fold(0.0, f64::max);
+                println!(
+                    "cf_quadratic_err ratio {r:?} {c:?} g={g}: {e:.2e} (face {:.1e} edge {:.1e} \
+                     corner {:.1e}; ghosts {:?}, covered {})",
+                    o.err[0], o.err[1], o.err[2], o.count, o.covered
+                );
+                assert!(e <= 1e-12, "{r:?} {c:?} g={g}: cf_quadratic_err {e:e}");
+                worst = worst.max(e);
+            }
+        }
+    }
+    println!("cf_quadratic_err (worst): {worst:.2e}");
+}
+
+#[test]
+fn cf_interpolation_does_not_reproduce_a_cubic() {
+    for (n, r) in RATIOS.into_iter().enumerate() {
+        for c in CENTRINGS {
+            let o = run(IntVect(r), c, Poly::random(5 + n as u64, 1.0), 2);
+            let e = o.err.iter().cloned().fold(0.0, f64::max);
+            println!("cubic error ratio {r:?} {c:?}: {e:.2e}");
+            assert!(e > 1e-6, "{r:?} {c:?}: a cubic was reproduced ({e:e})");
+        }
+    }
+}
