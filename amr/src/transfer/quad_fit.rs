@@ -3,12 +3,13 @@
 /// Number of coefficients of a full quadratic in three variables.
 const NC: usize = 10;
 
-/// Streaming weighted least-squares fit of `q(x) = c0 + c1 x + c2 y + c3 z + c4 x^2 + c5 y^2
-/// + c6 z^2 + c7 xy + c8 yz + c9 zx` to samples `(x_i, u_i)` with weights `w_i`, minimising
-/// `sum_i w_i (q(x_i) - u_i)^2`. Rows are folded one at a time by Givens rotations into an
-/// upper-triangular `R` and `Q^T u` (no normal equations, so the conditioning is that of the
-/// weighted design matrix itself), in a fixed order: the result is a pure function of the
-/// sample sequence. No heap storage.
+/// Streaming weighted least-squares fit of the full quadratic
+/// `q(x) = c0 + c1 x + c2 y + c3 z + c4 x^2 + c5 y^2 + c6 z^2 + c7 xy + c8 yz + c9 zx`
+/// to samples `(x_i, u_i)` with weights `w_i`, minimising `sum_i w_i (q(x_i) - u_i)^2`.
+/// Rows are folded one at a time by Givens rotations into an upper-triangular `R` and
+/// `Q^T u` (no normal equations, so the conditioning is that of the weighted design matrix
+/// itself), in a fixed order: the result is a pure function of the sample sequence. No heap
+/// storage.
 ///
 /// Invariant: when the samples are unisolvent for quadratics and `u_i = q(x_i)` for some
 /// quadratic `q`, [`QuadFit::value_at_origin`] returns `q(0)` to round-off.
@@ -52,10 +53,10 @@ impl QuadFit {
             let h = ri.hypot(xi);
             let (cs, sn) = (ri / h, xi / h);
             self.r[i][i] = h;
-            for j in i + 1..NC {
-                let (rj, xj) = (self.r[i][j], row[j]);
-                self.r[i][j] = cs * rj + sn * xj;
-                row[j] = cs * xj - sn * rj;
+            for (rij, xj) in self.r[i][i + 1..].iter_mut().zip(&mut row[i + 1..]) {
+                let (rj, x) = (*rij, *xj);
+                *rij = cs * rj + sn * x;
+                *xj = cs * x - sn * rj;
             }
             let (bi, xb) = (self.qtb[i], rhs);
             self.qtb[i] = cs * bi + sn * xb;
@@ -71,11 +72,12 @@ impl QuadFit {
         }
         let mut c = [0.0; NC];
         for i in (0..NC).rev() {
-            let mut s = self.qtb[i];
-            for j in i + 1..NC {
-                s -= self.r[i][j] * c[j];
-            }
-            c[i] = s / self.r[i][i];
+            let s: f64 = self.r[i][i + 1..]
+                .iter()
+                .zip(&c[i + 1..])
+                .map(|(r, c)| r * c)
+                .sum();
+            c[i] = (self.qtb[i] - s) / self.r[i][i];
         }
         Some(c[0])
     }
