@@ -46,10 +46,10 @@ fn weight(x: [f64; 3]) -> f64 {
 
 /// Fill the coarse-fine ghost points of `fine` from `coarse` and `fine`'s own valid data.
 ///
-/// `fine` lives on a level whose geometry is `coarse`'s refined by `ratio`; `coarse` must hold
-/// (in its patches' valid regions) every coarse point within [`COARSE_HALF`] of the coarse
-/// points nearest the ghost points, except those beyond a physical domain side (proper
-/// nesting; debug-asserted for the fine boxes themselves). Both data have the same centring.
+/// `fine` lives on a level whose geometry is `coarse`'s refined by `ratio`, and the coarse
+/// boxes cover every fine box coarsened (debug-asserted); both data have the same centring.
+/// Coarse points that the coarse level does not hold are simply not sampled (one coarse cell
+/// of proper nesting is enough, as the tests show).
 ///
 /// The points filled are exactly the ghost points of each fine patch that lie inside the domain
 /// (periodic directions: anywhere, read through their images) and in no fine patch's valid
@@ -58,7 +58,7 @@ fn weight(x: [f64; 3]) -> f64 {
 /// `u_g = q(x_g)`, where `q` is the full quadratic
 /// `c0 + c1 x + c2 y + c3 z + c4 x^2 + c5 y^2 + c6 z^2 + c7 xy + c8 yz + c9 zx` that minimises
 /// `sum_i w_i (q(x_i) - u_i)^2` over the samples `i`:
-/// - coarse points within `COARSE_HALF` of the anchor that the coarse level holds, lie inside
+/// - coarse points within `COARSE_HALF = 2` of the anchor that the coarse level holds, lie inside
 ///   the domain (or are periodic images) and are not in or on the boundary of any fine box
 ///   (`fine_box.coarsen(r)` in the data's centring), so that every sample is a point value;
 /// - the patch's own valid fine points within `g + 1` fine points of the ghost point per
