@@ -345,3 +345,27 @@ fn cf_interpolation_is_the_same_on_one_and_two_threads() {
         );
     }
 }
+
+/// Cost of one fill: a 32^3-cell fine box in a 32^3 coarse domain, ratio 2, ghost width 2.
+/// `cargo test --release -p bolus-amr --test cf_interp -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn cf_interpolation_cost() {
+    let g = Geometry::new([32; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [16; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(cl.geom.refine(r), vec![cbox([8; 3], [23; 3]).refine(r)]);
+    for c in [Centring::Cell, Centring::Face(0)] {
+        let coarse = LevelData::new(&cl, c, 0);
+        let mut fine = LevelData::new(&fl, c, 2);
+        let t = std::time::Instant::now();
+        fill_fine_ghosts(&mut fine, &coarse, r);
+        let dt = t.elapsed().as_secs_f64();
+        let n = fine.patch(0).gbox().num_pts() - fl.valid(0, c).num_pts();
+        println!(
+            "{c:?}: {n} ghosts in {:.1} ms ({:.2} us each)",
+            dt * 1e3,
+            dt * 1e6 / n as f64
+        );
+    }
+}

@@ -7,8 +7,8 @@ use crate::geom::{difference_list, IBox, IntVect};
 use crate::level::PatchLevel;
 use rayon::prelude::*;
 
-/// Half-width, in coarse points, of the coarse window around the anchor (the coarse point
-/// nearest the ghost point).
+/// Half-width, in coarse points, of the wide coarse window around the anchor (the coarse
+/// point nearest the ghost point); the narrow one is 1.
 const COARSE_HALF: i64 = 2;
 
 /// Position of point `i` of centring `c` along `d`, in coarse index units of the same
@@ -49,7 +49,8 @@ fn weight(x: [f64; 3]) -> f64 {
 /// `fine` lives on a level whose geometry is `coarse`'s refined by `ratio`, and the coarse
 /// boxes cover every fine box coarsened (debug-asserted); both data have the same centring.
 /// Coarse points that the coarse level does not hold are simply not sampled (one coarse cell
-/// of proper nesting is enough, as the tests show).
+/// of proper nesting is enough, as the tests show). A coarse point on a face shared by two
+/// coarse patches is read from its owner.
 ///
 /// The points filled are exactly the ghost points of each fine patch that lie inside the domain
 /// (periodic directions: anywhere, read through their images) and in no fine patch's valid
@@ -58,13 +59,17 @@ fn weight(x: [f64; 3]) -> f64 {
 /// `u_g = q(x_g)`, where `q` is the full quadratic
 /// `c0 + c1 x + c2 y + c3 z + c4 x^2 + c5 y^2 + c6 z^2 + c7 xy + c8 yz + c9 zx` that minimises
 /// `sum_i w_i (q(x_i) - u_i)^2` over the samples `i`:
-/// - coarse points within `COARSE_HALF = 2` of the anchor that the coarse level holds, lie inside
+/// - coarse points within `h_c` of the anchor (the coarse point nearest `x_g`) that the coarse
+///   level holds, lie inside
 ///   the domain (or are periodic images) and are not in or on the boundary of any fine box
 ///   (`fine_box.coarsen(r)` in the data's centring), so that every sample is a point value;
-/// - the patch's own valid fine points within `g + 1` fine points of the ghost point per
-///   direction (`g` the ghost width);
+/// - the patch's own valid fine points within `h_f` fine points of the ghost point per
+///   direction;
 ///
-/// with positions in coarse index units relative to `x_g` and `w_i = (1 + |x_i - x_g|^2)^-2`.
+/// with positions in coarse index units relative to `x_g`, `w_i = (1 + |x_i - x_g|^2)^-2`, and
+/// the window half-widths `(h_c, h_f) = (1, g)`, or `(2, g + 1)` when the first window's
+/// samples do not determine a quadratic (`g` the ghost width). Data are point values at cell
+/// or face centres, never averages.
 ///
 /// Invariant: when coarse and fine valid data are point values of one quadratic (at cell or
 /// face centres), every filled ghost equals that quadratic at its own point to round-off.
@@ -215,13 +220,21 @@ fn fill_patch(
     cbox.centring = c;
     let mut cval = FArray::new(cbox, 0);
     let mut cok = FArray::new(cbox, 0);
-    for (q, ca) in coarse_arrays.iter().enumerate() {
-        let v = cl.valid(q, c);
-        for s in coarse_shifts {
-            let reg = cbox.intersect(&v.shift(*s));
-            if !reg.is_empty() {
-                cval.copy_shifted(ca, &reg.shift(-*s), *s);
-                cok.fill_region(&reg, 1.0);
+    // every held point, then the owned ones again so that an owner's value wins on a shared
+    // face (an unowned face at the edge of the coarse level keeps its one holder's value)
+    for owned_pass in [false, true] {
+        for (q, ca) in coarse_arrays.iter().enumerate() {
+            let v = if owned_pass {
+                cl.owned(q, c)
+            } else {
+                cl.valid(q, c)
+            };
+            for s in coarse_shifts {
+                let reg = cbox.intersect(&v.shift(*s));
+                if !reg.is_empty() {
+                    cval.copy_shifted(ca, &reg.shift(-*s), *s);
+                    cok.fill_region(&reg, 1.0);
+                }
             }
         }
     }
@@ -238,39 +251,43 @@ fn fill_patch(
             continue;
         }
         let xg = [0, 1, 2].map(|d| coarse_coord(pt[d], r[d], node[d]));
-        fit.clear();
         let anchor = IntVect(xg.map(|x| (x + 0.5).floor() as i64));
-        let win = IBox::with_centring(
-            anchor - IntVect::splat(COARSE_HALF),
-            anchor + IntVect::splat(COARSE_HALF),
-            c,
-        );
-        for k in win.lo[2]..=win.hi[2] {
-            for j in win.lo[1]..=win.hi[1] {
-                for i in win.lo[0]..=win.hi[0] {
-                    if cok.get(i, j, k) == 0.0 {
-                        continue;
+        let mut fitted = None;
+        for (ch, fh) in [(1, g), (COARSE_HALF, g + 1)] {
+            fit.clear();
+            let win =
+                IBox::with_centring(anchor - IntVect::splat(ch), anchor + IntVect::splat(ch), c);
+            for k in win.lo[2]..=win.hi[2] {
+                for j in win.lo[1]..=win.hi[1] {
+                    for i in win.lo[0]..=win.hi[0] {
+                        if cok.get(i, j, k) == 0.0 {
+                            continue;
+                        }
+                        let x = [i as f64 - xg[0], j as f64 - xg[1], k as f64 - xg[2]];
+                        fit.add(x, cval.get(i, j, k), weight(x));
                     }
-                    let x = [i as f64 - xg[0], j as f64 - xg[1], k as f64 - xg[2]];
-                    fit.add(x, cval.get(i, j, k), weight(x));
                 }
             }
-        }
-        let fwin = IBox::with_centring(pt - IntVect::splat(g + 1), pt + IntVect::splat(g + 1), c)
-            .intersect(&valid);
-        for k in fwin.lo[2]..=fwin.hi[2] {
-            for j in fwin.lo[1]..=fwin.hi[1] {
-                for i in fwin.lo[0]..=fwin.hi[0] {
-                    let x = [
-                        coarse_coord(i, r[0], node[0]) - xg[0],
-                        coarse_coord(j, r[1], node[1]) - xg[1],
-                        coarse_coord(k, r[2], node[2]) - xg[2],
-                    ];
-                    fit.add(x, a.get(i, j, k), weight(x));
+            let fwin = IBox::with_centring(pt - IntVect::splat(fh), pt + IntVect::splat(fh), c)
+                .intersect(&valid);
+            for k in fwin.lo[2]..=fwin.hi[2] {
+                for j in fwin.lo[1]..=fwin.hi[1] {
+                    for i in fwin.lo[0]..=fwin.hi[0] {
+                        let x = [
+                            coarse_coord(i, r[0], node[0]) - xg[0],
+                            coarse_coord(j, r[1], node[1]) - xg[1],
+                            coarse_coord(k, r[2], node[2]) - xg[2],
+                        ];
+                        fit.add(x, a.get(i, j, k), weight(x));
+                    }
                 }
             }
+            fitted = fit.value_at_origin();
+            if fitted.is_some() {
+                break;
+            }
         }
-        let v = fit.value_at_origin().unwrap_or_else(|| {
+        let v = fitted.unwrap_or_else(|| {
             panic!(
                 "coarse-fine ghost {pt:?} ({c:?}) of fine patch {p} {:?}: samples do not \
                  determine a quadratic (is the fine level properly nested?)",
