@@ -2,6 +2,7 @@
 //! "Coarse-fine ghost interpolation").
 
 use super::quad_fit::QuadFit;
+use crate::cluster::NestingRule;
 use crate::data::{FArray, LevelData};
 use crate::geom::{difference_list, IBox, IntVect};
 use crate::level::PatchLevel;
@@ -46,8 +47,9 @@ fn weight(x: [f64; 3]) -> f64 {
 
 /// Fill the coarse-fine ghost points of `fine` from `coarse` and `fine`'s own valid data.
 ///
-/// `fine` lives on a level whose geometry is `coarse`'s refined by `ratio`, and the coarse
-/// boxes cover every fine box coarsened (debug-asserted); both data have the same centring.
+/// `fine` lives on a level whose geometry is `coarse`'s refined by `ratio`, properly nested
+/// in the coarse level with a buffer of one coarse cell (`NestingRule`, debug-asserted); both
+/// data have the same centring.
 /// Coarse points that the coarse level does not hold are simply not sampled (one coarse cell
 /// of proper nesting is enough, as the tests show). A coarse point on a face shared by two
 /// coarse patches is read from its owner.
@@ -83,10 +85,10 @@ pub fn interpolate_cf_ghosts(fine: &mut LevelData, coarse: &LevelData, ratio: In
     let cl = coarse.level.clone();
     debug_assert_eq!(cl.geom.domain.refine(ratio), fl.geom.domain);
     debug_assert!(
-        fl.boxes()
-            .iter()
-            .all(|b| difference_list(&b.coarsen(ratio), cl.boxes()).is_empty()),
-        "fine boxes not covered by the coarse level"
+        NestingRule::new(ratio, 1, cl.geom.domain)
+            .with_periodic(cl.geom.periodic)
+            .is_nested(fl.boxes(), cl.boxes()),
+        "fine level not properly nested (one coarse cell) in the coarse level"
     );
     let g = fine.ngrow();
     let periodic = fl.geom.periodic;
@@ -155,6 +157,10 @@ fn orphan_copies(
     shifts: &[IntVect],
 ) -> Vec<Vec<(usize, IntVect, IBox)>> {
     let n = fl.num_patches();
+    if c == crate::geom::Centring::Cell {
+        // a cell patch owns all its valid cells
+        return vec![Vec::new(); n];
+    }
     let owned: Vec<IBox> = shifts
         .iter()
         .flat_map(|s| (0..n).map(move |q| (q, *s)))
@@ -170,7 +176,15 @@ fn orphan_copies(
                         continue;
                     }
                     let reg = gb.intersect(&fl.valid(q, c).shift(*s));
-                    for piece in difference_list(&reg, &owned) {
+                    if reg.is_empty() {
+                        continue;
+                    }
+                    let near: Vec<IBox> = owned
+                        .iter()
+                        .filter(|o| o.intersects(&reg))
+                        .copied()
+                        .collect();
+                    for piece in difference_list(&reg, &near) {
                         v.push((q, *s, piece));
                     }
                 }
