@@ -173,15 +173,7 @@ impl Simulation for IbSim {
     /// CFL (at the run's `dt`) and force.
     fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
         let (frame, energy) = structure_frame(&mut self.0)?;
-        let h_min = self
-            .0
-            .fluid
-            .level
-            .geom
-            .dx
-            .iter()
-            .copied()
-            .fold(f64::MAX, f64::min);
+        let h_min = self.0.fluid.level.geom.h_min();
         let ib = row.ib.get_or_insert_with(|| {
             let speed = frame.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max);
             IbColumns {

@@ -227,14 +227,7 @@ impl IbIntegrator {
 
         let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
         let max_force = f.iter().map(norm).fold(0.0, nan_max);
-        let h_min = self
-            .fluid
-            .level
-            .geom
-            .dx
-            .iter()
-            .copied()
-            .fold(f64::MAX, f64::min);
+        let h_min = self.fluid.level.geom.h_min();
         let stats = IbStepStats {
             max_node_speed,
             max_force,

@@ -33,6 +33,10 @@ impl Geometry {
     pub fn position(&self, p: IntVect, c: Centring) -> [f64; 3] {
         [0, 1, 2].map(|d| self.coord(d, p[d], c))
     }
+    /// The smallest cell spacing `min_d h_d` (length units).
+    pub fn h_min(&self) -> f64 {
+        self.dx.iter().copied().fold(f64::INFINITY, f64::min)
+    }
     pub fn prob_hi(&self) -> [f64; 3] {
         [0, 1, 2].map(|d| self.prob_lo[d] + self.domain.len(d) as f64 * self.dx[d])
     }
