@@ -9,6 +9,7 @@
 pub mod overrides;
 mod reader;
 mod schema;
+mod structure_schema;
 
 use crate::fluid::profile::paraboloid;
 pub use crate::fluid::Schedule;
