@@ -13,16 +13,9 @@ use std::path::{Path, PathBuf};
 use vtkio::model::{Attribute, DataSet, Vtk};
 mod common;
 
-use common::{bolus, text};
+use common::{bolus, fresh_dir, history, text};
 
 const SEGMENT: &str = "configs/tube_segment.toml";
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bolus-ibrun-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn segment(overrides: &[&str]) -> Config {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -194,19 +187,9 @@ fn pvd_parts(pvd: &Path) -> Vec<(f64, u32, String)> {
     out
 }
 
-fn history(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let csv = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
 #[test]
 fn bolus_run_of_the_segment_writes_grid_and_structure_parts() {
-    let out = fresh_dir("segment");
+    let out = fresh_dir("ibrun-segment");
     let o = bolus(&[
         "run",
         SEGMENT,
@@ -301,7 +284,7 @@ fn bolus_run_of_the_segment_writes_grid_and_structure_parts() {
 
 #[test]
 fn a_much_too_large_dt_stops_naming_step_time_velocity_cfl_and_keeps_its_output() {
-    let out = fresh_dir("diverge");
+    let out = fresh_dir("ibrun-diverge");
     // S = 4e6 at dt = 2e-3: 80 times the stiffness rule (2.5e-5)
     let o = bolus(&[
         "run",
@@ -365,7 +348,7 @@ fn a_much_too_large_dt_stops_naming_step_time_velocity_cfl_and_keeps_its_output(
 #[test]
 fn an_ibamr_structure_runs_from_files_beside_the_config() {
     use bolus::fiber::{Spring, Structure};
-    let dir = fresh_dir("ibamr");
+    let dir = fresh_dir("ibrun-ibamr");
     let (n, r) = (48usize, 0.6);
     let chord = 2.0 * r * (std::f64::consts::PI / n as f64).sin();
     let mut s = Structure::default();

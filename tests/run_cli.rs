@@ -6,16 +6,9 @@ use bolus::io::config::Config;
 use std::path::{Path, PathBuf};
 mod common;
 
-use common::{bolus, text};
+use common::{bolus, fresh_dir, history, text};
 use std::process::Command;
 use vtkio::model::{DataSet, Vtk};
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bolus-run-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// `(timestep, file)` of every `<DataSet>` of a `.pvd`.
 fn pvd_entries(pvd: &Path) -> Vec<(f64, String)> {
@@ -96,20 +89,9 @@ fn vti_arrays(path: &Path) -> (Vec<String>, usize) {
     (names, n)
 }
 
-/// `history.csv` as a header and rows of numbers.
-fn history(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let csv = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
 #[test]
 fn small_cavity_writes_a_series_and_history() {
-    let dir = fresh_dir("small");
+    let dir = fresh_dir("run-small");
     let out = dir.join("out");
     // 16^3 in 8 patches, dt = 0.5 / 16 = 0.03125: 5 steps to 0.15, the last one shortened
     let o = bolus(&[
@@ -192,7 +174,7 @@ fn small_cavity_writes_a_series_and_history() {
 
 #[test]
 fn a_diverging_run_stops_naming_step_cfl_and_max_velocity_and_keeps_its_series() {
-    let dir = fresh_dir("diverge");
+    let dir = fresh_dir("run-diverge");
     let out = dir.join("out");
     // dt = 2 s on 16^3 with the lid at 1 cm/s: a CFL far above 1 in the first steps
     let o = bolus(&[
@@ -233,7 +215,7 @@ fn a_diverging_run_stops_naming_step_cfl_and_max_velocity_and_keeps_its_series()
 #[test]
 fn the_default_run_output_opens() {
     // the built-in cavity, 32^3 in 8 patches, cut short to 8 steps
-    let dir = fresh_dir("default");
+    let dir = fresh_dir("run-default");
     let out = dir.join("out");
     let o = bolus(&[
         "run",

@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests that run the `bolus` binary.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Run the built `bolus` with `args` from the package root.
@@ -14,4 +15,26 @@ pub fn bolus(args: &[&str]) -> Output {
 /// Lossy UTF-8 of captured output.
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
+}
+
+/// A fresh, empty temporary directory `bolus-<tag>-<pid>` (not every test binary uses it).
+#[allow(dead_code)]
+pub fn fresh_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bolus-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `history.csv` of a run directory as a header and rows of numbers (not every test binary
+/// uses it).
+#[allow(dead_code)]
+pub fn history(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
 }
