@@ -10,12 +10,12 @@ use rayon::prelude::*;
 
 /// Half-width, in coarse points, of the wide coarse window around the anchor (the coarse
 /// point nearest the ghost point); the narrow one is 1.
-const COARSE_HALF: i64 = 2;
+pub(super) const COARSE_HALF: i64 = 2;
 
 /// Position of point `i` of centring `c` along `d`, in coarse index units of the same
 /// centring: cell `(i + 1/2)/r - 1/2`, node `i / r`. A coarse point `I` sits at `I`.
 #[inline]
-fn coarse_coord(i: i64, r: i64, node: bool) -> f64 {
+pub(super) fn coarse_coord(i: i64, r: i64, node: bool) -> f64 {
     if node {
         i as f64 / r as f64
     } else {
@@ -24,7 +24,7 @@ fn coarse_coord(i: i64, r: i64, node: bool) -> f64 {
 }
 
 /// Periodic shifts `{-n, 0, n}` per periodic direction, the zero shift first.
-fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
+pub(super) fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
     let mut s = vec![IntVect::ZERO];
     for d in 0..3 {
         if periodic[d] {
@@ -40,7 +40,7 @@ fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
 
 /// Weight `(1 + |x|^2)^-2` of a sample at offset `x` (coarse index units) from the ghost point.
 #[inline]
-fn weight(x: [f64; 3]) -> f64 {
+pub(super) fn weight(x: [f64; 3]) -> f64 {
     let d2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
     1.0 / ((1.0 + d2) * (1.0 + d2))
 }
@@ -150,7 +150,7 @@ pub fn fill_fine_ghosts(fine: &mut LevelData, coarse: &LevelData, ratio: IntVect
 /// `q`'s at `region - shift`. These are face (or node) points on a patch's high side where no
 /// patch lies beyond (a coarse-fine interface), which the same-level exchange does not fill
 /// because `PatchLevel::owned` gives them to nobody.
-fn orphan_copies(
+pub(super) fn orphan_copies(
     fl: &PatchLevel,
     c: crate::geom::Centring,
     g: i64,

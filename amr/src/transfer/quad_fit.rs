@@ -42,7 +42,7 @@ impl QuadFit {
     pub fn add(&mut self, x: [f64; 3], u: f64, w: f64) {
         let s = w.sqrt();
         let [a, b, c] = x;
-        let mut row = [1.0, a, b, c, a * a, b * b, c * c, a * b, b * c, c * a].map(|v| v * s);
+        let mut row = basis([a, b, c]).map(|v| v * s);
         let mut rhs = u * s;
         for i in 0..NC {
             let xi = row[i];
@@ -81,6 +81,58 @@ impl QuadFit {
         }
         Some(c[0])
     }
+    /// The vector `y = R^-T e_0` of the samples added so far (their values are not used), or
+    /// `None` under the rank test of [`QuadFit::value_at_origin`]. The fitted `q(0)` is linear
+    /// in the samples, `q(0) = sum_i alpha_i u_i`, with `alpha_i` from
+    /// [`QuadFit::sample_weight`]: these are the weights of a cached stencil.
+    pub fn origin_dual(&self) -> Option<[f64; NC]> {
+        let rmax = (0..NC).map(|i| self.r[i][i].abs()).fold(0.0, f64::max);
+        if (0..NC).any(|i| self.r[i][i].abs() <= 1e-10 * rmax) || rmax == 0.0 {
+            return None;
+        }
+        let mut e0 = [0.0; NC];
+        e0[0] = 1.0;
+        Some(self.solve_transposed(e0))
+    }
+    /// `alpha = sqrt(w) q . y` for a sample at `x` with weight `w` already added, where
+    /// `q = R^-T sqrt(w) a(x)` is the sample's row of the orthogonal factor (so the weight
+    /// carries the conditioning of `R` once, not twice) and `y` is [`QuadFit::origin_dual`].
+    pub fn sample_weight(&self, x: [f64; 3], w: f64, y: &[f64; NC]) -> f64 {
+        let s = w.sqrt();
+        let q = self.solve_transposed(basis(x).map(|v| v * s));
+        s * q.iter().zip(y).map(|(a, b)| a * b).sum::<f64>()
+    }
+    /// `v = (A^T W A)^-1 b = R^-1 R^-T b` (for refining stencil weights: a correction `dv` to
+    /// the moment error `b` changes sample `i`'s weight by `w_i a(x_i) . dv`).
+    pub fn normal_solve(&self, b: [f64; NC]) -> [f64; NC] {
+        let y = self.solve_transposed(b);
+        let mut v = [0.0; NC];
+        for i in (0..NC).rev() {
+            let s: f64 = self.r[i][i + 1..]
+                .iter()
+                .zip(&v[i + 1..])
+                .map(|(r, z)| r * z)
+                .sum();
+            v[i] = (y[i] - s) / self.r[i][i];
+        }
+        v
+    }
+    /// Forward substitution `R^T v = b`.
+    fn solve_transposed(&self, b: [f64; NC]) -> [f64; NC] {
+        let mut v = [0.0; NC];
+        for i in 0..NC {
+            let s: f64 = (0..i).map(|k| self.r[k][i] * v[k]).sum();
+            v[i] = (b[i] - s) / self.r[i][i];
+        }
+        v
+    }
+}
+
+/// The quadratic basis `(1, x, y, z, x^2, y^2, z^2, xy, yz, zx)` at `x`, in [`QuadFit`]'s order.
+#[inline]
+pub fn basis(x: [f64; 3]) -> [f64; NC] {
+    let [a, b, c] = x;
+    [1.0, a, b, c, a * a, b * b, c * c, a * b, b * c, c * a]
 }
 
 #[cfg(test)]

@@ -1,0 +1,306 @@
+//! The coarse-fine ghost interpolation of [`super::interpolate_cf_ghosts`] as a cached linear
+//! stencil (`docs/amr.md`, "Composite-grid operators and solver").
+
+use super::cf_interp::{coarse_coord, orphan_copies, shifts, weight, COARSE_HALF};
+use super::quad_fit::{basis, QuadFit};
+use crate::data::{FArray, LevelData};
+use crate::geom::{Centring, IBox, IntVect};
+use crate::level::PatchLevel;
+use rayon::prelude::*;
+
+/// Linear offset of `p` in an array whose ghost box is `gbox` (`i` fastest).
+#[inline]
+fn lin(gbox: &IBox, p: IntVect) -> usize {
+    let s = gbox.size();
+    ((p[0] - gbox.lo[0]) + s[0] * ((p[1] - gbox.lo[1]) + s[1] * (p[2] - gbox.lo[2]))) as usize
+}
+
+/// A sample of one ghost's fit: a fine point of the ghost's own patch or a coarse point.
+#[derive(Clone, Copy)]
+enum Src {
+    Fine(usize),
+    Coarse(u32, usize),
+}
+
+/// The stencil of the ghosts of one fine patch.
+#[derive(Default, Debug, Clone)]
+struct PatchStencil {
+    /// Linear offsets of the ghosts in the fine patch's array.
+    ghosts: Vec<usize>,
+    /// `fine[fine_start[n]..fine_start[n + 1]]`: (offset in the same array, weight) of ghost `n`.
+    fine_start: Vec<usize>,
+    fine: Vec<(usize, f64)>,
+    /// (coarse patch, offset in its array, weight).
+    coarse_start: Vec<usize>,
+    coarse: Vec<(u32, usize, f64)>,
+}
+
+/// The coarse-fine ghost values of a fine layout as fixed weights:
+/// `u_g = sum_f w_gf u_f + sum_c w_gc U_c` over the ghost's fine samples `f` (valid points of its
+/// own patch) and coarse samples `c` (uncovered coarse points), with the weights
+/// `w_i = omega_i a(x_i) . z` of the weighted least-squares quadratic that
+/// [`super::interpolate_cf_ghosts`] fits (same samples, windows and `omega_i`). So
+/// [`CfStencil::apply`] equals that fill to round-off, is exact for quadratics, and costs one
+/// multiply-add per sample instead of a fit. The homogeneous form (coarse data zero) is the
+/// coarse-fine condition of a correction whose coarse correction is zero.
+#[derive(Debug, Clone)]
+pub struct CfStencil {
+    pub centring: Centring,
+    pub ratio: IntVect,
+    fine_ngrow: i64,
+    coarse_ngrow: i64,
+    patches: Vec<PatchStencil>,
+    orphans: Vec<Vec<(usize, IntVect, IBox)>>,
+}
+
+impl CfStencil {
+    /// The stencil for fine data on `fine` with `fine_ngrow` ghosts over coarse data on `coarse`
+    /// with `coarse_ngrow` ghosts, both of centring `c`; same preconditions as
+    /// [`super::interpolate_cf_ghosts`].
+    ///
+    /// # Panics
+    /// When a ghost's samples do not determine a quadratic.
+    pub fn build(
+        fine: &PatchLevel,
+        fine_ngrow: i64,
+        coarse: &PatchLevel,
+        coarse_ngrow: i64,
+        ratio: IntVect,
+        c: Centring,
+    ) -> Self {
+        debug_assert_eq!(coarse.geom.domain.refine(ratio), fine.geom.domain);
+        let fine_shifts = shifts(fine.geom.periodic, fine.geom.domain.size());
+        let coarse_shifts = shifts(coarse.geom.periodic, coarse.geom.domain.size());
+        let patches = (0..fine.num_patches())
+            .into_par_iter()
+            .map(|p| {
+                build_patch(
+                    p,
+                    fine,
+                    fine_ngrow,
+                    &fine_shifts,
+                    coarse,
+                    coarse_ngrow,
+                    &coarse_shifts,
+                    ratio,
+                    c,
+                )
+            })
+            .collect();
+        CfStencil {
+            centring: c,
+            ratio,
+            fine_ngrow,
+            coarse_ngrow,
+            patches,
+            orphans: orphan_copies(fine, c, fine_ngrow, &fine_shifts),
+        }
+    }
+    /// Number of ghost points the stencil fills.
+    pub fn num_ghosts(&self) -> usize {
+        self.patches.iter().map(|s| s.ghosts.len()).sum()
+    }
+    /// The fine terms of patch `p`: `(ghost offset, sample offset, weight)`, offsets in the
+    /// patch's array.
+    pub fn fine_terms(&self, p: usize) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        let s = &self.patches[p];
+        s.ghosts.iter().enumerate().flat_map(move |(n, &g)| {
+            s.fine[s.fine_start[n]..s.fine_start[n + 1]]
+                .iter()
+                .map(move |&(f, w)| (g, f, w))
+        })
+    }
+    /// Fill the coarse-fine ghosts of `fine` (and the unowned interface faces from the patch
+    /// holding them) as [`super::interpolate_cf_ghosts`] does; `coarse = None` is the
+    /// homogeneous case (coarse data zero).
+    pub fn apply(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
+        assert_eq!(fine.centring, self.centring);
+        assert_eq!(fine.ngrow(), self.fine_ngrow);
+        if let Some(c) = coarse {
+            assert_eq!(c.centring, self.centring);
+            assert_eq!(c.ngrow(), self.coarse_ngrow);
+        }
+        if self.orphans.iter().any(|o| !o.is_empty()) {
+            self.copy_orphans(fine);
+        }
+        let carr = coarse.map(|c| c.arrays());
+        fine.arrays_mut()
+            .par_iter_mut()
+            .zip(&self.patches)
+            .for_each(|(a, s)| {
+                let d = a.data_mut();
+                for (n, &g) in s.ghosts.iter().enumerate() {
+                    let mut v = 0.0;
+                    for &(f, w) in &s.fine[s.fine_start[n]..s.fine_start[n + 1]] {
+                        v += w * d[f];
+                    }
+                    if let Some(ca) = carr {
+                        for &(q, i, w) in &s.coarse[s.coarse_start[n]..s.coarse_start[n + 1]] {
+                            v += w * ca[q as usize].data()[i];
+                        }
+                    }
+                    d[g] = v;
+                }
+            });
+    }
+    fn copy_orphans(&self, fine: &mut LevelData) {
+        let bufs: Vec<Vec<f64>> = {
+            let arrays = fine.arrays();
+            self.orphans
+                .par_iter()
+                .map(|cs| {
+                    let mut buf = Vec::new();
+                    for (q, s, reg) in cs {
+                        arrays[*q].pack(&reg.shift(-*s), &mut buf);
+                    }
+                    buf
+                })
+                .collect()
+        };
+        fine.arrays_mut()
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(p, a)| {
+                let mut off = 0;
+                for (_, _, reg) in &self.orphans[p] {
+                    off += a.unpack(reg, &bufs[p][off..]);
+                }
+            });
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_patch(
+    p: usize,
+    fl: &PatchLevel,
+    g: i64,
+    fine_shifts: &[IntVect],
+    cl: &PatchLevel,
+    cng: i64,
+    coarse_shifts: &[IntVect],
+    r: IntVect,
+    c: Centring,
+) -> PatchStencil {
+    let valid = fl.valid(p, c);
+    let gbox = valid.grow(g);
+    let fdom = fl.domain(c);
+    let mut todo = FArray::new(gbox, 0);
+    let mut inside = gbox;
+    for d in 0..3 {
+        if !fl.geom.periodic[d] {
+            inside.lo[d] = inside.lo[d].max(fdom.lo[d]);
+            inside.hi[d] = inside.hi[d].min(fdom.hi[d]);
+        }
+    }
+    todo.fill_region(&inside, 1.0);
+    for b in fl.boxes() {
+        for s in fine_shifts {
+            todo.fill_region(&b.convert(c).shift(*s), 0.0);
+        }
+    }
+    let mut st = PatchStencil::default();
+    st.fine_start.push(0);
+    st.coarse_start.push(0);
+    if todo.max_abs(&gbox) == 0.0 {
+        return st;
+    }
+    let mut cbox = gbox.coarsen(r).grow(COARSE_HALF + 1);
+    cbox.centring = c;
+    const NONE: u32 = u32::MAX;
+    let mut src = vec![(NONE, 0usize); cbox.num_pts()];
+    for owned_pass in [false, true] {
+        for q in 0..cl.num_patches() {
+            let v = if owned_pass {
+                cl.owned(q, c)
+            } else {
+                cl.valid(q, c)
+            };
+            let qg = cl.valid(q, c).grow(cng);
+            for s in coarse_shifts {
+                let reg = cbox.intersect(&v.shift(*s));
+                for pt in reg.iter() {
+                    src[lin(&cbox, pt)] = (q as u32, lin(&qg, pt - *s));
+                }
+            }
+        }
+    }
+    for b in fl.boxes() {
+        let cb = b.coarsen(r).convert(c);
+        for s in coarse_shifts {
+            for pt in cbox.intersect(&cb.shift(*s)).iter() {
+                src[lin(&cbox, pt)].0 = NONE;
+            }
+        }
+    }
+    let node = [0, 1, 2].map(|d| c.is_node(d));
+    let mut fit = QuadFit::new();
+    let mut samples: Vec<([f64; 3], f64, Src)> = Vec::with_capacity(256);
+    let mut alpha: Vec<f64> = Vec::with_capacity(256);
+    for pt in gbox.iter() {
+        if todo.get(pt[0], pt[1], pt[2]) == 0.0 {
+            continue;
+        }
+        let xg = [0, 1, 2].map(|d| coarse_coord(pt[d], r[d], node[d]));
+        let anchor = IntVect(xg.map(|x| (x + 0.5).floor() as i64));
+        let mut z = None;
+        for (ch, fh) in [(1, g), (COARSE_HALF, g + 1)] {
+            fit.clear();
+            samples.clear();
+            let win =
+                IBox::with_centring(anchor - IntVect::splat(ch), anchor + IntVect::splat(ch), c);
+            for cp in win.iter() {
+                let (q, i) = src[lin(&cbox, cp)];
+                if q == NONE {
+                    continue;
+                }
+                let x = [0, 1, 2].map(|d| cp[d] as f64 - xg[d]);
+                samples.push((x, weight(x), Src::Coarse(q, i)));
+            }
+            let fwin = IBox::with_centring(pt - IntVect::splat(fh), pt + IntVect::splat(fh), c)
+                .intersect(&valid);
+            for fp in fwin.iter() {
+                let x = [0, 1, 2].map(|d| coarse_coord(fp[d], r[d], node[d]) - xg[d]);
+                samples.push((x, weight(x), Src::Fine(lin(&gbox, fp))));
+            }
+            for (x, w, _) in &samples {
+                fit.add(*x, 0.0, *w);
+            }
+            z = fit.origin_dual();
+            if z.is_some() {
+                break;
+            }
+        }
+        let z = z.unwrap_or_else(|| {
+            panic!(
+                "coarse-fine ghost {pt:?} ({c:?}) of fine patch {p} {:?}: samples do not \
+                 determine a quadratic (is the fine level properly nested?)",
+                fl.boxes()[p]
+            )
+        });
+        st.ghosts.push(lin(&gbox, pt));
+        // weights, then one step of refinement on the moment conditions
+        // `sum_i alpha_i a(x_i) = e_0` (exactness for quadratics)
+        alpha.clear();
+        alpha.extend(samples.iter().map(|(x, w, _)| fit.sample_weight(*x, *w, &z)));
+        let mut rho = [0.0; 10];
+        rho[0] = 1.0;
+        for ((x, _, _), a) in samples.iter().zip(&alpha) {
+            for (r, b) in rho.iter_mut().zip(basis(*x)) {
+                *r -= a * b;
+            }
+        }
+        let dz = fit.normal_solve(rho);
+        for ((x, w, _), a) in samples.iter().zip(alpha.iter_mut()) {
+            *a += w * basis(*x).iter().zip(&dz).map(|(b, d)| b * d).sum::<f64>();
+        }
+        for ((_, _, s), &wt) in samples.iter().zip(&alpha) {
+            match *s {
+                Src::Fine(i) => st.fine.push((i, wt)),
+                Src::Coarse(q, i) => st.coarse.push((q, i, wt)),
+            }
+        }
+        st.fine_start.push(st.fine.len());
+        st.coarse_start.push(st.coarse.len());
+    }
+    st
+}
