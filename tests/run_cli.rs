@@ -263,7 +263,7 @@ fn the_default_run_output_opens() {
 /// Value of face-centred `u` at index `q` (owned by some patch).
 fn at(u: &LevelData, q: IntVect) -> f64 {
     (0..u.num_patches())
-        .find(|&p| u.owned(p).contains(q))
+        .find(|&p| u.owned(p).iter().any(|b| b.contains(q)))
         .map(|p| u.patch(p).get(q[0], q[1], q[2]))
         .expect("owned somewhere")
 }

@@ -66,7 +66,10 @@ fn run(ratio: IntVect, c: Centring) -> (f64, usize) {
                 err = err.max((v - linear(x)).abs());
                 written += 1;
             } else {
-                assert_eq!(v, UNTOUCHED, "{c:?} point {q:?} outside the fine boxes changed");
+                assert_eq!(
+                    v, UNTOUCHED,
+                    "{c:?} point {q:?} outside the fine boxes changed"
+                );
             }
         }
     }
@@ -75,7 +78,11 @@ fn run(ratio: IntVect, c: Centring) -> (f64, usize) {
 
 #[test]
 fn average_down_is_exact_for_linear_fields() {
-    for ratio in [IntVect::new(2, 2, 2), IntVect::new(4, 4, 4), IntVect::new(2, 2, 1)] {
+    for ratio in [
+        IntVect::new(2, 2, 2),
+        IntVect::new(4, 4, 4),
+        IntVect::new(2, 2, 1),
+    ] {
         for c in CENTRINGS {
             let (err, written) = run(ratio, c);
             println!("ratio {ratio:?} {c:?}: linear err {err:.2e} over {written} points");

@@ -66,9 +66,9 @@ fn owned_data(level: &Arc<PatchLevel>, c: Centring, ngrow: i64) -> LevelData {
     let mut ld = LevelData::new(level, c, ngrow);
     ld.set_val(SENTINEL);
     for p in 0..ld.num_patches() {
-        let o = *ld.owned(p);
+        let o = ld.owned(p).to_vec();
         let a = ld.patch_mut(p);
-        for q in o.iter() {
+        for q in o.iter().flat_map(IBox::iter) {
             a.set(q[0], q[1], q[2], f(q));
         }
     }
@@ -99,9 +99,14 @@ fn every_domain_point_has_exactly_one_owner() {
     for (per, c, _) in configs().filter(|cfg| cfg.2 == 1) {
         let level = chopped(per);
         let dom = level.domain(c);
-        let owned: Vec<IBox> = (0..level.num_patches())
+        let owned: Vec<Vec<IBox>> = (0..level.num_patches())
             .map(|p| level.owned(p, c))
             .collect();
+        assert!(
+            owned.iter().all(|o| o.len() == 1),
+            "a covering level owns one box a patch"
+        );
+        let owned: Vec<IBox> = owned.into_iter().map(|o| o[0]).collect();
         for p in dom.iter() {
             let n = owned.iter().filter(|o| o.contains(p)).count();
             let is_image = (0..3).any(|d| per[d] && c.is_node(d) && p[d] == N[d]);
@@ -158,10 +163,10 @@ fn non_owned_shared_points_equal_the_owners_value() {
         let mut shared = 0;
         for p in 0..ld.num_patches() {
             let valid = level.valid(p, c);
-            for q in valid.iter().filter(|q| !ld.owned(p).contains(*q)) {
+            for q in valid.iter().filter(|q| !ld.owned(p)[0].contains(*q)) {
                 let w = wrap(q, per);
                 let owner = (0..ld.num_patches())
-                    .find(|&o| ld.owned(o).contains(w))
+                    .find(|&o| ld.owned(o)[0].contains(w))
                     .unwrap_or_else(|| panic!("{w:?} has no owner"));
                 assert_ne!(owner, p, "{q:?} is its own patch's image");
                 assert_eq!(
@@ -243,7 +248,7 @@ fn copy_from_layout_between_chops_preserves_owned_values() {
         let ctx = format!("{c:?}, periodic {per:?}");
         for p in 0..dst.num_patches() {
             let a = dst.patch(p);
-            for q in dst.owned(p).iter() {
+            for q in dst.owned_points(p) {
                 assert_eq!(a.get(q[0], q[1], q[2]), f(q), "{q:?} ({ctx})");
             }
             // Every valid point with an owner in the source layout is copied too.
@@ -401,4 +406,80 @@ fn fill_boundary_fills_edges_and_corners_in_direction_order() {
         .find(|&p| level.boxes()[p].hi == IntVect::new(11, 9, 7))
         .unwrap();
     assert_eq!(ld.patch(q).get(12, 10, 8), f(IntVect::new(11, 9, 7)));
+}
+
+/// A level that does not cover the domain, as a fine AMR level: boxes that touch each other
+/// only partly, one on the periodic low side, one on the domain's high side.
+fn partial_level(per: [bool; 3]) -> Arc<PatchLevel> {
+    let g = Geometry::new(N, [0.0; 3], [1.0; 3], per);
+    let b = |lo: [i64; 3], hi: [i64; 3]| IBox::new(IntVect(lo), IntVect(hi));
+    PatchLevel::new(
+        g,
+        vec![
+            b([0, 0, 0], [3, 3, 3]),
+            b([4, 2, 0], [7, 5, 1]),
+            b([2, 4, 2], [5, 7, 5]),
+            b([8, 8, 2], [N[0] - 1, N[1] - 1, N[2] - 1]),
+        ],
+    )
+}
+
+#[test]
+fn every_point_of_a_partial_level_has_exactly_one_owner() {
+    for (per, c, _) in configs().filter(|cfg| cfg.2 == 1) {
+        let level = partial_level(per);
+        let n = level.num_patches();
+        let mut held = std::collections::HashMap::new();
+        for p in 0..n {
+            for q in level.valid(p, c).iter() {
+                held.entry(wrap(q, per)).or_insert_with(Vec::new).push(p);
+            }
+        }
+        let mut count = std::collections::HashMap::new();
+        for p in 0..n {
+            let own = level.owned(p, c);
+            for b in &own {
+                assert!(
+                    level.valid(p, c).contains_box(b),
+                    "patch {p} owns {b:?} outside"
+                );
+            }
+            for q in own.iter().flat_map(IBox::iter) {
+                *count.entry(wrap(q, per)).or_insert(0) += 1;
+            }
+        }
+        for (w, holders) in &held {
+            assert_eq!(
+                count.get(w).copied().unwrap_or(0),
+                1,
+                "{w:?} held by {holders:?} ({c:?}, periodic {per:?})"
+            );
+        }
+    }
+}
+
+#[test]
+fn exchange_on_a_partial_level_fills_every_held_ghost() {
+    for (per, c, ngrow) in configs() {
+        let level = partial_level(per);
+        let mut ld = owned_data(&level, c, ngrow);
+        ld.exchange();
+        let holds = |w: IntVect| (0..level.num_patches()).any(|p| level.valid(p, c).contains(w));
+        let mut filled = 0;
+        for p in 0..ld.num_patches() {
+            let a = ld.patch(p);
+            for q in a.gbox().iter() {
+                let w = wrap(q, per);
+                if level.domain(c).contains(w) && holds(w) {
+                    assert_eq!(
+                        a.get(q[0], q[1], q[2]),
+                        f(w),
+                        "patch {p} point {q:?} ({c:?}, periodic {per:?}, ngrow {ngrow})"
+                    );
+                    filled += 1;
+                }
+            }
+        }
+        assert!(filled > 0);
+    }
 }

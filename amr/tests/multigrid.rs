@@ -1,6 +1,7 @@
 //! Multigrid convergence on the Helmholtz/Poisson operator: rates per V-cycle, independence of
 //! the patch split, discretisation error order against exact solutions.
 
+use bolus_amr::geom::IBox;
 use bolus_amr::mg::{BcKind, HelmholtzOp, LevelOp, MgParams, Multigrid};
 use bolus_amr::{Centring, Geometry, LevelData, PatchLevel};
 use std::f64::consts::PI;
@@ -19,7 +20,7 @@ fn set_fn(f: &mut LevelData, g: impl Fn([f64; 3]) -> f64 + Sync) {
     let geom = f.level.geom.clone();
     let c = f.centring;
     f.par_for_each(|_, o, a| {
-        for p in o.iter() {
+        for p in o.iter().flat_map(IBox::iter) {
             let n = a.at(p);
             a.data_mut()[n] = g(geom.position(p, c));
         }

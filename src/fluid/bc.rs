@@ -164,13 +164,11 @@ pub fn set_normal_planes(u: &mut LevelData, comp: usize, bc: &FluidBc, t: f64) {
         };
         let pl = plane(side, &dom);
         u.par_for_each(|_, owned, a| {
-            let mut r = *owned;
-            if pl < r.lo[comp] || pl > r.hi[comp] {
-                return;
-            }
-            r.lo[comp] = pl;
-            r.hi[comp] = pl;
-            for p in r.iter() {
+            for p in owned
+                .iter()
+                .filter(|r| r.lo[comp] <= pl && pl <= r.hi[comp])
+                .flat_map(|r| r.with_plane(comp, pl).iter())
+            {
                 let v = match &prof {
                     None => 0.0,
                     Some(prof) => {

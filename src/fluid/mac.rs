@@ -8,6 +8,7 @@ pub fn divergence(u: &[LevelData; 3], out: &mut LevelData) {
     let inv = dx.map(|h| 1.0 / h);
     out.par_for_each(|p, owned, o| {
         let (ux, uy, uz) = (u[0].patch(p), u[1].patch(p), u[2].patch(p));
+        let owned = &owned[0];
         let nx = owned.len(0) as usize;
         let (sy, sz) = (uy.strides()[1], uz.strides()[2]);
         for k in owned.lo[2]..=owned.hi[2] {

@@ -150,7 +150,7 @@ impl NavierStokes {
         for d in 0..3 {
             let c = Centring::Face(d);
             self.u[d].par_for_each(|_, owned, a| {
-                for p in owned.iter() {
+                for p in owned.iter().flat_map(IBox::iter) {
                     let x = g.position(p, c);
                     let (mut lo, mut hi) = (x, x);
                     for e in (0..3).filter(|&e| e != d) {
@@ -295,7 +295,7 @@ impl NavierStokes {
         let (phi, div) = (&self.phi, &self.div);
         self.pi.par_for_each(|p, o, a| {
             let (ph, dv) = (phi.patch(p), div.patch(p));
-            for q in o.iter() {
+            for q in o.iter().flat_map(IBox::iter) {
                 let n = a.at(q);
                 a.data_mut()[n] += ph.data()[ph.at(q)] + c * dv.data()[dv.at(q)];
             }
@@ -391,14 +391,14 @@ impl NavierStokes {
             };
             let u = &self.u[d];
             for p in 0..u.num_patches() {
-                let mut r = *u.owned(p);
-                if plane < r.lo[d] || plane > r.hi[d] {
-                    continue;
-                }
-                r.lo[d] = plane;
-                r.hi[d] = plane;
                 let a = u.patch(p);
-                q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+                for r in u.owned(p) {
+                    if plane < r.lo[d] || plane > r.hi[d] {
+                        continue;
+                    }
+                    let r = r.with_plane(d, plane);
+                    q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+                }
             }
         }
         q

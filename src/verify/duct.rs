@@ -84,7 +84,7 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     let mut psum = vec![0.0; nx as usize];
     let mut count = vec![0usize; nx as usize];
     for p in 0..ns.pi.num_patches() {
-        for q in ns.pi.owned(p).iter() {
+        for q in ns.pi.owned_points(p) {
             psum[q[0] as usize] += ns.pi.patch(p).get(q[0], q[1], q[2]);
             count[q[0] as usize] += 1;
         }
@@ -107,7 +107,7 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     let imid = 3 * n;
     let mut q = 0.0;
     for p in 0..ns.u[0].num_patches() {
-        for f in ns.u[0].owned(p).iter() {
+        for f in ns.u[0].owned_points(p) {
             if f[0] == imid {
                 q += ns.u[0].patch(p).get(f[0], f[1], f[2]) * h * h;
             }
@@ -164,7 +164,7 @@ fn middle_third_change(ns: &NavierStokes, b: &[bolus_amr::LevelData; 3]) -> f64 
         let c = Centring::Face(d);
         for p in 0..u.num_patches() {
             let (a, o) = (u.patch(p), b.patch(p));
-            for q in u.owned(p).iter() {
+            for q in u.owned_points(p) {
                 let x = g.coord(0, q[0], c);
                 if (2.0..=4.0).contains(&x) {
                     let v = a.get(q[0], q[1], q[2]);

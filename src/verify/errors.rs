@@ -28,7 +28,7 @@ pub fn errors(ns: &NavierStokes, ex: &dyn Exact, dt: f64) -> Errors {
         let c = Centring::Face(d);
         for p in 0..ns.u[d].num_patches() {
             let a = ns.u[d].patch(p);
-            for q in ns.u[d].owned(p).iter() {
+            for q in ns.u[d].owned_points(p) {
                 let x = g.position(q, c);
                 let (mut lo, mut hi) = (x, x);
                 for e in (0..3).filter(|&e| e != d) {
@@ -46,7 +46,7 @@ pub fn errors(ns: &NavierStokes, ex: &dyn Exact, dt: f64) -> Errors {
     let p = ns.pressure_mean_free();
     let (mut exact, mut num) = (Vec::new(), Vec::new());
     for pi in 0..p.num_patches() {
-        for q in p.owned(pi).iter() {
+        for q in p.owned_points(pi) {
             exact.push(ex.pressure(g.position(q, Centring::Cell), tp));
             num.push(p.patch(pi).get(q[0], q[1], q[2]));
         }

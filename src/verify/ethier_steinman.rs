@@ -94,12 +94,12 @@ pub fn max_diff(a: &NavierStokes, b: &NavierStokes) -> f64 {
     for (x, y) in pairs {
         let mut gx = std::collections::HashMap::new();
         for p in 0..x.num_patches() {
-            for q in x.owned(p).iter() {
+            for q in x.owned_points(p) {
                 gx.insert(q, x.patch(p).get(q[0], q[1], q[2]));
             }
         }
         for p in 0..y.num_patches() {
-            for q in y.owned(p).iter() {
+            for q in y.owned_points(p) {
                 let v = gx[&q];
                 m = m.max((v - y.patch(p).get(q[0], q[1], q[2])).abs());
             }

@@ -1,8 +1,9 @@
 //! Data of one centring on every patch of a level (AMReX's MultiFab).
 
 use super::FArray;
-use crate::geom::{Centring, IBox};
+use crate::geom::{Centring, IBox, IntVect};
 use crate::ghost::{outside_region, BoundaryFill, ExchangePlan, Side};
+use crate::level::patch_level::Ownership;
 use crate::level::PatchLevel;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -12,7 +13,7 @@ pub struct LevelData {
     pub level: Arc<PatchLevel>,
     pub centring: Centring,
     arrays: Vec<FArray>,
-    owned: Vec<IBox>,
+    owned: Arc<Ownership>,
     plan: Arc<ExchangePlan>,
     bufs: Vec<Vec<f64>>,
 }
@@ -39,7 +40,7 @@ impl LevelData {
             arrays: (0..n)
                 .map(|p| FArray::new(level.valid(p, centring), ngrow))
                 .collect(),
-            owned: (0..n).map(|p| level.owned(p, centring)).collect(),
+            owned: level.ownership(centring),
             plan: level.plan(centring, ngrow),
             bufs: vec![Vec::new(); n],
         }
@@ -66,13 +67,18 @@ impl LevelData {
     pub fn patch_mut(&mut self, p: usize) -> &mut FArray {
         &mut self.arrays[p]
     }
-    /// Points patch `p` owns (each point of the level is owned by exactly one patch).
-    pub fn owned(&self, p: usize) -> &IBox {
+    /// The disjoint boxes of points patch `p` owns (each point of the level is owned by
+    /// exactly one patch; see [`PatchLevel::owned`]).
+    pub fn owned(&self, p: usize) -> &[IBox] {
         &self.owned[p]
     }
-    /// Run `f(p, owned_box, array)` on every patch in parallel.
-    pub fn par_for_each(&mut self, f: impl Fn(usize, &IBox, &mut FArray) + Sync + Send) {
-        let owned = &self.owned;
+    /// The points patch `p` owns.
+    pub fn owned_points(&self, p: usize) -> impl Iterator<Item = IntVect> + '_ {
+        self.owned[p].iter().flat_map(IBox::iter)
+    }
+    /// Run `f(p, owned_boxes, array)` on every patch in parallel.
+    pub fn par_for_each(&mut self, f: impl Fn(usize, &[IBox], &mut FArray) + Sync + Send) {
+        let owned = &self.owned[..];
         self.arrays
             .par_iter_mut()
             .enumerate()
@@ -159,8 +165,8 @@ impl LevelData {
     pub fn max_abs(&self) -> f64 {
         self.arrays
             .par_iter()
-            .zip(&self.owned)
-            .map(|(a, o)| a.max_abs(o))
+            .zip(&self.owned[..])
+            .map(|(a, o)| o.iter().map(|b| a.max_abs(b)).fold(0.0, f64::max))
             .reduce(|| 0.0, f64::max)
     }
     /// `sum f(self, other)` over owned points, for data on the same layout.
@@ -169,8 +175,8 @@ impl LevelData {
         self.arrays
             .par_iter()
             .zip(&other.arrays)
-            .zip(&self.owned)
-            .map(|((a, b), o)| a.reduce2(b, o, &f))
+            .zip(&self.owned[..])
+            .map(|((a, b), o)| o.iter().map(|bx| a.reduce2(b, bx, &f)).sum::<f64>())
             .sum()
     }
     /// `sum v` over owned points.
@@ -183,7 +189,7 @@ impl LevelData {
     }
     /// Number of owned points.
     pub fn num_owned(&self) -> usize {
-        self.owned.iter().map(IBox::num_pts).sum()
+        self.owned.iter().flatten().map(IBox::num_pts).sum()
     }
     /// `self = a self + b x` on all stored points (ghosts included).
     pub fn axpby(&mut self, a: f64, b: f64, x: &LevelData) {
@@ -211,7 +217,11 @@ impl LevelData {
     }
     /// Add `c` to every owned point.
     pub fn add_const(&mut self, c: f64) {
-        self.par_for_each(|_, o, a| a.for_rows(o, |row| row.iter_mut().for_each(|v| *v += c)));
+        self.par_for_each(|_, o, a| {
+            for b in o {
+                a.for_rows(b, |row| row.iter_mut().for_each(|v| *v += c));
+            }
+        });
     }
     /// Copy owned points of `src` (any layout of the same domain and centring) wherever they
     /// fall in this data's valid regions: AMReX's ParallelCopy.
@@ -221,8 +231,7 @@ impl LevelData {
         self.arrays.par_iter_mut().enumerate().for_each(|(p, a)| {
             let v = level.valid(p, src.centring);
             for (q, oq) in src.owned.iter().enumerate() {
-                let r = v.intersect(oq);
-                if !r.is_empty() {
+                for r in oq.iter().map(|b| v.intersect(b)).filter(|r| !r.is_empty()) {
                     a.copy_region(&src.arrays[q], &r);
                 }
             }

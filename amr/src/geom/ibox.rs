@@ -165,6 +165,13 @@ impl IBox {
     pub fn coarsenable(&self, r: IntVect) -> bool {
         self.coarsen(r).refine(r) == *self
     }
+    /// The slab of `self` in the plane `i_d = i` (empty when `i` is outside the box).
+    pub fn with_plane(&self, d: usize, i: i64) -> IBox {
+        let mut b = *self;
+        b.lo[d] = i.max(b.lo[d]);
+        b.hi[d] = i.min(b.hi[d]);
+        b
+    }
     /// The points of `self` not in `o`, as disjoint boxes (at most six).
     pub fn difference(&self, o: &IBox) -> Vec<IBox> {
         let mut out = Vec::new();

@@ -33,19 +33,17 @@ impl ExchangePlan {
                 }
             }
         }
-        let owned: Vec<IBox> = (0..level.num_patches())
-            .map(|q| level.owned(q, c))
-            .collect();
+        let owned = level.ownership(c);
         let copies = (0..level.num_patches())
             .map(|p| {
                 let gb = level.valid(p, c).grow(ngrow);
                 let mut v = Vec::new();
                 for (q, oq) in owned.iter().enumerate() {
-                    for s in &shifts {
+                    for (s, ob) in shifts.iter().flat_map(|s| oq.iter().map(move |b| (s, b))) {
                         if q == p && *s == IntVect::ZERO {
                             continue;
                         }
-                        let r = gb.intersect(&oq.shift(*s));
+                        let r = gb.intersect(&ob.shift(*s));
                         if !r.is_empty() {
                             v.push(Copy {
                                 src: q,

@@ -75,7 +75,7 @@ impl HelmholtzOp {
             }
         }
         let active = (0..level.num_patches())
-            .map(|p| level.owned(p, centring).intersect(&unknown))
+            .map(|p| sole_owned(&level, p, centring).intersect(&unknown))
             .collect();
         let dx = level.geom.dx;
         let diag_corr = [0, 1, 2].map(|d| {
@@ -329,7 +329,7 @@ impl LevelOp for HelmholtzOp {
                     .par_iter_mut()
                     .enumerate()
                     .for_each(|(p, ca)| {
-                        let region = lev.owned(p, c).intersect(&unknown);
+                        let region = sole_owned(&lev, p, c).intersect(&unknown);
                         transfer::restrict(fine_r.patch(p), ca, &region, c, t.ratio)
                     });
                 coarse_f.copy_from_layout(&st);
@@ -403,5 +403,16 @@ impl LevelOp for HelmholtzOp {
             .par_iter_mut()
             .zip(active)
             .for_each(|(a, r)| a.for_rows(r, |row| row.iter_mut().for_each(|x| *x -= mean)));
+    }
+}
+
+/// The one box of points patch `p` owns on a level that covers the domain (the only levels a
+/// [`HelmholtzOp`] is built on).
+fn sole_owned(level: &PatchLevel, p: usize, c: Centring) -> IBox {
+    match level.owned(p, c).as_slice() {
+        [b] => *b,
+        more => {
+            panic!("HelmholtzOp on a level that does not cover the domain: patch {p} owns {more:?}")
+        }
     }
 }

@@ -44,7 +44,10 @@ pub fn average_down(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
         .iter()
         .enumerate()
         .flat_map(|(q, b)| {
-            debug_assert!(b.coarsenable(ratio), "fine box {b:?} not aligned to {ratio:?}");
+            debug_assert!(
+                b.coarsenable(ratio),
+                "fine box {b:?} not aligned to {ratio:?}"
+            );
             let cb = b.coarsen(ratio).convert(c);
             sh.iter().map(move |s| (cb.shift(*s), *s, q))
         })

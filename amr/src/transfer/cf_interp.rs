@@ -164,7 +164,7 @@ fn orphan_copies(
     let owned: Vec<IBox> = shifts
         .iter()
         .flat_map(|s| (0..n).map(move |q| (q, *s)))
-        .map(|(q, s)| fl.owned(q, c).shift(s))
+        .flat_map(|(q, s)| fl.owned(q, c).into_iter().map(move |b| b.shift(s)))
         .collect();
     (0..n)
         .map(|p| {
@@ -241,10 +241,13 @@ fn fill_patch(
             let v = if owned_pass {
                 cl.owned(q, c)
             } else {
-                cl.valid(q, c)
+                vec![cl.valid(q, c)]
             };
-            for s in coarse_shifts {
-                let reg = cbox.intersect(&v.shift(*s));
+            for (s, b) in coarse_shifts
+                .iter()
+                .flat_map(|s| v.iter().map(move |b| (s, b)))
+            {
+                let reg = cbox.intersect(&b.shift(*s));
                 if !reg.is_empty() {
                     cval.copy_shifted(ca, &reg.shift(-*s), *s);
                     cok.fill_region(&reg, 1.0);

@@ -101,7 +101,7 @@ pub fn measure(
     let rho_f = it.fluid.params.rho;
     let (mut pin, mut nin, mut pout, mut nout) = (0.0, 0usize, 0.0, 0usize);
     for q in 0..p.num_patches() {
-        for c in p.owned(q).iter() {
+        for c in p.owned_points(q) {
             let x = [0, 1, 2].map(|d| g.coord(d, c[d], Centring::Cell));
             if !inside(x[2]) {
                 continue;
@@ -124,7 +124,7 @@ pub fn measure(
     let (pin, pout) = (pin / nin as f64, pout / nout as f64);
     let mut line = 0.0;
     for q in 0..p.num_patches() {
-        for c in p.owned(q).iter() {
+        for c in p.owned_points(q) {
             let y = g.coord(1, c[1], Centring::Cell);
             let z = g.coord(2, c[2], Centring::Cell);
             if inside(z) && (y - cy).abs() < g.dx[1] {
@@ -158,7 +158,7 @@ pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], d
     for (u, o) in ns.u.iter().zip(u_old) {
         for q in 0..u.num_patches() {
             let (a, b) = (u.patch(q), o.patch(q));
-            for c in u.owned(q).iter() {
+            for c in u.owned_points(q) {
                 du = du.max((a.get(c[0], c[1], c[2]) - b.get(c[0], c[1], c[2])).abs());
             }
         }
@@ -169,7 +169,7 @@ pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], d
     let mut gp: f64 = 0.0;
     for q in 0..p.num_patches() {
         let a = p.patch(q);
-        let b = p.owned(q);
+        let b = p.owned(q)[0];
         for c in b.iter() {
             for d in 0..3 {
                 let mut m = [c[0], c[1], c[2]];
