@@ -213,11 +213,14 @@ fn build_patch(
             let v = if owned_pass {
                 cl.owned(q, c)
             } else {
-                cl.valid(q, c)
+                vec![cl.valid(q, c)]
             };
             let qg = cl.valid(q, c).grow(cng);
-            for s in coarse_shifts {
-                let reg = cbox.intersect(&v.shift(*s));
+            for (s, b) in coarse_shifts
+                .iter()
+                .flat_map(|s| v.iter().map(move |b| (s, b)))
+            {
+                let reg = cbox.intersect(&b.shift(*s));
                 for pt in reg.iter() {
                     src[lin(&cbox, pt)] = (q as u32, lin(&qg, pt - *s));
                 }

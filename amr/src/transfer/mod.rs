@@ -1,9 +1,12 @@
-//! Transfers between levels: coarse-fine ghost interpolation (see `docs/amr.md`,
-//! "Coarse-fine ghost interpolation"), and its cached stencil.
+//! Transfers between levels: coarse-fine ghost interpolation (and its cached stencil) and
+//! averaging down (see `docs/amr.md`, "Coarse-fine ghost interpolation", "Averaging down" and
+//! "Composite-grid operators and solver").
+pub mod average_down;
 pub mod cf_interp;
 pub mod cf_stencil;
 pub mod quad_fit;
 
+pub use average_down::average_down;
 pub use cf_interp::{fill_fine_ghosts, interpolate_cf_ghosts};
 pub use cf_stencil::CfStencil;
 pub use quad_fit::QuadFit;
