@@ -5,6 +5,7 @@
 //! [`mg`] (level operators and geometric multigrid) and [`cluster`] (tags, clustering and
 //! proper nesting for regridding). No physics lives here.
 pub mod cluster;
+pub mod composite;
 pub mod data;
 pub mod geom;
 pub mod ghost;

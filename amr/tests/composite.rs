@@ -1,11 +1,11 @@
 //! Composite-grid operators, multigrid and MAC projection (`docs/amr.md`, "Composite-grid
 //! operators and solver"). Prints every figure it asserts.
 
+use bolus_amr::composite::{checks, CompositeParams};
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::level::{Geometry, PatchLevel};
 use bolus_amr::transfer::{fill_fine_ghosts, CfStencil};
 use bolus_amr::LevelData;
-use std::sync::Arc;
 
 fn cbox(lo: [i64; 3], hi: [i64; 3]) -> IBox {
     IBox::new(IntVect(lo), IntVect(hi))
@@ -116,8 +116,8 @@ fn cached_cf_stencil_equals_the_uncached_fill() {
                             if !inside || fl.geom.periodic[1] {
                                 continue;
                             }
-                            let e = (arr.get(pt[0], pt[1], pt[2]) - q(fl.geom.position(pt, c)))
-                                .abs();
+                            let e =
+                                (arr.get(pt[0], pt[1], pt[2]) - q(fl.geom.position(pt, c))).abs();
                             assert!(e.is_finite(), "{pt:?} {c:?} {r:?} unfilled");
                             worst_quad = worst_quad.max(e);
                         }
@@ -132,5 +132,67 @@ fn cached_cf_stencil_equals_the_uncached_fill() {
     assert!(worst_quad <= 1e-12, "{worst_quad}");
 }
 
-#[allow(dead_code)]
-fn keep(_: Arc<PatchLevel>) {}
+#[test]
+fn projection_of_a_random_field_on_three_levels() {
+    let f = checks::projection_check(checks::projection_hierarchy(), 1e-12);
+    println!(
+        "composite_max_rel_div = {:.2e}, projection_idempotence_err = {:.2e}, cycles {} + {}, \
+         history {:?}",
+        f.composite_max_rel_div,
+        f.projection_idempotence_err,
+        f.first.cycles,
+        f.second.cycles,
+        f.first.history
+    );
+    assert!(f.first.converged && f.second.converged);
+    assert!(f.composite_max_rel_div <= 1e-10);
+    assert!(f.projection_idempotence_err <= 1e-10);
+}
+
+#[test]
+fn composite_multigrid_rates() {
+    let params = CompositeParams {
+        tol: 1e-10,
+        ..CompositeParams::default()
+    };
+    let mut worst = 0.0f64;
+    for n in 1..=4 {
+        let st = checks::poisson_rate(checks::cubic_hierarchy(n), params.clone());
+        println!(
+            "levels {n}: rate {:.3}, cycles {}",
+            st.mean_rate(),
+            st.cycles
+        );
+        assert!(st.converged);
+        worst = worst.max(st.mean_rate());
+    }
+    let st = checks::poisson_rate(checks::ratio4_hierarchy(), params.clone());
+    println!(
+        "ratio 4, 2 levels: rate {:.3}, cycles {}",
+        st.mean_rate(),
+        st.cycles
+    );
+    worst = worst.max(st.mean_rate());
+    println!("worst_rate = {worst:.3}");
+    let mut worst_aniso = 0.0f64;
+    for n in 2..=4 {
+        let st = checks::poisson_rate(checks::aniso_hierarchy(n), params.clone());
+        println!(
+            "2x2x1, {n} levels, finest aspect 20: rate {:.3}, cycles {}",
+            st.mean_rate(),
+            st.cycles
+        );
+        assert!(st.converged);
+        worst_aniso = worst_aniso.max(st.mean_rate());
+    }
+    println!("worst_rate_aniso = {worst_aniso:.3}");
+    assert!(worst <= 0.15, "{worst}");
+    assert!(worst_aniso <= 0.3, "{worst_aniso}");
+}
+
+#[test]
+fn composite_solve_is_second_order() {
+    let (e1, e2, order) = checks::accuracy_check(16);
+    println!("max error: base 16 {e1:.3e}, base 32 {e2:.3e}, order {order:.2}");
+    assert!(order >= 1.8, "{order}");
+}

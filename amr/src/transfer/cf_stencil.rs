@@ -284,7 +284,11 @@ fn build_patch(
         // weights, then one step of refinement on the moment conditions
         // `sum_i alpha_i a(x_i) = e_0` (exactness for quadratics)
         alpha.clear();
-        alpha.extend(samples.iter().map(|(x, w, _)| fit.sample_weight(*x, *w, &z)));
+        alpha.extend(
+            samples
+                .iter()
+                .map(|(x, w, _)| fit.sample_weight(*x, *w, &z)),
+        );
         let mut rho = [0.0; 10];
         rho[0] = 1.0;
         for ((x, _, _), a) in samples.iter().zip(&alpha) {

@@ -1,0 +1,434 @@
+//! Composite multigrid (MLMG-style V-cycle over the AMR levels) for `L phi = f`.
+
+use super::grid::{cell_fill, copy_grown, CompositeGrid, NGROW};
+use super::inner::{composite_max_abs, remove_composite_mean};
+use super::ops::{
+    average_down_cells, composite_laplacian, divergence_level, gradient_level, laplacian_level,
+    prolong_add_patch,
+};
+use crate::data::LevelData;
+use crate::geom::{Centring, IntVect};
+use crate::level::PatchLevel;
+use crate::mg::{HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
+use crate::transfer::{average_down, CfStencil};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Parameters of the composite V-cycle.
+#[derive(Clone, Debug)]
+pub struct CompositeParams {
+    /// Red-black Gauss-Seidel sweeps on each level above 0 before and after the coarse
+    /// correction.
+    pub pre: usize,
+    pub post: usize,
+    pub max_cycles: usize,
+    /// Stop when `max |f - L phi| <= tol max |f|` over the composite cells (after removing the
+    /// composite mean of `f`).
+    pub tol: f64,
+    /// The level-0 multigrid ([`Multigrid<HelmholtzOp>`], V(`pre`, `post`) on semi-coarsened
+    /// levels).
+    pub level0: MgParams,
+    /// Level-0 V-cycles per composite cycle; `None`: solve each level-0 correction to
+    /// `level0.tol`.
+    pub level0_cycles: Option<usize>,
+}
+
+impl Default for CompositeParams {
+    fn default() -> Self {
+        CompositeParams {
+            pre: 2,
+            post: 2,
+            max_cycles: 40,
+            tol: 1e-12,
+            level0: MgParams {
+                tol: 1e-3,
+                max_cycles: 20,
+                ..MgParams::default()
+            },
+            level0_cycles: Some(1),
+        }
+    }
+}
+
+/// A coarsened copy of an AMR level's boxes, between it and the next coarser AMR level
+/// (ratio 4 makes one: the level's boxes coarsened by 2).
+struct Sub {
+    /// Ratio from the level above (finer) to this one.
+    ratio_up: IntVect,
+    cf: CfStencil,
+    fill: HomogeneousFill,
+    inv_diag: LevelData,
+    e: LevelData,
+    rhs: LevelData,
+    t: LevelData,
+}
+
+/// What a Gauss-Seidel sweep needs to know of a level.
+struct Relax<'a> {
+    cf: Option<&'a CfStencil>,
+    fill: &'a HomogeneousFill,
+    inv_diag: &'a LevelData,
+}
+
+impl Relax<'_> {
+    fn fill_ghosts(&self, u: &mut LevelData, coarse: Option<&LevelData>) {
+        u.exchange();
+        if let Some(cf) = self.cf {
+            cf.apply(u, coarse);
+        }
+        u.fill_boundary(self.fill);
+    }
+    /// `nu` red-black sweeps on `lap_h u = f`, colour by the parity of `i + j + k`, ghosts
+    /// refilled before each colour: `u += (f - lap_h u) / diag` with `diag` the dependence of
+    /// `lap_h u (i)` on `u(i)` through its own stencil, its wall ghosts and its coarse-fine
+    /// ghosts.
+    fn gs(&self, u: &mut LevelData, f: &LevelData, coarse: Option<&LevelData>, nu: usize) {
+        let dx = u.level.geom.dx;
+        let w = [0, 1, 2].map(|d| 1.0 / (dx[d] * dx[d]));
+        for _ in 0..nu {
+            for colour in 0..2 {
+                self.fill_ghosts(u, coarse);
+                u.arrays_mut()
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(p, ua)| {
+                        let (fa, da) = (f.patch(p), self.inv_diag.patch(p));
+                        let v = *da.valid();
+                        let [_, sy, sz] = ua.strides();
+                        for k in v.lo[2]..=v.hi[2] {
+                            for j in v.lo[1]..=v.hi[1] {
+                                let i0 = v.lo[0] + (v.lo[0] + j + k + colour).rem_euclid(2);
+                                let mut i = i0;
+                                while i <= v.hi[0] {
+                                    let c = ua.idx(i, j, k);
+                                    let ud = ua.data_mut();
+                                    let lap = w[0] * (ud[c + 1] - 2.0 * ud[c] + ud[c - 1])
+                                        + w[1] * (ud[c + sy] - 2.0 * ud[c] + ud[c - sy])
+                                        + w[2] * (ud[c + sz] - 2.0 * ud[c] + ud[c - sz]);
+                                    let r = fa.get(i, j, k) - lap;
+                                    ud[c] += r * da.get(i, j, k);
+                                    i += 2;
+                                }
+                            }
+                        }
+                    });
+            }
+        }
+    }
+    /// `t = f - lap_h u` (fills `u`'s ghosts).
+    fn residual(
+        &self,
+        u: &mut LevelData,
+        f: &LevelData,
+        coarse: Option<&LevelData>,
+        t: &mut LevelData,
+    ) {
+        self.fill_ghosts(u, coarse);
+        laplacian_level(u, Some(f), t);
+    }
+}
+
+/// `1 / diag` on the valid cells of `level`: `diag = -2 sum_d h_d^-2`, plus `h_d^-2` for each
+/// Neumann wall beside the cell (its ghost is the cell itself), plus `w h_d^-2` for each
+/// coarse-fine ghost beside it whose stencil gives the cell the weight `w`.
+fn inv_diag(level: &Arc<PatchLevel>, cf: Option<&CfStencil>) -> LevelData {
+    let g = &level.geom;
+    let w = [0, 1, 2].map(|d| 1.0 / (g.dx[d] * g.dx[d]));
+    let mut diag = LevelData::new(level, Centring::Cell, NGROW);
+    let dom = g.domain;
+    diag.par_for_each(|p, _, a| {
+        let v = *a.valid();
+        for pt in v.iter() {
+            let mut s = -2.0 * (w[0] + w[1] + w[2]);
+            for d in 0..3 {
+                if !g.periodic[d] {
+                    s += w[d] * f64::from(u8::from(pt[d] == dom.lo[d]));
+                    s += w[d] * f64::from(u8::from(pt[d] == dom.hi[d]));
+                }
+            }
+            a.set(pt[0], pt[1], pt[2], s);
+        }
+        if let Some(cf) = cf {
+            let st = a.strides();
+            for (gi, fi, wt) in cf.fine_terms(p) {
+                for d in 0..3 {
+                    if fi == gi + st[d] || fi + st[d] == gi {
+                        a.data_mut()[fi] += wt * w[d];
+                    }
+                }
+            }
+        }
+        for pt in v.iter() {
+            let x = a.get(pt[0], pt[1], pt[2]);
+            a.set(pt[0], pt[1], pt[2], 1.0 / x);
+        }
+    });
+    diag
+}
+
+/// Composite multigrid for the composite Laplacian `L = D G` of a [`CompositeGrid`]
+/// (`docs/amr.md`, "Composite-grid operators and solver"). Each cycle, for the composite
+/// residual `r = f - L phi`:
+///
+/// 1. down, finest level first: on level `l`, from `e_l = 0`, `pre` red-black sweeps on
+///    `lap_h e_l = r_l` with homogeneous coarse-fine ghosts (coarse correction zero), and,
+///    when the ratio to level `l - 1` exceeds 2, a V-cycle over coarsened copies of level
+///    `l` between them; then `r_{l-1}` gets, on covered cells, the average of the level
+///    residual `r_l - lap_h e_l`, and on uncovered cells beside the interface the flux
+///    correction `- (1/V) sum (+-) A <G e_l>` of the fine correction's fluxes (refluxing);
+/// 2. level 0: `lap_h e_0 = r_0` by [`Multigrid<HelmholtzOp>`] to its tolerance;
+/// 3. up: `e_l += I e_{l-1}` (trilinear), then `post` sweeps with coarse-fine ghosts from
+///    `e_{l-1}`;
+/// 4. `phi += e`.
+///
+/// With Neumann and periodic sides the problem is singular: `f` loses its composite mean and
+/// so does `phi` at the end. Covered cells of `phi` hold the average of their children.
+pub struct CompositeMg {
+    pub grid: Arc<CompositeGrid>,
+    pub params: CompositeParams,
+    mg0: Multigrid<HelmholtzOp>,
+    subs: Vec<Vec<Sub>>,
+    diag: Vec<LevelData>,
+    stage: Vec<Option<LevelData>>,
+    e: Vec<LevelData>,
+    res: Vec<LevelData>,
+    t: Vec<LevelData>,
+    f: Vec<LevelData>,
+    faces: Vec<[LevelData; 3]>,
+    rhs0: LevelData,
+}
+
+impl CompositeMg {
+    pub fn new(grid: Arc<CompositeGrid>, params: CompositeParams) -> Self {
+        let n = grid.num_levels();
+        let l0 = grid.level(0).clone();
+        let mg0 = Multigrid::new(
+            HelmholtzOp::new(l0.clone(), Centring::Cell, 0.0, 1.0, grid.bc),
+            params.level0.clone(),
+        );
+        let subs = (0..n)
+            .map(|l| {
+                if l == 0 {
+                    return Vec::new();
+                }
+                let mut v = Vec::new();
+                let mut rem = grid.ratio(l - 1);
+                let mut cur = grid.level(l).clone();
+                while (0..3).any(|d| rem[d] > 2) {
+                    let step = IntVect(rem.0.map(|x| if x >= 2 { 2 } else { 1 }));
+                    rem = IntVect([0, 1, 2].map(|d| rem[d] / step[d]));
+                    let lev = PatchLevel::new(
+                        cur.geom.coarsen(step),
+                        cur.boxes().iter().map(|b| b.coarsen(step)).collect(),
+                    );
+                    let cf = CfStencil::build(
+                        &lev,
+                        NGROW,
+                        grid.level(l - 1),
+                        NGROW,
+                        rem,
+                        Centring::Cell,
+                    );
+                    let nd = |lv: &Arc<PatchLevel>| LevelData::new(lv, Centring::Cell, NGROW);
+                    v.push(Sub {
+                        ratio_up: step,
+                        inv_diag: inv_diag(&lev, Some(&cf)),
+                        fill: cell_fill(&lev),
+                        cf,
+                        e: nd(&lev),
+                        rhs: nd(&lev),
+                        t: nd(&lev),
+                    });
+                    cur = lev;
+                }
+                v
+            })
+            .collect();
+        let diag = (0..n)
+            .map(|l| inv_diag(grid.level(l), grid.cf(l)))
+            .collect();
+        let stage = (0..n)
+            .map(|l| {
+                (l > 0).then(|| {
+                    let r = grid.ratio(l - 1);
+                    let lev = PatchLevel::new(
+                        grid.level(l - 1).geom.clone(),
+                        grid.level(l).boxes().iter().map(|b| b.coarsen(r)).collect(),
+                    );
+                    LevelData::new(&lev, Centring::Cell, 1)
+                })
+            })
+            .collect();
+        CompositeMg {
+            e: grid.new_cells(),
+            res: grid.new_cells(),
+            t: grid.new_cells(),
+            f: grid.new_cells(),
+            faces: grid.new_faces_all(),
+            rhs0: LevelData::new(&l0, Centring::Cell, 1),
+            mg0,
+            subs,
+            diag,
+            stage,
+            grid,
+            params,
+        }
+    }
+    /// Solve `L phi = f` to the tolerance from the initial guess in `phi` (cell data on every
+    /// level with [`NGROW`] ghosts, e.g. from [`CompositeGrid::new_cells`]).
+    pub fn solve(&mut self, phi: &mut [LevelData], f: &[LevelData]) -> SolveStats {
+        self.run(phi, f, None)
+    }
+    /// Exactly `cycles` V-cycles.
+    pub fn solve_cycles(
+        &mut self,
+        phi: &mut [LevelData],
+        f: &[LevelData],
+        cycles: usize,
+    ) -> SolveStats {
+        self.run(phi, f, Some(cycles))
+    }
+    fn run(&mut self, phi: &mut [LevelData], f: &[LevelData], fixed: Option<usize>) -> SolveStats {
+        let grid = self.grid.clone();
+        let n = grid.num_levels();
+        for l in 0..n {
+            crate::mg::multigrid::copy_valid(&mut self.f[l], &f[l]);
+        }
+        remove_composite_mean(&grid, &mut self.f);
+        let mut st = SolveStats {
+            rhs_norm: composite_max_abs(&grid, &self.f),
+            ..Default::default()
+        };
+        st.history.push(self.residual(phi));
+        let target = self.params.tol * st.rhs_norm;
+        for _ in 0..fixed.unwrap_or(self.params.max_cycles) {
+            if fixed.is_none() && st.final_residual() <= target {
+                break;
+            }
+            self.vcycle();
+            for l in 0..n {
+                crate::mg::multigrid::add_valid(&mut phi[l], &self.e[l]);
+            }
+            st.cycles += 1;
+            st.history.push(self.residual(phi));
+        }
+        remove_composite_mean(&grid, phi);
+        average_down_cells(&grid, phi);
+        st.converged = st.final_residual() <= target;
+        st
+    }
+    /// `res = f - L phi` on the composite cells (covered cells 0); returns its max norm.
+    fn residual(&mut self, phi: &mut [LevelData]) -> f64 {
+        let grid = self.grid.clone();
+        composite_laplacian(&grid, phi, &mut self.faces, &mut self.res);
+        for l in 0..grid.num_levels() {
+            self.res[l].axpby(-1.0, 1.0, &self.f[l]);
+            grid.zero_covered(l, &mut self.res[l]);
+        }
+        composite_max_abs(&grid, &self.res)
+    }
+    fn relax_level(&mut self, l: usize, coarse_e: bool, nu: usize) {
+        let grid = self.grid.clone();
+        let (elo, ehi) = self.e.split_at_mut(l);
+        let coarse = if coarse_e { elo.last() } else { None };
+        let u = &mut ehi[0];
+        let top = Relax {
+            cf: grid.cf(l),
+            fill: grid.fill(l),
+            inv_diag: &self.diag[l],
+        };
+        top.gs(u, &self.res[l], coarse, nu);
+        if !self.subs[l].is_empty() {
+            top.residual(u, &self.res[l], coarse, &mut self.t[l]);
+            sub_correct(&mut self.subs[l], &self.t[l], u, nu);
+            top.gs(u, &self.res[l], coarse, nu);
+        }
+    }
+    fn vcycle(&mut self) {
+        let grid = self.grid.clone();
+        let n = grid.num_levels();
+        for l in (1..n).rev() {
+            self.e[l].set_val(0.0);
+            self.relax_level(l, false, self.params.pre);
+            let top = Relax {
+                cf: grid.cf(l),
+                fill: grid.fill(l),
+                inv_diag: &self.diag[l],
+            };
+            top.residual(&mut self.e[l], &self.res[l], None, &mut self.t[l]);
+            // refluxing: the fine correction's fluxes through the interface, on the coarse
+            // cells beside it
+            let r = grid.ratio(l - 1);
+            let (flo, fhi) = self.faces.split_at_mut(l);
+            gradient_level(&self.e[l], &mut fhi[0]);
+            for d in 0..3 {
+                flo[l - 1][d].set_val(0.0);
+                average_down(&fhi[0][d], &mut flo[l - 1][d], r);
+            }
+            let (tlo, thi) = self.t.split_at_mut(l);
+            divergence_level(&flo[l - 1], &mut tlo[l - 1]);
+            self.res[l - 1].axpby(1.0, -1.0, &tlo[l - 1]);
+            average_down(&thi[0], &mut self.res[l - 1], r);
+        }
+        self.rhs0.assign(&self.res[0]);
+        self.rhs0.scale(-1.0);
+        self.e[0].set_val(0.0);
+        match self.params.level0_cycles {
+            Some(k) => {
+                self.mg0.solve_cycles(&mut self.e[0], &self.rhs0, k);
+            }
+            None => {
+                self.mg0.solve_add(&mut self.e[0], &self.rhs0);
+            }
+        }
+        for l in 1..n {
+            let stage = self.stage[l].as_mut().expect("stage of a fine level");
+            copy_grown(stage, &self.e[l - 1]);
+            stage.fill_boundary(grid.fill(l - 1));
+            let r = grid.ratio(l - 1);
+            let stage = &*stage;
+            self.e[l]
+                .arrays_mut()
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(p, a)| prolong_add_patch(stage.patch(p), a, r));
+            self.relax_level(l, true, self.params.post);
+        }
+    }
+}
+
+/// One coarser copy's correction: restrict `t_above` (a residual on the finer copy), from zero
+/// `nu` sweeps (homogeneous coarse-fine ghosts), the next copy's correction, `nu` sweeps, and
+/// add the trilinear interpolant of the correction to `u_above`.
+fn sub_correct(subs: &mut [Sub], t_above: &LevelData, u_above: &mut LevelData, nu: usize) {
+    let (me, rest) = subs.split_first_mut().expect("a sub-level");
+    let Sub {
+        ratio_up,
+        cf,
+        fill,
+        inv_diag,
+        e,
+        rhs,
+        t,
+    } = me;
+    let rx = Relax {
+        cf: Some(cf),
+        fill,
+        inv_diag,
+    };
+    average_down(t_above, rhs, *ratio_up);
+    e.set_val(0.0);
+    rx.gs(e, rhs, None, nu);
+    if !rest.is_empty() {
+        rx.residual(e, rhs, None, t);
+        sub_correct(rest, t, e, nu);
+        rx.gs(e, rhs, None, nu);
+    }
+    rx.fill_ghosts(e, None);
+    let (e, r) = (&*e, *ratio_up);
+    u_above
+        .arrays_mut()
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(p, a)| prolong_add_patch(e.patch(p), a, r));
+}

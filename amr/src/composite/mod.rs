@@ -1,0 +1,17 @@
+//! Composite-grid operators, multigrid and MAC projection on a [`crate::PatchHierarchy`]
+//! (`docs/amr.md`, "Composite-grid operators and solver"; DESIGN §4.3-4.4).
+//!
+//! One cell-centred unknown per composite cell (the finest level wherever it exists), flux
+//! matching at coarse-fine faces, quadratic coarse-fine ghosts ([`crate::transfer::CfStencil`])
+//! in the gradient and the Laplacian alike, and a composite multigrid with no Krylov method on
+//! the (non-symmetric) composite operator.
+pub mod checks;
+pub mod grid;
+pub mod inner;
+pub mod mg;
+pub mod ops;
+pub mod projection;
+
+pub use grid::CompositeGrid;
+pub use mg::{CompositeMg, CompositeParams};
+pub use projection::project;

@@ -1,0 +1,45 @@
+//! Composite MAC projection of face velocities.
+
+use super::inner::composite_max_abs;
+use super::mg::CompositeMg;
+use super::ops::{average_down_faces, composite_divergence, composite_gradient};
+use crate::data::LevelData;
+use crate::mg::SolveStats;
+
+/// `u <- u - G phi` with `L phi = D u` (`L = D G`, composite), after making `u`
+/// composite-consistent ([`average_down_faces`]); `u` ends consistent again. Afterwards
+/// `D u = D u_0 - L phi` is the solver's residual: at most `tol max |D u_0|` on every composite
+/// cell, those beside coarse-fine faces included. Normal face values on physical sides are
+/// left as they are (`G phi . n = 0` there), so their net flux must vanish. Returns the solve's
+/// history and leaves `phi` (cell data per level) for the caller.
+pub fn project(
+    mg: &mut CompositeMg,
+    u: &mut [[LevelData; 3]],
+    phi: &mut [LevelData],
+) -> SolveStats {
+    let grid = mg.grid.clone();
+    average_down_faces(&grid, u);
+    let mut div = grid.new_cells();
+    composite_divergence(&grid, u, &mut div);
+    for p in phi.iter_mut() {
+        p.set_val(0.0);
+    }
+    let st = mg.solve(phi, &div);
+    let mut g = grid.new_faces_all();
+    composite_gradient(&grid, phi, &mut g, false);
+    for (ul, gl) in u.iter_mut().zip(&g) {
+        for d in 0..3 {
+            ul[d].axpby(1.0, -1.0, &gl[d]);
+        }
+    }
+    average_down_faces(&grid, u);
+    st
+}
+
+/// `max |D u|` over the composite cells of composite-consistent faces `u`.
+pub fn composite_max_div(mg: &CompositeMg, u: &[[LevelData; 3]]) -> f64 {
+    let grid = &mg.grid;
+    let mut div = grid.new_cells();
+    composite_divergence(grid, u, &mut div);
+    composite_max_abs(grid, &div)
+}
