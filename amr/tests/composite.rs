@@ -1,7 +1,7 @@
 //! Composite-grid operators, multigrid and MAC projection (`docs/amr.md`, "Composite-grid
 //! operators and solver"). Prints every figure it asserts.
 
-use bolus_amr::composite::{checks, CompositeParams};
+use bolus_amr::composite::{checks, inner, CompositeGrid, CompositeParams};
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::level::{Geometry, PatchLevel};
 use bolus_amr::transfer::{fill_fine_ghosts, CfStencil};
@@ -150,44 +150,121 @@ fn projection_of_a_random_field_on_three_levels() {
 }
 
 #[test]
-fn composite_multigrid_rates() {
+fn projection_with_a_periodic_direction() {
+    let f = checks::projection_check(checks::periodic_hierarchy(), 1e-12);
+    println!(
+        "periodic y: composite_max_rel_div = {:.2e}, projection_idempotence_err = {:.2e}, \
+         cycles {} (rate {:.3}) + {}",
+        f.composite_max_rel_div,
+        f.projection_idempotence_err,
+        f.first.cycles,
+        f.first.mean_rate(),
+        f.second.cycles
+    );
+    assert!(f.first.converged && f.second.converged);
+    assert!(f.composite_max_rel_div <= 1e-10);
+    assert!(f.projection_idempotence_err <= 1e-10);
+    assert!(f.first.mean_rate() <= 0.15);
+}
+
+/// Each direction's face weights are a partition of the domain into dual cells (covered coarse
+/// faces 0, coarse-fine fine faces half fine and half coarse, wall faces half), so they sum to
+/// its volume; so do the cell weights.
+#[test]
+fn composite_inner_product_weights_partition_the_domain() {
+    for h in [
+        checks::projection_hierarchy(),
+        checks::periodic_hierarchy(),
+        checks::ratio4_hierarchy(),
+        checks::aniso_hierarchy(3),
+    ] {
+        let grid = CompositeGrid::new(h);
+        let vol = inner::composite_volume(&grid);
+        let w = inner::face_weights(&grid);
+        let mut ones = grid.new_faces_all();
+        for f in ones.iter_mut().flatten() {
+            f.set_val(1.0);
+        }
+        for d in 0..3 {
+            let mut e = grid.new_faces_all();
+            for el in e.iter_mut() {
+                el[d].set_val(1.0);
+            }
+            let s = inner::face_dot(&w, &e, &ones);
+            assert!(
+                (s - vol).abs() <= 1e-12 * vol,
+                "direction {d}: {s} vs {vol}"
+            );
+        }
+        let mut c = grid.new_cells();
+        for x in c.iter_mut() {
+            x.set_val(1.0);
+        }
+        let s = inner::cell_dot(&grid, &c, &c);
+        assert!((s - vol).abs() <= 1e-12 * vol, "cells: {s} vs {vol}");
+    }
+}
+
+/// The largest residual reduction factor of a single cycle.
+fn worst_cycle(st: &bolus_amr::mg::SolveStats) -> f64 {
+    st.history
+        .windows(2)
+        .map(|w| w[1] / w[0])
+        .fold(0.0, f64::max)
+}
+
+/// Solve a random right side to 1e-10 and print the geometric-mean and the worst single-cycle
+/// residual reduction; returns the mean.
+fn rate(name: &str, hier: bolus_amr::PatchHierarchy) -> f64 {
     let params = CompositeParams {
         tol: 1e-10,
         ..CompositeParams::default()
     };
-    let mut worst = 0.0f64;
-    for n in 1..=4 {
-        let st = checks::poisson_rate(checks::cubic_hierarchy(n), params.clone());
-        println!(
-            "levels {n}: rate {:.3}, cycles {}",
-            st.mean_rate(),
-            st.cycles
-        );
-        assert!(st.converged);
-        worst = worst.max(st.mean_rate());
-    }
-    let st = checks::poisson_rate(checks::ratio4_hierarchy(), params.clone());
+    let st = checks::poisson_rate(hier, params);
     println!(
-        "ratio 4, 2 levels: rate {:.3}, cycles {}",
+        "{name}: mean rate {:.3}, worst single cycle {:.3}, cycles {}",
         st.mean_rate(),
+        worst_cycle(&st),
         st.cycles
     );
-    worst = worst.max(st.mean_rate());
+    assert!(st.converged, "{name}: {st:?}");
+    st.mean_rate()
+}
+
+#[test]
+fn composite_multigrid_rates() {
+    let mut worst = 0.0f64;
+    for n in 1..=4 {
+        worst = worst.max(rate(
+            &format!("{n} levels, ratio 2"),
+            checks::cubic_hierarchy(n),
+        ));
+    }
+    worst = worst.max(rate("2 levels, ratio 4", checks::ratio4_hierarchy()));
     println!("worst_rate = {worst:.3}");
     let mut worst_aniso = 0.0f64;
     for n in 2..=4 {
-        let st = checks::poisson_rate(checks::aniso_hierarchy(n), params.clone());
-        println!(
-            "2x2x1, {n} levels, finest aspect 20: rate {:.3}, cycles {}",
-            st.mean_rate(),
-            st.cycles
-        );
-        assert!(st.converged);
-        worst_aniso = worst_aniso.max(st.mean_rate());
+        worst_aniso = worst_aniso.max(rate(
+            &format!("{n} levels, 2x2x1, finest aspect 20"),
+            checks::aniso_hierarchy(n),
+        ));
     }
     println!("worst_rate_aniso = {worst_aniso:.3}");
     assert!(worst <= 0.15, "{worst}");
     assert!(worst_aniso <= 0.3, "{worst_aniso}");
+}
+
+#[test]
+fn composite_gradient_and_laplacian_are_exact_for_quadratics() {
+    for (name, h) in [
+        ("3 levels, ratio 2", checks::projection_hierarchy()),
+        ("2 levels, ratio 4", checks::ratio4_hierarchy()),
+        ("4 levels, 2x2x1", checks::aniso_hierarchy(4)),
+    ] {
+        let (el, eg) = checks::quadratic_exactness(h);
+        println!("{name}: laplacian_quadratic_err {el:.2e}, gradient_quadratic_err {eg:.2e}");
+        assert!(el <= 1e-9 && eg <= 1e-11, "{name}: {el} {eg}");
+    }
 }
 
 #[test]

@@ -76,8 +76,37 @@ pub fn projection_hierarchy() -> PatchHierarchy {
     )
 }
 
-/// Random face data: each face a hash of its level, direction and index (so copies of a face
-/// agree), zero on physical sides (no net boundary flux).
+/// [`projection_hierarchy`] made periodic in y, with two more level-1 boxes on the low and
+/// high y sides that abut through the periodic seam.
+pub fn periodic_hierarchy() -> PatchHierarchy {
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false, true, false]);
+    let r = IntVect::splat(2);
+    hierarchy(
+        g,
+        [8; 3],
+        &[
+            (
+                r,
+                vec![
+                    ibox([2, 2, 2], [7, 7, 7]).refine(r),
+                    ibox([10, 4, 0], [15, 11, 5]).refine(r),
+                    ibox([4, 0, 10], [7, 3, 13]).refine(r),
+                    ibox([4, 12, 10], [7, 15, 13]).refine(r),
+                ],
+            ),
+            (
+                r,
+                vec![
+                    ibox([6, 6, 6], [13, 13, 13]).refine(r),
+                    ibox([24, 12, 0], [31, 19, 7]).refine(r),
+                ],
+            ),
+        ],
+    )
+}
+
+/// Random face data: each face a hash of its level, direction and index (wrapped in periodic
+/// directions, so every copy of a face agrees), zero on physical sides (no net boundary flux).
 pub fn random_faces(grid: &CompositeGrid, seed: u64) -> Vec<[LevelData; 3]> {
     let mut u = grid.new_faces_all();
     for (l, ul) in u.iter_mut().enumerate() {
@@ -88,7 +117,14 @@ pub fn random_faces(grid: &CompositeGrid, seed: u64) -> Vec<[LevelData; 3]> {
             ud.par_for_each(|_, _, a| {
                 for p in a.valid().iter() {
                     let wall = !g.periodic[d] && (p[d] == dom.lo[d] || p[d] == dom.hi[d]);
-                    let v = if wall { 0.0 } else { hash_unit(key(tag, p)) };
+                    let w = IntVect([0, 1, 2].map(|e| {
+                        if g.periodic[e] {
+                            p[e].rem_euclid(g.period(e))
+                        } else {
+                            p[e]
+                        }
+                    }));
+                    let v = if wall { 0.0 } else { hash_unit(key(tag, w)) };
                     a.set(p[0], p[1], p[2], v);
                 }
             });
@@ -281,4 +317,71 @@ pub fn accuracy_check(n0: i64) -> (f64, f64, f64) {
     };
     let (e1, e2) = (err(n0), err(2 * n0));
     (e1, e2, (e1 / e2).log2())
+}
+
+/// `(laplacian_err, gradient_err)`: for a full quadratic `q` sampled at the cell centres of
+/// every level, `max |L q - lap q| / |lap q|` over the composite cells with no physical side
+/// (where the Neumann closure, not the interior scheme, applies), and `max |G q - grad q| /
+/// max |grad q|` over the faces of every level not on a physical side. Both vanish to
+/// round-off when the coarse-fine ghosts are quadratic, the fine gradient uses them and the
+/// covered coarse faces hold face-area averages; a linear coarse-fine ghost leaves O(1) errors.
+pub fn quadratic_exactness(hier: PatchHierarchy) -> (f64, f64) {
+    let grid = Arc::new(CompositeGrid::new(hier));
+    let c = [0.3, 0.7, -0.2, 0.5, 0.9, -0.4, 0.6, 0.8, -0.3, 0.2];
+    let q = |x: [f64; 3]| {
+        c[0] + c[1] * x[0]
+            + c[2] * x[1]
+            + c[3] * x[2]
+            + c[4] * x[0] * x[0]
+            + c[5] * x[1] * x[1]
+            + c[6] * x[2] * x[2]
+            + c[7] * x[0] * x[1]
+            + c[8] * x[1] * x[2]
+            + c[9] * x[2] * x[0]
+    };
+    let grad = |x: [f64; 3], d: usize| match d {
+        0 => c[1] + 2.0 * c[4] * x[0] + c[7] * x[1] + c[9] * x[2],
+        1 => c[2] + 2.0 * c[5] * x[1] + c[7] * x[0] + c[8] * x[2],
+        _ => c[3] + 2.0 * c[6] * x[2] + c[8] * x[1] + c[9] * x[0],
+    };
+    let lap = 2.0 * (c[4] + c[5] + c[6]);
+    let mut phi = grid.new_cells();
+    for (l, p) in phi.iter_mut().enumerate() {
+        let geo = grid.level(l).geom.clone();
+        p.par_for_each(|_, _, a| {
+            for pt in a.valid().iter() {
+                a.set(pt[0], pt[1], pt[2], q(geo.position(pt, Centring::Cell)));
+            }
+        });
+    }
+    let mut faces = grid.new_faces_all();
+    let mut out = grid.new_cells();
+    super::ops::composite_laplacian(&grid, &mut phi, &mut faces, &mut out);
+    let (mut el, mut eg, mut gmax) = (0.0f64, 0.0f64, 0.0f64);
+    for l in 0..grid.num_levels() {
+        let geo = grid.level(l).geom.clone();
+        let dom = geo.domain;
+        for (a, m) in out[l].arrays().iter().zip(grid.covered(l).arrays()) {
+            for pt in a.valid().iter() {
+                let wall = (0..3).any(|d| pt[d] == dom.lo[d] || pt[d] == dom.hi[d]);
+                if !wall && m.get(pt[0], pt[1], pt[2]) == 0.0 {
+                    el = el.max((a.get(pt[0], pt[1], pt[2]) - lap).abs() / lap.abs());
+                }
+            }
+        }
+        for (d, fd) in faces[l].iter().enumerate() {
+            let fdom = dom.convert(Centring::Face(d));
+            for a in fd.arrays() {
+                for pt in a.valid().iter() {
+                    if pt[d] == fdom.lo[d] || pt[d] == fdom.hi[d] {
+                        continue;
+                    }
+                    let g = grad(geo.position(pt, Centring::Face(d)), d);
+                    gmax = gmax.max(g.abs());
+                    eg = eg.max((a.get(pt[0], pt[1], pt[2]) - g).abs());
+                }
+            }
+        }
+    }
+    (el, eg / gmax)
 }

@@ -9,6 +9,7 @@ use super::ops::{
 use crate::data::LevelData;
 use crate::geom::{Centring, IntVect};
 use crate::level::PatchLevel;
+use crate::mg::multigrid::{add_valid, copy_valid};
 use crate::mg::{HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
 use crate::transfer::{average_down, CfStencil};
 use rayon::prelude::*;
@@ -290,9 +291,9 @@ impl CompositeMg {
     }
     fn run(&mut self, phi: &mut [LevelData], f: &[LevelData], fixed: Option<usize>) -> SolveStats {
         let grid = self.grid.clone();
-        let n = grid.num_levels();
-        for l in 0..n {
-            crate::mg::multigrid::copy_valid(&mut self.f[l], &f[l]);
+        assert_eq!(f.len(), grid.num_levels());
+        for (dst, src) in self.f.iter_mut().zip(f) {
+            copy_valid(dst, src);
         }
         remove_composite_mean(&grid, &mut self.f);
         let mut st = SolveStats {
@@ -306,8 +307,8 @@ impl CompositeMg {
                 break;
             }
             self.vcycle();
-            for l in 0..n {
-                crate::mg::multigrid::add_valid(&mut phi[l], &self.e[l]);
+            for (p, e) in phi.iter_mut().zip(&self.e) {
+                add_valid(p, e);
             }
             st.cycles += 1;
             st.history.push(self.residual(phi));
