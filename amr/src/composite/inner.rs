@@ -5,10 +5,8 @@ use crate::data::LevelData;
 use crate::geom::{difference_list, Centring, IBox};
 use rayon::prelude::*;
 
-/// `(a, b)_cells = sum_l sum_{uncovered cells of l} V_l a b`, `V_l` the cell volume of level
-/// `l` (covered cells weigh 0): the composite cell inner product (units of `a b` times
-/// volume).
-pub fn cell_dot(grid: &CompositeGrid, a: &[LevelData], b: &[LevelData]) -> f64 {
+/// `sum_l V_l sum_{uncovered cells of l} a (b or 1)`.
+fn cell_reduce(grid: &CompositeGrid, a: &[LevelData], b: Option<&[LevelData]>) -> f64 {
     (0..grid.num_levels())
         .map(|l| {
             let vol = grid.level(l).geom.cell_volume();
@@ -16,14 +14,16 @@ pub fn cell_dot(grid: &CompositeGrid, a: &[LevelData], b: &[LevelData]) -> f64 {
             let s: f64 = a[l]
                 .arrays()
                 .par_iter()
-                .zip(b[l].arrays())
                 .zip(m.arrays())
-                .map(|((x, y), ma)| {
+                .enumerate()
+                .map(|(p, (x, ma))| {
+                    let y = b.map(|b| b[l].patch(p));
                     let v = *ma.valid();
                     let mut s = 0.0;
-                    for p in v.iter() {
-                        if ma.get(p[0], p[1], p[2]) == 0.0 {
-                            s += x.get(p[0], p[1], p[2]) * y.get(p[0], p[1], p[2]);
+                    for q in v.iter() {
+                        if ma.get(q[0], q[1], q[2]) == 0.0 {
+                            let w = y.map_or(1.0, |y| y.get(q[0], q[1], q[2]));
+                            s += x.get(q[0], q[1], q[2]) * w;
                         }
                     }
                     s
@@ -34,6 +34,13 @@ pub fn cell_dot(grid: &CompositeGrid, a: &[LevelData], b: &[LevelData]) -> f64 {
         .sum()
 }
 
+/// `(a, b)_cells = sum_l sum_{uncovered cells of l} V_l a b`, `V_l` the cell volume of level
+/// `l` (covered cells weigh 0): the composite cell inner product (units of `a b` times
+/// volume).
+pub fn cell_dot(grid: &CompositeGrid, a: &[LevelData], b: &[LevelData]) -> f64 {
+    cell_reduce(grid, a, Some(b))
+}
+
 /// Volume of the composite grid (the domain's).
 pub fn composite_volume(grid: &CompositeGrid) -> f64 {
     let g = &grid.level(0).geom;
@@ -42,15 +49,7 @@ pub fn composite_volume(grid: &CompositeGrid) -> f64 {
 
 /// The composite mean `(a, 1)_cells / |domain|`.
 pub fn composite_mean(grid: &CompositeGrid, a: &[LevelData]) -> f64 {
-    let ones: Vec<LevelData> = a
-        .iter()
-        .map(|x| {
-            let mut o = x.like();
-            o.set_val(1.0);
-            o
-        })
-        .collect();
-    cell_dot(grid, a, &ones) / composite_volume(grid)
+    cell_reduce(grid, a, None) / composite_volume(grid)
 }
 
 /// Subtract the composite mean from every cell of every level.
