@@ -273,3 +273,36 @@ fn composite_solve_is_second_order() {
     println!("max error: base 16 {e1:.3e}, base 32 {e2:.3e}, order {order:.2}");
     assert!(order >= 1.8, "{order}");
 }
+
+/// The projected field is bitwise the same in rayon pools of 1 and 2 threads, with level 0 in
+/// one patch: with level 0 in 8 patches it is not, because `HelmholtzOp`'s `dot` and
+/// `remove_mean` (level-0 multigrid) add patch sums in rayon's order.
+#[test]
+fn projection_is_the_same_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            // level 0 in one patch (the level-0 multigrid's sums run over its patches in
+            // rayon's order), the finer levels in many
+            let mut h = checks::projection_hierarchy();
+            h.levels[0] = bolus_amr::PatchLevel::chopped(h.levels[0].geom.clone(), [16; 3], 1);
+            let grid = std::sync::Arc::new(CompositeGrid::new(h));
+            let mut mg =
+                bolus_amr::composite::CompositeMg::new(grid.clone(), CompositeParams::default());
+            let mut u = checks::random_faces(&grid, 9);
+            let mut phi = grid.new_cells();
+            bolus_amr::composite::project(&mut mg, &mut u, &mut phi);
+            u.iter()
+                .flat_map(|l| {
+                    l.iter()
+                        .flat_map(|d| d.arrays().iter().flat_map(|a| a.data().to_vec()))
+                })
+                .collect::<Vec<f64>>()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+}

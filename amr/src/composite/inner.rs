@@ -5,7 +5,8 @@ use crate::data::LevelData;
 use crate::geom::{difference_list, Centring, IBox};
 use rayon::prelude::*;
 
-/// `sum_l V_l sum_{uncovered cells of l} a (b or 1)`.
+/// `sum_l V_l sum_{uncovered cells of l} a (b or 1)`, patch sums added in patch order (the
+/// same for any thread count).
 fn cell_reduce(grid: &CompositeGrid, a: &[LevelData], b: Option<&[LevelData]>) -> f64 {
     (0..grid.num_levels())
         .map(|l| {
@@ -28,6 +29,8 @@ fn cell_reduce(grid: &CompositeGrid, a: &[LevelData], b: Option<&[LevelData]>) -
                     }
                     s
                 })
+                .collect::<Vec<f64>>()
+                .iter()
                 .sum();
             vol * s
         })
@@ -188,6 +191,8 @@ pub fn face_dot(weights: &[[LevelData; 3]], u: &[[LevelData; 3]], v: &[[LevelDat
                     }
                     t
                 })
+                .collect::<Vec<f64>>()
+                .iter()
                 .sum::<f64>();
         }
     }
