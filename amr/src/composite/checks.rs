@@ -9,6 +9,7 @@ use crate::data::LevelData;
 use crate::geom::{chop, Centring, IBox, IntVect};
 use crate::level::{Geometry, PatchHierarchy, PatchLevel};
 use crate::mg::SolveStats;
+use crate::transfer::{fill_fine_ghosts, CfStencil};
 use std::sync::Arc;
 
 /// A hash of `s` mapped to `[-1/2, 1/2)`.
@@ -107,8 +108,13 @@ pub fn periodic_hierarchy() -> PatchHierarchy {
 
 /// Random face data: each face a hash of its level, direction and index (wrapped in periodic
 /// directions, so every copy of a face agrees), zero on physical sides (no net boundary flux).
+///
+/// Two ghost layers, as the hierarchy Navier–Stokes integrator keeps its velocity (the
+/// composite operators read and write valid faces only).
 pub fn random_faces(grid: &CompositeGrid, seed: u64) -> Vec<[LevelData; 3]> {
-    let mut u = grid.new_faces_all();
+    let mut u: Vec<[LevelData; 3]> = (0..grid.num_levels())
+        .map(|l| [0, 1, 2].map(|d| LevelData::new(grid.level(l), Centring::Face(d), 2)))
+        .collect();
     for (l, ul) in u.iter_mut().enumerate() {
         let g = grid.level(l).geom.clone();
         for (d, ud) in ul.iter_mut().enumerate() {
@@ -384,4 +390,163 @@ pub fn quadratic_exactness(hier: PatchHierarchy) -> (f64, f64) {
         }
     }
     (el, eg / gmax)
+}
+
+/// Every stored point (ghosts included) set to a random value.
+fn randomise(a: &mut LevelData, seed: u64) {
+    for (p, arr) in a.arrays_mut().iter_mut().enumerate() {
+        for (n, v) in arr.data_mut().iter_mut().enumerate() {
+            *v = hash_unit(seed ^ ((p as u64) << 40) ^ n as u64);
+        }
+    }
+}
+
+/// `(cf_stencil_err, cf_stencil_quadratic_err)`: the cached stencil ([`CfStencil`]) against
+/// `fill_fine_ghosts` on random data (max difference over every stored point, relative to the
+/// data's max 1/2), and the stencil's max error on a full quadratic over the in-domain ghosts
+/// of the non-periodic layout; ratios 2x2x2, 4x4x4, 2x2x1, cell and face centrings, ghost
+/// widths 1 and 2, on the two layouts of `amr/tests/cf_interp.rs` (a fine box on the domain
+/// side; periodic in y with boxes abutting through the seam).
+pub fn cf_stencil_check() -> (f64, f64) {
+    let layouts = [
+        (
+            Geometry::new([8, 8, 8], [0.0, -0.5, 0.2], [1.0, 0.5, 1.4], [false; 3]),
+            vec![ibox([0, 2, 2], [3, 5, 4]), ibox([4, 3, 3], [5, 5, 5])],
+        ),
+        (
+            Geometry::new(
+                [8, 8, 8],
+                [0.0, -0.5, 0.2],
+                [1.0, 0.5, 1.4],
+                [false, true, false],
+            ),
+            vec![
+                ibox([1, 6, 2], [2, 7, 4]),
+                ibox([1, 0, 3], [2, 1, 5]),
+                ibox([5, 3, 0], [6, 4, 1]),
+            ],
+        ),
+    ];
+    let mut worst = 0.0f64;
+    let mut worst_quad = 0.0f64;
+    for (g, fine_c) in &layouts {
+        let cl = PatchLevel::chopped(g.clone(), [4, 4, 8], 1);
+        for r in [IntVect::splat(2), IntVect::splat(4), IntVect::new(2, 2, 1)] {
+            let fl = PatchLevel::new(g.refine(r), fine_c.iter().map(|b| b.refine(r)).collect());
+            for c in [
+                Centring::Cell,
+                Centring::Face(0),
+                Centring::Face(1),
+                Centring::Face(2),
+            ] {
+                for ng in [1, 2] {
+                    let st = CfStencil::build(&fl, ng, &cl, 1, r, c);
+                    assert!(st.num_ghosts() > 0, "no coarse-fine ghosts");
+                    let mut coarse = LevelData::new(&cl, c, 1);
+                    randomise(&mut coarse, 7);
+                    let mut a = LevelData::new(&fl, c, ng);
+                    randomise(&mut a, 11);
+                    let mut b = a.clone();
+                    fill_fine_ghosts(&mut a, &coarse, r);
+                    b.exchange();
+                    st.apply(&mut b, Some(&coarse));
+                    let mut e = 0.0f64;
+                    for (x, y) in a.arrays().iter().zip(b.arrays()) {
+                        for (u, v) in x.data().iter().zip(y.data()) {
+                            e = e.max((u - v).abs());
+                        }
+                    }
+                    worst = worst.max(e / 0.5);
+                    // quadratic exactness of the stencil alone
+                    let q = |x: [f64; 3]| {
+                        0.3 + 0.7 * x[0] - 0.2 * x[1] + 0.5 * x[2] + 0.9 * x[0] * x[0]
+                            - 0.4 * x[1] * x[1]
+                            + 0.6 * x[2] * x[2]
+                            + 0.8 * x[0] * x[1]
+                            - 0.3 * x[1] * x[2]
+                            + 0.2 * x[2] * x[0]
+                    };
+                    let set = |d: &mut LevelData, lev: &PatchLevel| {
+                        for p in 0..d.num_patches() {
+                            let v = lev.valid(p, c);
+                            let arr = d.patch_mut(p);
+                            for pt in v.iter() {
+                                arr.set(pt[0], pt[1], pt[2], q(lev.geom.position(pt, c)));
+                            }
+                        }
+                    };
+                    set(&mut coarse, &cl);
+                    let mut f = LevelData::new(&fl, c, ng);
+                    f.set_val(f64::NAN);
+                    set(&mut f, &fl);
+                    f.exchange();
+                    st.apply(&mut f, Some(&coarse));
+                    let dom = fl.domain(c);
+                    for p in 0..f.num_patches() {
+                        let arr = f.patch(p);
+                        for pt in arr.gbox().iter() {
+                            let inside = (0..3).all(|d| {
+                                fl.geom.periodic[d] || (pt[d] >= dom.lo[d] && pt[d] <= dom.hi[d])
+                            });
+                            if !inside || fl.geom.periodic[1] {
+                                continue;
+                            }
+                            let e =
+                                (arr.get(pt[0], pt[1], pt[2]) - q(fl.geom.position(pt, c))).abs();
+                            assert!(e.is_finite(), "{pt:?} {c:?} {r:?} unfilled");
+                            worst_quad = worst_quad.max(e);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    (worst, worst_quad)
+}
+
+/// The rate figures: per hierarchy the solve of [`poisson_rate`] (tol 1e-10, V(2,2)).
+#[derive(Clone, Debug)]
+pub struct RateFigures {
+    /// `(name, stats)`: 1 to 4 levels at ratio 2, 2 levels at ratio 4 (near-cubic cells),
+    /// then 2 to 4 levels of 2x2x1 reaching aspect 20.
+    pub rows: Vec<(String, SolveStats)>,
+    /// Largest geometric-mean rate of the near-cubic hierarchies.
+    pub worst_rate: f64,
+    /// Largest geometric-mean rate of the 2x2x1 hierarchies.
+    pub worst_rate_aniso: f64,
+}
+
+/// [`RateFigures`] of [`cubic_hierarchy`] (1-4 levels), [`ratio4_hierarchy`] and
+/// [`aniso_hierarchy`] (2-4 levels).
+pub fn rate_figures() -> RateFigures {
+    let params = CompositeParams {
+        tol: 1e-10,
+        ..CompositeParams::default()
+    };
+    let mut cubic: Vec<(String, PatchHierarchy)> = (1..=4)
+        .map(|n| (format!("{n} levels, ratio 2"), cubic_hierarchy(n)))
+        .collect();
+    cubic.push(("2 levels, ratio 4".into(), ratio4_hierarchy()));
+    let aniso: Vec<(String, PatchHierarchy)> = (2..=4)
+        .map(|n| {
+            (
+                format!("{n} levels, 2x2x1, finest aspect 20"),
+                aniso_hierarchy(n),
+            )
+        })
+        .collect();
+    let mut rows = Vec::new();
+    let mut worst = [0.0f64; 2];
+    for (k, set) in [cubic, aniso].into_iter().enumerate() {
+        for (name, h) in set {
+            let st = poisson_rate(h, params.clone());
+            worst[k] = worst[k].max(if st.converged { st.mean_rate() } else { 1.0 });
+            rows.push((name, st));
+        }
+    }
+    RateFigures {
+        rows,
+        worst_rate: worst[0],
+        worst_rate_aniso: worst[1],
+    }
 }

@@ -4,14 +4,17 @@ use super::inner::composite_max_abs;
 use super::mg::CompositeMg;
 use super::ops::{average_down_faces, composite_divergence, composite_gradient};
 use crate::data::LevelData;
+use crate::mg::multigrid::add_valid;
 use crate::mg::SolveStats;
 
 /// `u <- u - G phi` with `L phi = D u` (`L = D G`, composite), after making `u`
 /// composite-consistent ([`average_down_faces`]); `u` ends consistent again. Afterwards
 /// `D u = D u_0 - L phi` is the solver's residual: at most `tol max |D u_0|` on every composite
 /// cell, those beside coarse-fine faces included. Normal face values on physical sides are
-/// left as they are (`G phi . n = 0` there), so their net flux must vanish. Returns the solve's
-/// history and leaves `phi` (cell data per level) for the caller.
+/// left as they are (`G phi . n = 0` there), so their net flux must vanish. `u` may have any
+/// ghost width (only valid faces are read and written); `phi` must be laid out by
+/// [`super::CompositeGrid::new_cells`] and receives the solution (composite mean 0). Returns
+/// the solve's history.
 pub fn project(
     mg: &mut CompositeMg,
     u: &mut [[LevelData; 3]],
@@ -27,9 +30,10 @@ pub fn project(
     let st = mg.solve(phi, &div);
     let mut g = grid.new_faces_all();
     composite_gradient(&grid, phi, &mut g, false);
-    for (ul, gl) in u.iter_mut().zip(&g) {
+    for (ul, gl) in u.iter_mut().zip(g.iter_mut()) {
         for d in 0..3 {
-            ul[d].axpby(1.0, -1.0, &gl[d]);
+            gl[d].scale(-1.0);
+            add_valid(&mut ul[d], &gl[d]);
         }
     }
     average_down_faces(&grid, u);
