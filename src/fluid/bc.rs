@@ -398,3 +398,33 @@ impl BoundaryFill for PressureGhosts<'_> {
         }
     }
 }
+
+/// Physical ghosts of the three velocity components of one level at time `t` (each component's
+/// traction ghosts read the others); `phi_corr = (phi, dt)` adds the BCM tangential correction.
+pub fn fill_velocity_boundary(
+    u: &mut [LevelData; 3],
+    bc: &FluidBc,
+    nu: f64,
+    t: f64,
+    phi_corr: Option<(&LevelData, f64)>,
+) {
+    for d in 0..3 {
+        let (before, rest) = u.split_at_mut(d);
+        let (ud, after) = rest.split_first_mut().expect("three components");
+        let mut others: [Option<&LevelData>; 3] = [None, None, None];
+        for (e, v) in before.iter().enumerate() {
+            others[e] = Some(v);
+        }
+        for (e, v) in after.iter().enumerate() {
+            others[d + 1 + e] = Some(v);
+        }
+        ud.fill_boundary(&VelocityGhosts {
+            comp: d,
+            bc,
+            t,
+            nu,
+            others,
+            phi_corr,
+        });
+    }
+}

@@ -3,9 +3,11 @@
 //! Discretisation and boundary treatment: docs/numerics.md.
 pub mod advection;
 pub mod bc;
+pub mod hierarchy;
 pub mod mac;
 pub mod navier_stokes;
 pub mod profile;
+pub mod viscous;
 
 pub use bc::{FluidBc, SideBc, UniformVelocity, VelocityProfile};
 pub use navier_stokes::{FluidParams, NavierStokes, StepStats};

@@ -2,7 +2,7 @@
 
 use super::advection::convection;
 use super::bc::{
-    set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityGhosts, VelocityProfile,
+    fill_velocity_boundary, set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityProfile,
 };
 use super::mac::{add_gradient, divergence};
 use bolus_amr::ghost::Side;
@@ -440,23 +440,5 @@ pub fn fill_velocity(
         set_normal_planes(ud, d, bc, t);
         ud.exchange();
     }
-    for d in 0..3 {
-        let (before, rest) = u.split_at_mut(d);
-        let (ud, after) = rest.split_first_mut().expect("three components");
-        let mut others: [Option<&LevelData>; 3] = [None, None, None];
-        for (e, v) in before.iter().enumerate() {
-            others[e] = Some(v);
-        }
-        for (e, v) in after.iter().enumerate() {
-            others[d + 1 + e] = Some(v);
-        }
-        ud.fill_boundary(&VelocityGhosts {
-            comp: d,
-            bc,
-            t,
-            nu,
-            others,
-            phi_corr,
-        });
-    }
+    fill_velocity_boundary(u, bc, nu, t, phi_corr);
 }

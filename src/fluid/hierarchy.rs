@@ -1,0 +1,232 @@
+//! Incompressible Navier–Stokes on a patch hierarchy: one time step for all levels
+//! (`docs/amr.md`, "Time step on the hierarchy").
+
+use super::advection::convection;
+use super::bc::{fill_velocity_boundary, set_normal_planes, FluidBc, VelocityProfile};
+use super::mac::add_gradient;
+use super::navier_stokes::FluidParams;
+use super::viscous::add_laplacian;
+use bolus_amr::transfer::{average_down, fill_fine_ghosts};
+use bolus_amr::{Centring, IBox, LevelData, PatchHierarchy};
+
+/// Velocity on the faces and kinematic pressure `pi = p / rho` on the cells of every level of
+/// a hierarchy, advanced with explicit viscosity and convection (AB2) and the composite MAC
+/// projection.
+///
+/// Invariant between steps: every coarse point under a finer level holds the average of its
+/// fine children (`average_down`), so each level is a complete field and the composite field
+/// is the finest level wherever it exists.
+pub struct HierarchyNavierStokes {
+    pub hier: PatchHierarchy,
+    pub bc: FluidBc,
+    pub params: FluidParams,
+    /// Face velocity per level (length/time), two ghost layers.
+    pub u: Vec<[LevelData; 3]>,
+    /// Kinematic pressure at `t - dt/2` per level (length²/time²).
+    pub pi: Vec<LevelData>,
+    pub time: f64,
+    pub step: u64,
+    /// Explicit terms `-N(u) + nu L u` of the previous and current step (length/time²).
+    e_old: Vec<[LevelData; 3]>,
+    e_new: Vec<[LevelData; 3]>,
+    /// Per level, component and patch: the faces a step updates (the patch's faces minus
+    /// Dirichlet boundary planes and periodic high images).
+    regions: Vec<[Vec<IBox>; 3]>,
+}
+
+fn faces(level: &std::sync::Arc<bolus_amr::PatchLevel>, ngrow: i64) -> [LevelData; 3] {
+    [0, 1, 2].map(|d| LevelData::new(level, Centring::Face(d), ngrow))
+}
+
+impl HierarchyNavierStokes {
+    pub fn new(hier: PatchHierarchy, bc: FluidBc, params: FluidParams) -> Self {
+        let periodic = bc.periodic();
+        assert_eq!(
+            periodic, hier.levels[0].geom.periodic,
+            "periodicity mismatch"
+        );
+        let regions = hier
+            .levels
+            .iter()
+            .map(|lev| {
+                [0, 1, 2].map(|d| {
+                    let c = Centring::Face(d);
+                    let mut unknown = lev.domain(c);
+                    let kinds = bc.velocity_kinds(d);
+                    if kinds[2 * d] == bolus_amr::mg::BcKind::Dirichlet {
+                        unknown.lo[d] += 1;
+                    }
+                    if matches!(
+                        kinds[2 * d + 1],
+                        bolus_amr::mg::BcKind::Dirichlet | bolus_amr::mg::BcKind::Periodic
+                    ) {
+                        unknown.hi[d] -= 1;
+                    }
+                    (0..lev.num_patches())
+                        .map(|p| lev.valid(p, c).intersect(&unknown))
+                        .collect()
+                })
+            })
+            .collect();
+        HierarchyNavierStokes {
+            u: hier.levels.iter().map(|l| faces(l, 2)).collect(),
+            pi: hier
+                .levels
+                .iter()
+                .map(|l| LevelData::new(l, Centring::Cell, 1))
+                .collect(),
+            e_old: hier.levels.iter().map(|l| faces(l, 0)).collect(),
+            e_new: hier.levels.iter().map(|l| faces(l, 0)).collect(),
+            time: 0.0,
+            step: 0,
+            regions,
+            hier,
+            bc,
+            params,
+        }
+    }
+    pub fn nu(&self) -> f64 {
+        self.params.mu / self.params.rho
+    }
+    pub fn num_levels(&self) -> usize {
+        self.hier.num_levels()
+    }
+    /// Face averages of `prof` at `t` on every level, then averaged down.
+    pub fn set_velocity(&mut self, prof: &dyn VelocityProfile, t: f64) {
+        for u in &mut self.u {
+            let g = u[0].level.geom.clone();
+            for (d, ud) in u.iter_mut().enumerate() {
+                let c = Centring::Face(d);
+                ud.par_for_each(|_, owned, a| {
+                    for p in owned.iter().flat_map(IBox::iter) {
+                        let x = g.position(p, c);
+                        let (mut lo, mut hi) = (x, x);
+                        for e in (0..3).filter(|&e| e != d) {
+                            lo[e] -= 0.5 * g.dx[e];
+                            hi[e] += 0.5 * g.dx[e];
+                        }
+                        let n = a.at(p);
+                        a.data_mut()[n] = prof.face_average(d, lo, hi, t);
+                    }
+                });
+            }
+        }
+        self.time = t;
+        self.average_down_all();
+        self.fill_velocity_ghosts(t);
+    }
+    /// Coarse points under finer levels take their children's averages, finest first.
+    pub fn average_down_all(&mut self) {
+        for l in (1..self.num_levels()).rev() {
+            let r = self.hier.ratios[l - 1];
+            let (coarse, fine) = self.u.split_at_mut(l);
+            for d in 0..3 {
+                average_down(&fine[0][d], &mut coarse[l - 1][d], r);
+            }
+            let (pc, pf) = self.pi.split_at_mut(l);
+            average_down(&pf[0], &mut pc[l - 1], r);
+        }
+    }
+    /// Boundary planes, exchange, coarse-fine ghosts (quadratic, from the level below) and
+    /// physical ghosts of the velocity on every level at time `t`, coarsest first.
+    pub fn fill_velocity_ghosts(&mut self, t: f64) {
+        let nu = self.nu();
+        for l in 0..self.num_levels() {
+            let (coarser, rest) = self.u.split_at_mut(l);
+            let u = &mut rest[0];
+            for (d, ud) in u.iter_mut().enumerate() {
+                set_normal_planes(ud, d, &self.bc, t);
+                match coarser.last() {
+                    Some(c) => fill_fine_ghosts(ud, &c[d], self.hier.ratios[l - 1]),
+                    None => ud.exchange(),
+                }
+            }
+            fill_velocity_boundary(u, &self.bc, nu, t, None);
+        }
+    }
+    /// Advance every level by `dt` with body force `force` (force per volume on each level's
+    /// faces, held at `t + dt/2`; coarse faces under finer levels are ignored, the step
+    /// averages down).
+    ///
+    /// 1. `E^n = -N(u^n) + nu L u^n` per level (coarse-fine ghosts by quadratic interpolation);
+    /// 2. `u* = u^n + dt (3/2 E^n - 1/2 E^{n-1} - G pi^{n-1/2} + f / rho)` (forward Euler on the
+    ///    first step), boundary planes at `t + dt`;
+    /// 3. the composite projection `L_c phi = D_c u* / dt`, `u^{n+1} = u* - dt G_c phi`,
+    ///    `pi^{n+1/2} = pi^{n-1/2} + phi`;
+    /// 4. average down.
+    pub fn step_unfinished(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) {
+        let t = self.time;
+        let nu = self.nu();
+        let kappa = self.params.kappa;
+        let rho = self.params.rho;
+        self.fill_velocity_ghosts(t);
+        self.fill_pressure_ghosts();
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
+                self.e_new[l][d].scale(-1.0);
+                add_laplacian(&self.u[l][d], &mut self.e_new[l][d], nu, |p| reg[p]);
+            }
+        }
+        if self.step == 0 {
+            for (o, n) in self.e_old.iter_mut().zip(&self.e_new) {
+                for d in 0..3 {
+                    o[d].assign(&n[d]);
+                }
+            }
+        }
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                let (en, eo) = (&self.e_new[l][d], &self.e_old[l][d]);
+                let fo = force.map(|f| &f[l][d]);
+                self.u[l][d].par_for_each(|p, _, a| {
+                    let r = reg[p];
+                    for q in r.iter() {
+                        let f = fo.map_or(0.0, |f| f.patch(p).get(q[0], q[1], q[2]) / rho);
+                        let e = 1.5 * en.patch(p).get(q[0], q[1], q[2])
+                            - 0.5 * eo.patch(p).get(q[0], q[1], q[2]);
+                        let i = a.at(q);
+                        a.data_mut()[i] += dt * (e + f);
+                    }
+                });
+                add_gradient(&self.pi[l], &mut self.u[l][d], d, -dt, |p| reg[p]);
+            }
+        }
+        std::mem::swap(&mut self.e_old, &mut self.e_new);
+        for u in &mut self.u {
+            for (d, ud) in u.iter_mut().enumerate() {
+                set_normal_planes(ud, d, &self.bc, t + dt);
+            }
+        }
+        self.project_unfinished(dt);
+        self.average_down_all();
+        self.time = t + dt;
+        self.step += 1;
+        self.fill_velocity_ghosts(self.time);
+    }
+    /// Pressure ghosts on every level: exchange, coarse-fine quadratic interpolation, and the
+    /// homogeneous Neumann/Dirichlet rule of the pressure at physical sides.
+    fn fill_pressure_ghosts(&mut self) {
+        let kinds = self.bc.pressure_kinds();
+        for l in 0..self.num_levels() {
+            let (coarser, rest) = self.pi.split_at_mut(l);
+            let p = &mut rest[0];
+            match coarser.last() {
+                Some(c) => fill_fine_ghosts(p, c, self.hier.ratios[l - 1]),
+                None => p.exchange(),
+            }
+            let domain = p.level.geom.domain;
+            p.fill_boundary(&bolus_amr::mg::HomogeneousFill {
+                centring: Centring::Cell,
+                bc: kinds,
+                domain,
+            });
+        }
+    }
+    /// The composite MAC projection of step 3 (lands with `amr::composite`).
+    fn project_unfinished(&mut self, _dt: f64) {
+        unimplemented!("composite MAC projection: not wired yet")
+    }
+}
