@@ -6,6 +6,7 @@
 //! [`Config`], plain `f64`s in the run's [`UnitSystem`]. The schema with default units and
 //! ranges is documented in `docs/config.md`.
 
+mod amr_schema;
 pub mod overrides;
 mod reader;
 mod schema;
@@ -16,6 +17,7 @@ pub use crate::fluid::Schedule;
 use crate::ib::Kernel;
 use crate::io::units::UnitSystem;
 use crate::model::{TubeSpec, TubeStructureOptions};
+pub use amr_schema::{AmrSection, FixedBox, EXPLICIT_VISCOUS_MAX};
 use bolus_amr::{Geometry, PatchLevel};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -340,6 +342,8 @@ pub struct Config {
     pub structure: Option<StructureSpec>,
     /// Transfer settings (defaults when `[ib]` is absent).
     pub ib: IbSection,
+    /// The refinement hierarchy (one level when `[amr]` is absent).
+    pub amr: AmrSection,
     /// Directory relative structure files are resolved against: the config file's directory
     /// ([`Config::from_file`]), else the working directory (`.`).
     pub dir: PathBuf,
@@ -437,18 +441,35 @@ impl Config {
         self.dx().into_iter().fold(f64::INFINITY, f64::min)
     }
 
+    /// Cell size per direction of the finest level `[amr]` allows (level 0 without it).
+    pub fn finest_dx(&self) -> [f64; 3] {
+        let r = self.amr.total_ratio(self.amr.max_levels - 1);
+        let h = self.dx();
+        [0, 1, 2].map(|d| h[d] / r[d] as f64)
+    }
+
+    /// Smallest cell size of the finest allowed level: the time step's length scale (one time
+    /// step for all levels, DESIGN 4.4).
+    pub fn h_min_finest(&self) -> f64 {
+        self.finest_dx().into_iter().fold(f64::INFINITY, f64::min)
+    }
+
     /// The stiffness limit `0.2 h_min sqrt(rho / S_max)` of the structure (time units;
     /// DESIGN.md §4.1), when there is a structure with a known modulus.
     pub fn stiffness_dt(&self) -> Option<f64> {
         let s = self.structure.as_ref()?.modulus()?;
-        Some(crate::ib::stiffness_dt(self.h_min(), self.fluid.density, s))
+        Some(crate::ib::stiffness_dt(
+            self.h_min_finest(),
+            self.fluid.density,
+            s,
+        ))
     }
 
     /// The CFL time step `cfl * min(dx) / velocity_scale`, when `velocity_scale` is given.
     fn cfl_dt(&self) -> Option<f64> {
         self.time
             .velocity_scale
-            .map(|u| self.time.cfl * self.h_min() / u)
+            .map(|u| self.time.cfl * self.h_min_finest() / u)
     }
 
     /// Time step: `time.dt` when given; otherwise the smaller of the structure's stiffness
@@ -494,10 +515,10 @@ impl Config {
         self.fluid.viscosity / self.fluid.density
     }
 
-    /// The explicit-viscosity stability number `nu dt sum_d 2 / h_d^2` on level 0 (explicit
+    /// The explicit-viscosity stability number `nu dt sum_d 2 / h_d^2` on the finest allowed level (explicit
     /// AB2 viscosity is safe up to about 0.05, DESIGN 4.1).
     pub fn viscous_number(&self) -> f64 {
-        let h = self.dx();
+        let h = self.finest_dx();
         self.kinematic_viscosity() * self.dt() * h.iter().map(|h| 2.0 / (h * h)).sum::<f64>()
     }
 
@@ -587,5 +608,7 @@ impl fmt::Display for Config {
     }
 }
 
+#[cfg(test)]
+mod amr_tests;
 #[cfg(test)]
 mod tests;

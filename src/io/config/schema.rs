@@ -8,7 +8,8 @@ use crate::ib::DeltaKernel;
 use crate::io::units::{format, format_number, Kind};
 use toml::{Table, Value};
 
-const TOP_KEYS: [&str; 9] = [
+const TOP_KEYS: [&str; 10] = [
+    "amr",
     "run",
     "domain",
     "fluid",
@@ -51,12 +52,13 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
     let output = output_section(&mut ctx, top.get("output"), run.as_ref());
     let solver = solver_section(&mut ctx, top.get("solver"));
     let ib = ib_section(&mut ctx, top.get("ib"));
+    let amr = super::amr_schema::amr_section(&mut ctx, top.get("amr"), domain.as_ref());
     if top.get("ib").is_some() && matches!(structure, Some(None)) {
         ctx.warn("[ib] has no effect without a [structure]");
     }
 
     match (
-        run, domain, fluid, time, boundary, output, solver, structure, ib,
+        run, domain, fluid, time, boundary, output, solver, structure, ib, amr,
     ) {
         (
             Some(run),
@@ -68,6 +70,7 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
             Some(solver),
             Some(structure),
             Some(ib),
+            Some(amr),
         ) if ctx.errors.is_empty() => {
             let Value::Table(effective) = root else {
                 unreachable!()
@@ -83,6 +86,7 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
                 solver,
                 structure,
                 ib,
+                amr,
                 dir: dir.to_path_buf(),
                 warnings: ctx.warnings,
                 effective,
@@ -152,7 +156,7 @@ fn cross_checks(cfg: &Config) -> (Vec<KeyError>, Vec<String>) {
         .iter()
         .any(|b| matches!(b, FaceBc::Traction { .. }))
     {
-        let h = cfg.dx().into_iter().fold(f64::INFINITY, f64::min);
+        let h = cfg.h_min_finest();
         let number = cfg.kinematic_viscosity() * cfg.dt() / (h * h);
         let limit = crate::fluid::bc::TRACTION_NU_DT_H2_MAX;
         if number > limit {
@@ -171,6 +175,21 @@ fn cross_checks(cfg: &Config) -> (Vec<KeyError>, Vec<String>) {
                 ),
             });
         }
+    }
+    if cfg.amr.max_levels > 1 && cfg.viscous_number() > super::EXPLICIT_VISCOUS_MAX {
+        let nu = cfg.kinematic_viscosity();
+        let s: f64 = cfg.finest_dx().iter().map(|h| 2.0 / (h * h)).sum();
+        errors.push(KeyError {
+            key: "time.dt".into(),
+            value: Some(format!("{}", cfg.dt())),
+            message: format!(
+                "a hierarchy run has explicit viscosity: nu dt sum_d 2 / h_d^2 on the finest \
+                 level must be <= {} (it is {:.3}); use dt <= {:.4e} or fewer levels",
+                super::EXPLICIT_VISCOUS_MAX,
+                cfg.viscous_number(),
+                super::EXPLICIT_VISCOUS_MAX / (nu * s)
+            ),
+        });
     }
     (errors, warnings)
 }
