@@ -225,6 +225,10 @@ impl HierarchyNavierStokes {
             });
         }
     }
+    /// Composite `max |D_c u| h_min / max |u|` (lands with `amr::composite`).
+    pub fn max_rel_div_unfinished(&mut self) -> f64 {
+        unimplemented!("composite divergence: not wired yet")
+    }
     /// The composite MAC projection of step 3 (lands with `amr::composite`).
     fn project_unfinished(&mut self, _dt: f64) {
         unimplemented!("composite MAC projection: not wired yet")

@@ -1,5 +1,6 @@
 //! Verification problems behind `bolus verify NAME`.
 
+pub mod amr;
 pub mod dilation;
 pub mod divergence;
 pub mod duct;

@@ -1,0 +1,85 @@
+//! Ethier–Steinman on a two-level hierarchy: a fixed fine box (ratio 2) covering the same
+//! region `[-1/2, 1/2]^3` at each resolution, errors on the composite grid (docs/amr.md,
+//! "Verification").
+
+use crate::analytic::ethier_steinman::EthierSteinman;
+use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc};
+use crate::verify::errors::{composite_errors, Errors, LevelView};
+use bolus_amr::{Geometry, IBox, IntVect, PatchHierarchy, PatchLevel};
+use std::sync::Arc;
+
+/// The explicit-viscosity number `nu dt sum_d 2 / h_d^2` on the fine level: AB2 is stable on
+/// the diffusive spectrum up to 0.5; 0.2 keeps a margin for the convective part.
+pub const VISCOUS_NUMBER: f64 = 0.2;
+/// Final time.
+pub const T_END: f64 = 0.1;
+
+/// One run: base `n^3` on `[-1, 1]^3`, the fine level over the middle half in every direction.
+#[derive(Clone, Debug)]
+pub struct TwoLevelRun {
+    pub n: i64,
+    pub steps: usize,
+    pub errors: Errors,
+    /// Largest composite `max |D u| h / max |u|` after any step.
+    pub max_rel_div: f64,
+}
+
+/// The hierarchy: level 0 `n^3` in patches of at most `n/2`, level 1 the cells
+/// `[n/4, 3n/4)^3` refined by 2, in patches of at most `n/2` fine cells.
+pub fn hierarchy(n: i64) -> PatchHierarchy {
+    let g = Geometry::new([n; 3], [-1.0; 3], [1.0; 3], [false; 3]);
+    let base = PatchLevel::chopped(g.clone(), [(n / 2).max(4); 3], 2);
+    let r = IntVect::splat(2);
+    let fine_box = IBox::new(IntVect::splat(n / 4), IntVect::splat(3 * n / 4 - 1)).refine(r);
+    let boxes = bolus_amr::geom::chop(&[fine_box], [(n / 2).max(4); 3], 2);
+    PatchHierarchy {
+        levels: vec![base, PatchLevel::new(g.refine(r), boxes)],
+        ratios: vec![r],
+    }
+}
+
+pub fn run(n: i64) -> TwoLevelRun {
+    let es = EthierSteinman::default();
+    let bc = FluidBc {
+        sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
+    };
+    let params = FluidParams {
+        mu: es.nu,
+        rho: 1.0,
+        ..FluidParams::default()
+    };
+    let hier = hierarchy(n);
+    let hf = hier.finest().geom.dx;
+    let sum: f64 = hf.iter().map(|h| 2.0 / (h * h)).sum();
+    let steps = (T_END * es.nu * sum / VISCOUS_NUMBER).ceil() as usize;
+    let dt = T_END / steps as f64;
+    let mut ns = HierarchyNavierStokes::new(hier, bc, params);
+    ns.set_velocity(&es, 0.0);
+    let mut max_rel_div: f64 = 0.0;
+    for _ in 0..steps {
+        ns.step_unfinished(dt, None);
+        max_rel_div = max_rel_div.max(ns.max_rel_div_unfinished());
+    }
+    let views: Vec<LevelView> = (0..ns.num_levels())
+        .map(|l| LevelView {
+            u: &ns.u[l],
+            pi: &ns.pi[l],
+            covered: match ns.hier.levels.get(l + 1) {
+                Some(f) => f
+                    .boxes()
+                    .iter()
+                    .map(|b| b.coarsen(ns.hier.ratios[l]))
+                    .collect(),
+                None => Vec::new(),
+            },
+        })
+        .collect();
+    let errors = composite_errors(&views, &es, ns.time, dt);
+    TwoLevelRun {
+        n,
+        steps,
+        errors,
+        max_rel_div,
+    }
+}

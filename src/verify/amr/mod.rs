@@ -1,0 +1,2 @@
+//! `bolus verify amr`: the adaptive-mesh checks of docs/amr.md, "Verification".
+pub mod es_two_level;
