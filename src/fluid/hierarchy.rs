@@ -183,12 +183,27 @@ impl HierarchyNavierStokes {
                 let fo = force.map(|f| &f[l][d]);
                 self.u[l][d].par_for_each(|p, _, a| {
                     let r = reg[p];
-                    for q in r.iter() {
-                        let f = fo.map_or(0.0, |f| f.patch(p).get(q[0], q[1], q[2]) / rho);
-                        let e = 1.5 * en.patch(p).get(q[0], q[1], q[2])
-                            - 0.5 * eo.patch(p).get(q[0], q[1], q[2]);
-                        let i = a.at(q);
-                        a.data_mut()[i] += dt * (e + f);
+                    if r.is_empty() {
+                        return;
+                    }
+                    let (ea, oa) = (en.patch(p), eo.patch(p));
+                    let fa = fo.map(|f| f.patch(p));
+                    let nx = r.len(0) as usize;
+                    for k in r.lo[2]..=r.hi[2] {
+                        for j in r.lo[1]..=r.hi[1] {
+                            let (i0, ie) = (a.idx(r.lo[0], j, k), ea.idx(r.lo[0], j, k));
+                            let en = &ea.data()[ie..ie + nx];
+                            let eo = &oa.data()[ie..ie + nx];
+                            let f = fa.map(|f| {
+                                let i = f.idx(r.lo[0], j, k);
+                                &f.data()[i..i + nx]
+                            });
+                            let row = &mut a.data_mut()[i0..i0 + nx];
+                            for m in 0..nx {
+                                let g = f.map_or(0.0, |f| f[m] / rho);
+                                row[m] += dt * (1.5 * en[m] - 0.5 * eo[m] + g);
+                            }
+                        }
                     }
                 });
                 add_gradient(&self.pi[l], &mut self.u[l][d], d, -dt, |p| reg[p]);
