@@ -108,6 +108,13 @@ impl TagSet {
             }
         }
     }
+    /// Keeps only the tags also set in `mask` (bitwise AND); both must have the same domain.
+    pub fn retain(&mut self, mask: &TagSet) {
+        assert_eq!(self.domain, mask.domain, "retain: different tag domains");
+        for (w, m) in self.bits.iter_mut().zip(&mask.bits) {
+            *w &= m;
+        }
+    }
     /// Number of tagged cells.
     pub fn count(&self) -> usize {
         self.bits.iter().map(|w| w.count_ones() as usize).sum()

@@ -1,0 +1,51 @@
+//! Reading a level's data on any box, through periodic images.
+
+use crate::data::{FArray, LevelData};
+use crate::geom::{IBox, IntVect};
+
+/// Periodic shifts `{-n, 0, n}` per periodic direction (zero elsewhere).
+fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
+    let mut s = vec![IntVect::ZERO];
+    for d in 0..3 {
+        if periodic[d] {
+            let cur = s.clone();
+            for v in cur {
+                s.push(v.with(d, v[d] - n[d]));
+                s.push(v.with(d, v[d] + n[d]));
+            }
+        }
+    }
+    s
+}
+
+/// Copies into `dst` (no ghosts needed) every point of `dst`'s box that `src` holds in a
+/// patch's valid region or, in a periodic direction, in the image of one; a point held by
+/// several patches (a shared face) takes its owner's value. Other points are left as they are.
+pub(crate) fn copy_valid(dst: &mut FArray, src: &LevelData) {
+    assert_eq!(dst.valid().centring, src.centring, "copy between centrings");
+    let level = &src.level;
+    let region = *dst.gbox();
+    for s in shifts(level.geom.periodic, level.geom.domain.size()) {
+        for owned_pass in [false, true] {
+            for p in 0..src.num_patches() {
+                let v = if owned_pass {
+                    *src.owned(p)
+                } else {
+                    level.valid(p, src.centring)
+                };
+                let r = v.shift(s).intersect(&region);
+                if !r.is_empty() {
+                    dst.copy_shifted(src.patch(p), &r.shift(-s), s);
+                }
+            }
+        }
+    }
+}
+
+/// `src` on `region` (its centring), with NaN at the points no patch holds.
+pub(crate) fn gather(src: &LevelData, region: &IBox) -> FArray {
+    let mut a = FArray::new(*region, 0);
+    a.fill(f64::NAN);
+    copy_valid(&mut a, src);
+    a
+}
