@@ -225,9 +225,9 @@ fn check_hierarchy(bt: &Built, h: &PatchHierarchy) -> usize {
         }
         let bx = fine.boxes();
         for (i, x) in bx.iter().enumerate() {
-            for d in 0..3 {
-                assert_eq!(x.lo[d].rem_euclid(bf[d]), 0, "{x:?} not aligned");
-                assert_eq!((x.hi[d] + 1).rem_euclid(bf[d]), 0, "{x:?} not aligned");
+            for (d, &bfd) in bf.iter().enumerate() {
+                assert_eq!(x.lo[d].rem_euclid(bfd), 0, "{x:?} not aligned");
+                assert_eq!((x.hi[d] + 1).rem_euclid(bfd), 0, "{x:?} not aligned");
                 assert!(x.len(d) <= p.cluster.max_box_size[d], "{x:?} too long");
             }
             for y in &bx[i + 1..] {
@@ -729,7 +729,7 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
         fixed_boxes: Vec::new(),
     };
     let fine_h = geom.refine(r).dx;
-    let step = [0.0025, 0.001, 0.0];
+    let step = [0.0027, 0.001, 0.0];
     // a 4-point kernel on level 1: half-width 2 fine cells = 1 cell of level 0; a node moves at
     // most half a fine cell plus one step before the regrid that follows
     let travel = [0, 1, 2].map(|d| 0.5 * fine_h[d] + step[d]);
@@ -741,7 +741,7 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
         build_hierarchy(base.clone(), &[t], &params)
     };
     let mut x = sphere(3000, [0.3, 0.45, 0.5], 0.2);
-    let levels = vec![1usize; x.len()];
+    let mut levels = vec![1usize; x.len()];
     let mut h = regrid(&x);
     let mut trig = RegridTrigger::new(&x, &levels);
     // data carried through every regrid: exact fields stay exact (copy + interpolation)
@@ -754,8 +754,17 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
     }
     let mut uf = regrid_cell_data(None, &uc0, &h.levels[1], r, 1);
     let mut vf = regrid_face_data(None, [&vc[0], &vc[1], &vc[2]], &h.levels[1], r, 1);
-    let (mut regrids, mut max_cell_err, mut max_face_err) = (0, 0.0f64, 0.0f64);
-    for _ in 0..100 {
+    let (mut regrids, mut max_cell_err, mut max_face_err) = (Vec::new(), 0.0f64, 0.0f64);
+    let (mut expected, mut last) = (Vec::new(), 0);
+    for s in 1..=100 {
+        // the rule by hand: x moves farthest; ten nodes change level at step 49
+        if (s - last) as f64 * step[0] > 0.5 * fine_h[0] || s == 49 {
+            expected.push(s);
+            last = s;
+        }
+        if s == 49 {
+            levels[..10].fill(2);
+        }
         for p in x.iter_mut() {
             for d in 0..3 {
                 p[d] += step[d];
@@ -775,7 +784,7 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
             max_face_err = max_face_err.max(max_face_error(&vf, affine).0);
             h = nh;
             trig.mark(&x, &levels);
-            regrids += 1;
+            regrids.push(s);
         }
         // every node's kernel support (2 fine cells each way) lies in level 1
         let fine = &h.levels[1];
@@ -791,11 +800,14 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
             );
         }
     }
-    // 4 steps of 0.0025 exceed half a fine cell (0.0078125), 3 do not: a regrid every 4 steps
+    // 3 steps of 0.0027 exceed half a fine cell (0.0078125), 2 do not: 16 regrids to step
+    // 48, one at 49 (level change), 17 more from 52 to 100
     println!(
-        "moving shell: {regrids} regrids, {} boxes at the end, cell err {max_cell_err:.1e}, face err {max_face_err:.1e}",
+        "moving shell: {} regrids, {} boxes at the end, cell err {max_cell_err:.1e}, face err {max_face_err:.1e}",
+        regrids.len(),
         h.levels[1].num_patches()
     );
-    assert_eq!(regrids, 25);
+    assert_eq!(expected.len(), 34);
+    assert_eq!(regrids, expected);
     assert!(max_cell_err <= 1e-12 && max_face_err <= 1e-12);
 }
