@@ -2,7 +2,7 @@
 
 use super::advection::convection;
 use super::bc::{
-    set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityGhosts, VelocityProfile,
+    fill_velocity_boundary, set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityProfile,
 };
 use super::mac::{add_gradient, divergence};
 use bolus_amr::ghost::Side;
@@ -150,7 +150,7 @@ impl NavierStokes {
         for d in 0..3 {
             let c = Centring::Face(d);
             self.u[d].par_for_each(|_, owned, a| {
-                for p in owned.iter() {
+                for p in owned.iter().flat_map(IBox::iter) {
                     let x = g.position(p, c);
                     let (mut lo, mut hi) = (x, x);
                     for e in (0..3).filter(|&e| e != d) {
@@ -295,7 +295,7 @@ impl NavierStokes {
         let (phi, div) = (&self.phi, &self.div);
         self.pi.par_for_each(|p, o, a| {
             let (ph, dv) = (phi.patch(p), div.patch(p));
-            for q in o.iter() {
+            for q in o.iter().flat_map(IBox::iter) {
                 let n = a.at(q);
                 a.data_mut()[n] += ph.data()[ph.at(q)] + c * dv.data()[dv.at(q)];
             }
@@ -391,14 +391,14 @@ impl NavierStokes {
             };
             let u = &self.u[d];
             for p in 0..u.num_patches() {
-                let mut r = *u.owned(p);
-                if plane < r.lo[d] || plane > r.hi[d] {
-                    continue;
-                }
-                r.lo[d] = plane;
-                r.hi[d] = plane;
                 let a = u.patch(p);
-                q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+                for r in u.owned(p) {
+                    if plane < r.lo[d] || plane > r.hi[d] {
+                        continue;
+                    }
+                    let r = r.with_plane(d, plane);
+                    q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+                }
             }
         }
         q
@@ -440,23 +440,5 @@ pub fn fill_velocity(
         set_normal_planes(ud, d, bc, t);
         ud.exchange();
     }
-    for d in 0..3 {
-        let (before, rest) = u.split_at_mut(d);
-        let (ud, after) = rest.split_first_mut().expect("three components");
-        let mut others: [Option<&LevelData>; 3] = [None, None, None];
-        for (e, v) in before.iter().enumerate() {
-            others[e] = Some(v);
-        }
-        for (e, v) in after.iter().enumerate() {
-            others[d + 1 + e] = Some(v);
-        }
-        ud.fill_boundary(&VelocityGhosts {
-            comp: d,
-            bc,
-            t,
-            nu,
-            others,
-            phi_corr,
-        });
-    }
+    fill_velocity_boundary(u, bc, nu, t, phi_corr);
 }
