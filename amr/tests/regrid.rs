@@ -10,6 +10,7 @@ use bolus_amr::regrid::{
     build_hierarchy, cell_of, distribute, imbalance, loads, regrid_cell_data, regrid_face_data,
     tag_buffer, tag_nodes, work_estimate, HierarchyParams, RegridTrigger,
 };
+use bolus_amr::transfer::average_down;
 use proptest::prelude::*;
 use std::sync::{Arc, OnceLock};
 
@@ -393,6 +394,23 @@ fn face_transfer_preserves_every_fine_divergence_and_every_coarse_flux() {
             "{r:?}: divergence error {err} of {scale}"
         );
         assert!(ferr <= 1e-12, "{r:?}: flux error {ferr}");
+        // averaging the new fine faces down returns the coarse faces (fluxes preserved)
+        let mut back = [0, 1, 2].map(|d| uc[d].clone());
+        for d in 0..3 {
+            average_down(&uf[d], &mut back[d], r);
+            for p in 0..cl.num_patches() {
+                for q in cl.valid(p, Centring::Face(d)).iter() {
+                    let (x, y) = (
+                        back[d].patch(p).get(q[0], q[1], q[2]),
+                        uc[d].patch(p).get(q[0], q[1], q[2]),
+                    );
+                    assert!(
+                        (x - y).abs() <= 1e-12,
+                        "{r:?} face {q:?} normal {d}: {x} vs {y}"
+                    );
+                }
+            }
+        }
         // thread independence, bit for bit
         let ua = pool(1).install(|| regrid_face_data(None, [&uc[0], &uc[1], &uc[2]], &fl, r, 1));
         let ub = pool(2).install(|| regrid_face_data(None, [&uc[0], &uc[1], &uc[2]], &fl, r, 1));

@@ -65,8 +65,8 @@ pub fn regrid_cell_data(
     let cg = &coarse.level.geom;
     assert_eq!(new_level.geom.domain, cg.domain.refine(ratio));
     let mut out = LevelData::new(new_level, Centring::Cell, ngrow);
-    out.par_for_each(|_, owned, a| {
-        let f = *owned;
+    out.par_for_each(|_, _, a| {
+        let f = *a.valid();
         let c = f.coarsen(ratio);
         let mut g = c;
         for d in 0..3 {

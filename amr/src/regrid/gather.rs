@@ -25,15 +25,19 @@ pub(crate) fn copy_valid(dst: &mut FArray, src: &LevelData) {
     assert_eq!(dst.valid().centring, src.centring, "copy between centrings");
     let level = &src.level;
     let region = *dst.gbox();
-    for s in shifts(level.geom.periodic, level.geom.domain.size()) {
-        for owned_pass in [false, true] {
-            for p in 0..src.num_patches() {
-                let v = if owned_pass {
-                    *src.owned(p)
-                } else {
-                    level.valid(p, src.centring)
-                };
-                let r = v.shift(s).intersect(&region);
+    let sh = shifts(level.geom.periodic, level.geom.domain.size());
+    for &s in &sh {
+        for p in 0..src.num_patches() {
+            let r = level.valid(p, src.centring).shift(s).intersect(&region);
+            if !r.is_empty() {
+                dst.copy_shifted(src.patch(p), &r.shift(-s), s);
+            }
+        }
+    }
+    for &s in &sh {
+        for p in 0..src.num_patches() {
+            for o in src.owned(p) {
+                let r = o.shift(s).intersect(&region);
                 if !r.is_empty() {
                     dst.copy_shifted(src.patch(p), &r.shift(-s), s);
                 }
