@@ -592,6 +592,11 @@ fn cell_transfer_is_exact_for_quadratics_and_copies_old_data_bit_for_bit() {
         let (cerr, cmx) = max_cell_error(&uf, cubic);
         println!("cell {r:?}: cubic err / max = {:.1e}", cerr / cmx);
         assert!(cerr > 1e-6 * cmx, "{r:?}: cubic reproduced?");
+        let ua = pool(1).install(|| regrid_cell_data(None, &uc, &fl, r, 1));
+        let ub = pool(2).install(|| regrid_cell_data(None, &uc, &fl, r, 1));
+        for p in 0..fl.num_patches() {
+            assert_eq!(ua.patch(p).data(), ub.patch(p).data());
+        }
         // old data: random, copied exactly where the old level held it
         let old_level = PatchLevel::new(
             coarse_geom().refine(r),
@@ -828,4 +833,84 @@ fn moving_sphere_shell_stays_covered_and_regrids_when_the_trigger_says() {
     assert_eq!(expected.len(), 34);
     assert_eq!(regrids, expected);
     assert!(max_cell_err <= 1e-12 && max_face_err <= 1e-12);
+}
+
+// ---------------------------------------------------------------- cost (ignored by default)
+
+fn best_of<T>(n: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..n {
+        let t = std::time::Instant::now();
+        let v = f();
+        best = best.min(t.elapsed().as_secs_f64());
+        out = Some(v);
+    }
+    (best, out.expect("n >= 1"))
+}
+
+/// Times of `build_hierarchy` for a sphere shell on a 64^3 base (3 levels, ratio 2) and of
+/// the cell and face transfers onto a fine level over 16^3 coarse cells, 1 and 2 threads.
+#[test]
+#[ignore]
+fn regrid_cost() {
+    let geom = Geometry::new([64; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let base = PatchLevel::chopped(geom.clone(), [32; 3], 8);
+    let params = HierarchyParams {
+        max_levels: 3,
+        ratios: vec![IntVect::splat(2); 2],
+        cluster: ClusterParams::new(0.7, [8; 3], [32; 3]),
+        nesting_buffer: 1,
+        fixed_boxes: Vec::new(),
+    };
+    let x = sphere(20000, [0.5; 3], 0.3);
+    let mut t0 = TagSet::new(geom.domain);
+    tag_nodes(&mut t0, &geom, &x, [2; 3]);
+    let g1 = geom.refine(IntVect::splat(2));
+    let mut t1 = TagSet::new(g1.domain);
+    tag_nodes(&mut t1, &g1, &x, [2; 3]);
+    for threads in [1, 2] {
+        let (t, h) = best_of(3, || {
+            pool(threads)
+                .install(|| build_hierarchy(base.clone(), &[t0.clone(), t1.clone()], &params))
+        });
+        println!(
+            "build_hierarchy 64^3 shell, {threads} thread(s): {:.1} ms, boxes {:?}, cells {:?}",
+            t * 1e3,
+            h.levels.iter().map(|l| l.num_patches()).collect::<Vec<_>>(),
+            h.levels.iter().map(|l| l.num_cells()).collect::<Vec<_>>()
+        );
+    }
+    let cgeom = Geometry::new([32; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(cgeom.clone(), [16; 3], 8);
+    let mut uc = LevelData::new(&cl, Centring::Cell, 1);
+    set_fn(&mut uc, quadratic);
+    let mut vc = coarse_faces(&cl);
+    for (d, u) in vc.iter_mut().enumerate() {
+        set_hash(u, 3, d);
+    }
+    for r in RATIOS {
+        let fl = PatchLevel::new(
+            cgeom.refine(r),
+            bolus_amr::geom::chop(&[b([8; 3], [23; 3]).refine(r)], [32; 3], 8),
+        );
+        let cells = fl.num_cells();
+        for threads in [1, 2] {
+            let (tc, _) = best_of(3, || {
+                pool(threads).install(|| regrid_cell_data(None, &uc, &fl, r, 1))
+            });
+            let (tf, _) = best_of(3, || {
+                pool(threads)
+                    .install(|| regrid_face_data(None, [&vc[0], &vc[1], &vc[2]], &fl, r, 1))
+            });
+            println!(
+                "ratio {r:?}, {cells} fine cells in {} patches, {threads} thread(s): cell {:.1} ms ({:.0} ns/cell), face {:.1} ms ({:.0} ns/cell)",
+                fl.num_patches(),
+                tc * 1e3,
+                tc * 1e9 / cells as f64,
+                tf * 1e3,
+                tf * 1e9 / cells as f64
+            );
+        }
+    }
 }

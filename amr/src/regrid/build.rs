@@ -31,7 +31,7 @@ pub(crate) fn images_in_domain(b: &IBox, domain: &IBox, periodic: [bool; 3]) -> 
 ///
 /// `tags_per_level[l]` lives on the domain of level `l` (the base's domain refined by
 /// `ratios[0..l]`) and requests level `l + 1`; missing entries mean no tags. The caller has
-/// already grown the tags by the tag buffer ([`tag_buffer`](super::tag_buffer)).
+/// already grown the tags by the tag buffer ([`tag_buffer`](super::tag_buffer())).
 ///
 /// Algorithm, for `l = max_levels - 2` down to 0 (finest first):
 /// 1. the *allowed region* `A_{l+1}` of level `l + 1` is the nesting region

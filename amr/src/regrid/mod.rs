@@ -1,7 +1,7 @@
 //! Regridding: building a properly nested hierarchy from tags ([`build_hierarchy`]),
-//! distributing its patches ([`distribute`]), moving data onto the new levels
+//! distributing its patches ([`distribute()`]), moving data onto the new levels
 //! ([`regrid_cell_data`], [`regrid_face_data`]), deciding when to regrid ([`RegridTrigger`])
-//! and how far to tag around a node ([`tag_buffer`]). `docs/amr.md` ("Regridding") states
+//! and how far to tag around a node ([`tag_buffer()`]). `docs/amr.md` ("Regridding") states
 //! the algorithms and the measured figures.
 pub mod build;
 pub mod cell_interp;

@@ -11,8 +11,9 @@ use crate::level::Geometry;
 /// where `w_d` (`kernel_half_width_cells`) is the support half-width of the widest kernel in
 /// use, in cells of this level (a kernel of half-width `W` cells of the interaction level `L`
 /// has `W h_L / h_l` cells of level `l`), `delta_d` (`max_node_displacement_before_regrid`,
-/// length) the farthest a node may move before the next regrid (with [`RegridTrigger`]
-/// (super::RegridTrigger): half a finest cell plus one step's `|u|_max dt`), and `h_d` this
+/// length) the farthest a node may move before the next regrid (with
+/// [`RegridTrigger`](super::RegridTrigger): half a finest cell plus one step's
+/// `|u|_max dt`), and `h_d` this
 /// level's cell size (length). Why it is enough: a node at `x` moves to `x'` with
 /// `|x'_d - x_d| <= delta_d` before the next regrid, and its support `[x'_d - w_d h_d,
 /// x'_d + w_d h_d]` touches cells whose index differs from `x`'s cell by at most
