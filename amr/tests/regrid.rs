@@ -7,8 +7,9 @@ use bolus_amr::data::LevelData;
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::level::{Geometry, PatchHierarchy, PatchLevel};
 use bolus_amr::regrid::{
-    build_hierarchy, cell_of, distribute, imbalance, loads, regrid_cell_data, regrid_face_data,
-    tag_buffer, tag_nodes, work_estimate, HierarchyParams, RegridTrigger,
+    build_hierarchy, cell_of, distribute, imbalance, loads, regrid_cell_data, regrid_cells,
+    regrid_face_data, regrid_faces, tag_buffer, tag_nodes, work_estimate, HierarchyParams,
+    RegridTrigger,
 };
 use bolus_amr::transfer::average_down;
 use proptest::prelude::*;
@@ -624,6 +625,99 @@ fn cell_transfer_is_exact_for_quadratics_and_copies_old_data_bit_for_bit() {
             }
         }
         assert!(copied > 0 && interp > 0);
+    }
+}
+
+// ---------------------------------------------------------------- whole hierarchy
+
+/// A three-level hierarchy around a blob at `c` (fractions of the unit cube).
+fn blob_hierarchy(base: &Arc<PatchLevel>, c: [f64; 3], r: IntVect) -> PatchHierarchy {
+    let params = HierarchyParams {
+        max_levels: 3,
+        ratios: vec![r; 2],
+        cluster: ClusterParams::new(
+            0.7,
+            [0, 1, 2].map(|d| 2 * r[d]),
+            [0, 1, 2].map(|d| 8 * r[d]),
+        ),
+        nesting_buffer: 1,
+        fixed_boxes: Vec::new(),
+    };
+    let d0 = base.geom.domain;
+    let d1 = d0.refine(r);
+    let t0 = blob_tags(&[(c, [3.0; 3])], d0, [1.0; 3]);
+    let t1 = blob_tags(&[(c, [1.5; 3])], d1, [0, 1, 2].map(|d| r[d] as f64));
+    let h = build_hierarchy(base.clone(), &[t0, t1], &params);
+    assert_eq!(h.num_levels(), 3);
+    h
+}
+
+#[test]
+fn a_field_moved_onto_a_new_hierarchy_stays_exact_and_averaged_down() {
+    for r in [IntVect::splat(2), IntVect::new(2, 2, 1)] {
+        let geom = Geometry::new([16, 16, 16], [0.0; 3], [1.0; 3], [false; 3]);
+        let base = PatchLevel::chopped(geom, [8; 3], 4);
+        let h1 = blob_hierarchy(&base, [0.4, 0.45, 0.5], r);
+        let h2 = blob_hierarchy(&base, [0.55, 0.5, 0.45], r);
+        assert_ne!(boxes_of(&h1), boxes_of(&h2));
+        let old_c: Vec<LevelData> = h1
+            .levels
+            .iter()
+            .map(|l| {
+                let mut a = LevelData::new(l, Centring::Cell, 1);
+                set_fn(&mut a, quadratic);
+                a
+            })
+            .collect();
+        let old_f: Vec<[LevelData; 3]> = h1
+            .levels
+            .iter()
+            .map(|l| {
+                let mut u = coarse_faces(l);
+                for (d, ud) in u.iter_mut().enumerate() {
+                    set_fn(ud, |x| affine(d, x));
+                }
+                u
+            })
+            .collect();
+        let nc = regrid_cells(&old_c, &h2, 1);
+        let nf = regrid_faces(&old_f, &h2, 1);
+        assert_eq!((nc.len(), nf.len()), (3, 3));
+        for (l, u) in nf.iter().enumerate() {
+            let (err, mx) = max_face_error(u, affine);
+            assert!(err <= 1e-12 * mx, "{r:?} level {l}: faces {err}");
+        }
+        // cells: point values where no finer level lies, the mean of the children where one does
+        for l in 0..3 {
+            let lev = &h2.levels[l];
+            let finer =
+                (l < 2).then(|| union_tags(h2.levels[l + 1].boxes(), h2.levels[l + 1].geom.domain));
+            let (mut covered, mut free) = (0, 0);
+            for p in 0..lev.num_patches() {
+                for q in lev.valid(p, Centring::Cell).iter() {
+                    let v = nc[l].patch(p).get(q[0], q[1], q[2]);
+                    let kids =
+                        IBox::new(q, q).refine(if l < 2 { h2.ratios[l] } else { IntVect::ONE });
+                    if finer.as_ref().is_some_and(|f| f.get(kids.lo)) {
+                        let mean = kids
+                            .iter()
+                            .map(|k| value_at(&nc[l + 1], k).unwrap())
+                            .sum::<f64>()
+                            / kids.num_pts() as f64;
+                        assert!(
+                            (v - mean).abs() <= 1e-12,
+                            "{r:?} level {l} {q:?}: {v} vs mean {mean}"
+                        );
+                        covered += 1;
+                    } else {
+                        let x = quadratic(lev.geom.position(q, Centring::Cell));
+                        assert!((v - x).abs() <= 1e-12, "{r:?} level {l} {q:?}: {v} vs {x}");
+                        free += 1;
+                    }
+                }
+            }
+            assert!(free > 0 && (l == 2 || covered > 0), "{r:?} level {l}");
+        }
     }
 }
 
