@@ -296,6 +296,63 @@ fn a_fine_request_alone_builds_the_coarser_level_around_it() {
     }
 }
 
+/// A base that covers only part of the domain (a fixed coarser level, as when regridding
+/// above some level): every tag inside the allowed region is refined, the rest is not, and
+/// the levels nest in the base.
+#[test]
+fn a_partial_base_limits_the_hierarchy_to_its_allowed_region() {
+    let r = IntVect::splat(2);
+    let geom = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let base = PatchLevel::new(
+        geom.clone(),
+        vec![b([0, 0, 0], [11, 15, 15]), b([12, 0, 0], [15, 7, 15])],
+    );
+    let params = HierarchyParams {
+        max_levels: 3,
+        ratios: vec![r; 2],
+        cluster: ClusterParams::new(0.7, [4; 3], [16; 3]),
+        nesting_buffer: 1,
+        fixed_boxes: Vec::new(),
+    };
+    let d1 = geom.domain.refine(r);
+    // blobs across the base's edge at i = 12 and its notch j >= 8
+    let tags = vec![
+        blob_tags(&[([0.75, 0.45, 0.5], [3.0; 3])], geom.domain, [1.0; 3]),
+        blob_tags(&[([0.7, 0.5, 0.3], [2.5; 3])], d1, [2.0; 3]),
+    ];
+    let h = build_hierarchy(base.clone(), &tags, &params);
+    assert_eq!(h.num_levels(), 3);
+    let rule = |l: usize| NestingRule::new(r, 1, h.levels[l].geom.domain);
+    let a1 = rule(0).fine_region(base.boxes(), [4; 3]);
+    let a2 = rule(1).fine_region(&a1, [4; 3]);
+    for (l, a) in [(0, &a1), (1, &a2)] {
+        let fine = &h.levels[l + 1];
+        assert!(
+            rule(l).is_nested(fine.boxes(), h.levels[l].boxes()),
+            "level {}",
+            l + 1
+        );
+        let allowed = union_tags(a, fine.geom.domain);
+        let cover = union_tags(fine.boxes(), fine.geom.domain);
+        let (mut inside, mut outside) = (0, 0);
+        for t in tags[l].iter() {
+            let f = IBox::new(t, t).refine(r);
+            if allowed.count_in(&f) == f.num_pts() {
+                assert_eq!(cover.count_in(&f), f.num_pts(), "tag {t:?} of level {l}");
+                inside += 1;
+            } else {
+                assert_eq!(
+                    cover.count_in(&f),
+                    0,
+                    "tag {t:?} of level {l} outside the region"
+                );
+                outside += 1;
+            }
+        }
+        assert!(inside > 0 && outside > 0, "level {l}: {inside} {outside}");
+    }
+}
+
 // ---------------------------------------------------------------- face transfer
 
 fn coarse_geom() -> Geometry {
