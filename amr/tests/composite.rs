@@ -16,7 +16,12 @@ fn cached_cf_stencil_equals_the_uncached_fill() {
 
 #[test]
 fn projection_of_a_random_field_on_three_levels() {
+    let t = std::time::Instant::now();
     let f = checks::projection_check(checks::projection_hierarchy(), 1e-12);
+    println!(
+        "setup and two projections: {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
     println!(
         "composite_max_rel_div = {:.2e}, projection_idempotence_err = {:.2e}, cycles {} + {}, \
          history {:?}",
@@ -166,4 +171,45 @@ fn projection_is_the_same_on_one_and_two_threads() {
     };
     let (a, b) = (run(1), run(2));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+}
+
+/// Cost of the cached stencil against the uncached fill on the layout of `cf_interp.rs`'s
+/// `cf_interpolation_cost` (a 32^3-cell fine box at ratio 2, two ghosts). Ignored by default.
+#[test]
+#[ignore]
+fn cf_stencil_cost() {
+    use bolus_amr::geom::{Centring, IBox, IntVect};
+    use bolus_amr::level::{Geometry, PatchLevel};
+    use bolus_amr::transfer::{fill_fine_ghosts, CfStencil};
+    use bolus_amr::LevelData;
+    let g = Geometry::new([32; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [16; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(
+        cl.geom.refine(r),
+        vec![IBox::new(IntVect::splat(8), IntVect::splat(23)).refine(r)],
+    );
+    for c in [Centring::Cell, Centring::Face(0)] {
+        let coarse = LevelData::new(&cl, c, 1);
+        let mut fine = LevelData::new(&fl, c, 2);
+        let t = std::time::Instant::now();
+        fill_fine_ghosts(&mut fine, &coarse, r);
+        let fill = t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        let st = CfStencil::build(&fl, 2, &cl, 1, r, c);
+        let build = t.elapsed().as_secs_f64();
+        let reps = 20;
+        let t = std::time::Instant::now();
+        for _ in 0..reps {
+            st.apply(&mut fine, Some(&coarse));
+        }
+        let apply = t.elapsed().as_secs_f64() / reps as f64;
+        let n = st.num_ghosts() as f64;
+        println!(
+            "{c:?}: {n} ghosts; fill {:.2} us/ghost, build {:.2} us/ghost, apply {:.3} us/ghost",
+            fill * 1e6 / n,
+            build * 1e6 / n,
+            apply * 1e6 / n
+        );
+    }
 }
