@@ -1,7 +1,7 @@
 //! Composite-grid operators, multigrid and MAC projection (`docs/amr.md`, "Composite-grid
 //! operators and solver"). Prints every figure it asserts.
 
-use bolus_amr::composite::{checks, inner, CompositeGrid, CompositeParams};
+use bolus_amr::composite::{checks, inner, layouts, CompositeGrid, CompositeParams};
 
 /// The cached coarse-fine stencil against the uncached fill, and on a quadratic
 /// ([`checks::cf_stencil_check`]).
@@ -17,7 +17,7 @@ fn cached_cf_stencil_equals_the_uncached_fill() {
 #[test]
 fn projection_of_a_random_field_on_three_levels() {
     let t = std::time::Instant::now();
-    let f = checks::projection_check(checks::projection_hierarchy(), 1e-12);
+    let f = checks::projection_check(layouts::projection_hierarchy(), 1e-12);
     println!(
         "setup and two projections: {:.2} s",
         t.elapsed().as_secs_f64()
@@ -38,7 +38,7 @@ fn projection_of_a_random_field_on_three_levels() {
 
 #[test]
 fn projection_with_a_periodic_direction() {
-    let f = checks::projection_check(checks::periodic_hierarchy(), 1e-12);
+    let f = checks::projection_check(layouts::periodic_hierarchy(), 1e-12);
     println!(
         "periodic y: composite_max_rel_div = {:.2e}, projection_idempotence_err = {:.2e}, \
          cycles {} (rate {:.3}) + {}",
@@ -60,10 +60,10 @@ fn projection_with_a_periodic_direction() {
 #[test]
 fn composite_inner_product_weights_partition_the_domain() {
     for h in [
-        checks::projection_hierarchy(),
-        checks::periodic_hierarchy(),
-        checks::ratio4_hierarchy(),
-        checks::aniso_hierarchy(3),
+        layouts::projection_hierarchy(),
+        layouts::periodic_hierarchy(),
+        layouts::ratio4_hierarchy(),
+        layouts::aniso_hierarchy(3),
     ] {
         let grid = CompositeGrid::new(h);
         let vol = inner::composite_volume(&grid);
@@ -123,9 +123,9 @@ fn composite_multigrid_rates() {
 #[test]
 fn composite_gradient_and_laplacian_are_exact_for_quadratics() {
     for (name, h) in [
-        ("3 levels, ratio 2", checks::projection_hierarchy()),
-        ("2 levels, ratio 4", checks::ratio4_hierarchy()),
-        ("4 levels, 2x2x1", checks::aniso_hierarchy(4)),
+        ("3 levels, ratio 2", layouts::projection_hierarchy()),
+        ("2 levels, ratio 4", layouts::ratio4_hierarchy()),
+        ("4 levels, 2x2x1", layouts::aniso_hierarchy(4)),
     ] {
         let (el, eg) = checks::quadratic_exactness(h);
         println!("{name}: laplacian_quadratic_err {el:.2e}, gradient_quadratic_err {eg:.2e}");
@@ -153,12 +153,12 @@ fn projection_is_the_same_on_one_and_two_threads() {
         pool.install(|| {
             // level 0 in one patch (the level-0 multigrid's sums run over its patches in
             // rayon's order), the finer levels in many
-            let mut h = checks::projection_hierarchy();
+            let mut h = layouts::projection_hierarchy();
             h.levels[0] = bolus_amr::PatchLevel::chopped(h.levels[0].geom.clone(), [16; 3], 1);
             let grid = std::sync::Arc::new(CompositeGrid::new(h));
             let mut mg =
                 bolus_amr::composite::CompositeMg::new(grid.clone(), CompositeParams::default());
-            let mut u = checks::random_faces(&grid, 9);
+            let mut u = layouts::random_faces(&grid, 9);
             let mut phi = grid.new_cells();
             bolus_amr::composite::project(&mut mg, &mut u, &mut phi);
             u.iter()

@@ -8,6 +8,7 @@
 pub mod checks;
 pub mod grid;
 pub mod inner;
+pub mod layouts;
 pub mod mg;
 pub mod ops;
 pub mod projection;
