@@ -57,6 +57,27 @@ fn projection_with_a_periodic_direction() {
 /// Each direction's face weights are a partition of the domain into dual cells (covered coarse
 /// faces 0, coarse-fine fine faces half fine and half coarse, wall faces half), so they sum to
 /// its volume; so do the cell weights.
+/// An outflow side: Dirichlet for `phi` on the high x side, where the random normal faces
+/// stay and the projection adjusts them.
+#[test]
+fn projection_with_a_dirichlet_side() {
+    let grid = CompositeGrid::with_bc(layouts::projection_hierarchy(), checks::dirichlet_high_x());
+    let f = checks::projection_check_on(grid, 1e-12);
+    println!(
+        "Dirichlet high x: composite_max_rel_div = {:.2e}, projection_idempotence_err = {:.2e}, \
+         cycles {} (rate {:.3}) + {}",
+        f.composite_max_rel_div,
+        f.projection_idempotence_err,
+        f.first.cycles,
+        f.first.mean_rate(),
+        f.second.cycles
+    );
+    assert!(f.first.converged && f.second.converged);
+    assert!(f.composite_max_rel_div <= 1e-10);
+    assert!(f.projection_idempotence_err <= 1e-10);
+    assert!(f.first.mean_rate() <= 0.15);
+}
+
 #[test]
 fn composite_inner_product_weights_partition_the_domain() {
     for h in [
@@ -135,9 +156,18 @@ fn composite_gradient_and_laplacian_are_exact_for_quadratics() {
 
 #[test]
 fn composite_solve_is_second_order() {
-    let (e1, e2, order) = checks::accuracy_check(16);
-    println!("max error: base 16 {e1:.3e}, base 32 {e2:.3e}, order {order:.2}");
-    assert!(order >= 1.8, "{order}");
+    for dirichlet in [false, true] {
+        let (e1, e2, order) = checks::accuracy_check(16, dirichlet);
+        println!(
+            "{}: max error base 16 {e1:.3e}, base 32 {e2:.3e}, order {order:.2}",
+            if dirichlet {
+                "Dirichlet high x"
+            } else {
+                "Neumann"
+            }
+        );
+        assert!(order >= 1.8, "{order}");
+    }
 }
 
 /// The projected field is bitwise the same in rayon pools of 1 and 2 threads, with level 0 in

@@ -29,7 +29,13 @@ pub struct ProjectionFigures {
 
 /// Project a random face field on `hier` (solver tolerance `tol`) twice.
 pub fn projection_check(hier: PatchHierarchy, tol: f64) -> ProjectionFigures {
-    let grid = Arc::new(CompositeGrid::new(hier));
+    projection_check_on(CompositeGrid::new(hier), tol)
+}
+
+/// [`projection_check`] on a grid with any side conditions (the random faces stay random on
+/// Dirichlet sides, the outflow the projection adjusts).
+pub fn projection_check_on(grid: CompositeGrid, tol: f64) -> ProjectionFigures {
+    let grid = Arc::new(grid);
     let mut mg = CompositeMg::new(
         grid.clone(),
         CompositeParams {
@@ -65,23 +71,32 @@ pub fn projection_check(hier: PatchHierarchy, tol: f64) -> ProjectionFigures {
 /// Solve `L phi = f` for a random `f` from `phi = 0` to `tol`; the stats give the
 /// geometric-mean residual reduction per cycle ([`SolveStats::mean_rate`]).
 pub fn poisson_rate(hier: PatchHierarchy, params: CompositeParams) -> SolveStats {
-    let grid = Arc::new(CompositeGrid::new(hier));
+    poisson_rate_on(CompositeGrid::new(hier), params)
+}
+
+/// [`poisson_rate`] on a grid with any side conditions.
+pub fn poisson_rate_on(grid: CompositeGrid, params: CompositeParams) -> SolveStats {
+    let grid = Arc::new(grid);
     let mut mg = CompositeMg::new(grid.clone(), params);
     let f = random_cells(&grid, 5);
     let mut phi = grid.new_cells();
     mg.solve(&mut phi, &f)
 }
 
-/// `(max error at base n0, at base 2 n0, order)` of the composite solve of `L phi = f` for
-/// `phi = cos(pi x) cos(pi y) cos(pi z)` on the unit cube (Neumann), `f = -3 pi^2 phi` at the
-/// cell centres: two levels, ratio 2, the fine level on `[1/4, 3/4]^3` plus a box on the
-/// low corner `[0, 1/4]^3`. The error is taken over the composite cells after removing its
-/// composite mean.
-pub fn accuracy_check(n0: i64) -> (f64, f64, f64) {
+/// `(max error at base n0, at base 2 n0, order)` of the composite solve of `L phi = f` on the
+/// unit cube, `f = lap phi` at the cell centres, two levels, ratio 2, the fine level on
+/// `[1/4, 3/4]^3`, on the low corner `[0, 1/8]^3` and on `[7/8, 1] x [0, 1/8]^2` (high x side):
+/// - `dirichlet = false`: Neumann everywhere, `phi = cos(pi x) cos(pi y) cos(pi z)`, the error
+///   taken after removing its composite mean;
+/// - `dirichlet = true`: Dirichlet on the high x side, Neumann elsewhere,
+///   `phi = cos(pi x / 2) cos(pi y) cos(pi z)`.
+///
+/// The error is the max over the composite cells.
+pub fn accuracy_check(n0: i64, dirichlet: bool) -> (f64, f64, f64) {
     let err = |n: i64| {
         let g = Geometry::new([n; 3], [0.0; 3], [1.0; 3], [false; 3]);
         let r = IntVect::splat(2);
-        let q = n / 4;
+        let (q, e) = (n / 4, n / 8);
         let hier = hierarchy(
             g,
             [16; 3],
@@ -89,13 +104,21 @@ pub fn accuracy_check(n0: i64) -> (f64, f64, f64) {
                 r,
                 vec![
                     ibox([q; 3], [3 * q - 1; 3]).refine(r),
-                    ibox([0; 3], [q / 2 - 1; 3]).refine(r),
+                    ibox([0; 3], [e - 1; 3]).refine(r),
+                    ibox([n - e, 0, 0], [n - 1, e - 1, e - 1]).refine(r),
                 ],
             )],
         );
-        let grid = Arc::new(CompositeGrid::new(hier));
+        let bc = if dirichlet {
+            dirichlet_high_x()
+        } else {
+            super::grid::neumann_bc([false; 3])
+        };
+        let grid = Arc::new(CompositeGrid::with_bc(hier, bc));
         let pi = std::f64::consts::PI;
-        let exact = |x: [f64; 3]| (pi * x[0]).cos() * (pi * x[1]).cos() * (pi * x[2]).cos();
+        let kx = if dirichlet { pi / 2.0 } else { pi };
+        let exact = |x: [f64; 3]| (kx * x[0]).cos() * (pi * x[1]).cos() * (pi * x[2]).cos();
+        let lap = -(kx * kx + 2.0 * pi * pi);
         let mut f = grid.new_cells();
         let mut ex = grid.new_cells();
         for l in 0..grid.num_levels() {
@@ -104,12 +127,7 @@ pub fn accuracy_check(n0: i64) -> (f64, f64, f64) {
                 fl.par_for_each(|_, _, a| {
                     for p in a.valid().iter() {
                         let v = exact(geo.position(p, Centring::Cell));
-                        a.set(
-                            p[0],
-                            p[1],
-                            p[2],
-                            if el == 0 { -3.0 * pi * pi * v } else { v },
-                        );
+                        a.set(p[0], p[1], p[2], if el == 0 { lap * v } else { v });
                     }
                 });
             }
@@ -121,7 +139,9 @@ pub fn accuracy_check(n0: i64) -> (f64, f64, f64) {
         for l in 0..grid.num_levels() {
             phi[l].axpby(1.0, -1.0, &ex[l]);
         }
-        remove_composite_mean(&grid, &mut phi);
+        if grid.is_singular() {
+            remove_composite_mean(&grid, &mut phi);
+        }
         composite_max_abs(&grid, &phi)
     };
     let (e1, e2) = (err(n0), err(2 * n0));
@@ -301,8 +321,8 @@ pub fn cf_stencil_check() -> (f64, f64) {
 /// The rate figures: per hierarchy the solve of [`poisson_rate`] (tol 1e-10, V(2,2)).
 #[derive(Clone, Debug)]
 pub struct RateFigures {
-    /// `(name, stats)`: 1 to 4 levels at ratio 2, 2 levels at ratio 4 (near-cubic cells),
-    /// then 2 to 4 levels of 2x2x1 reaching aspect 20.
+    /// `(name, stats)`: 1 to 4 levels at ratio 2, 2 levels at ratio 4, 3 levels with a
+    /// Dirichlet side (near-cubic cells), then 2 to 4 levels of 2x2x1 reaching aspect 20.
     pub rows: Vec<(String, SolveStats)>,
     /// Largest geometric-mean rate of the near-cubic hierarchies.
     pub worst_rate: f64,
@@ -310,8 +330,9 @@ pub struct RateFigures {
     pub worst_rate_aniso: f64,
 }
 
-/// [`RateFigures`] of [`cubic_hierarchy`] (1-4 levels), [`ratio4_hierarchy`] and
-/// [`aniso_hierarchy`] (2-4 levels).
+/// [`RateFigures`] of [`cubic_hierarchy`] (1-4 levels), [`ratio4_hierarchy`], the 3-level
+/// cubic hierarchy with a Dirichlet side ([`dirichlet_high_x`]) and [`aniso_hierarchy`] (2-4
+/// levels).
 pub fn rate_figures() -> RateFigures {
     let params = CompositeParams {
         tol: 1e-10,
@@ -321,19 +342,27 @@ pub fn rate_figures() -> RateFigures {
         .map(|n| (format!("{n} levels, ratio 2"), cubic_hierarchy(n)))
         .collect();
     cubic.push(("2 levels, ratio 4".into(), ratio4_hierarchy()));
-    let aniso: Vec<(String, PatchHierarchy)> = (2..=4)
+    let cubic: Vec<(String, CompositeGrid)> = cubic
+        .into_iter()
+        .map(|(n, h)| (n, CompositeGrid::new(h)))
+        .chain(std::iter::once((
+            "3 levels, ratio 2, Dirichlet high x".to_string(),
+            CompositeGrid::with_bc(cubic_hierarchy(3), dirichlet_high_x()),
+        )))
+        .collect();
+    let aniso: Vec<(String, CompositeGrid)> = (2..=4)
         .map(|n| {
             (
                 format!("{n} levels, 2x2x1, finest aspect 20"),
-                aniso_hierarchy(n),
+                CompositeGrid::new(aniso_hierarchy(n)),
             )
         })
         .collect();
     let mut rows = Vec::new();
     let mut worst = [0.0f64; 2];
     for (k, set) in [cubic, aniso].into_iter().enumerate() {
-        for (name, h) in set {
-            let st = poisson_rate(h, params.clone());
+        for (name, g) in set {
+            let st = poisson_rate_on(g, params.clone());
             worst[k] = worst[k].max(if st.converged { st.mean_rate() } else { 1.0 });
             rows.push((name, st));
         }
@@ -343,4 +372,11 @@ pub fn rate_figures() -> RateFigures {
         worst_rate: worst[0],
         worst_rate_aniso: worst[1],
     }
+}
+
+/// Dirichlet on the high x side, Neumann on the others (no periodic direction).
+pub fn dirichlet_high_x() -> [crate::mg::BcKind; 6] {
+    let mut bc = super::grid::neumann_bc([false; 3]);
+    bc[1] = crate::mg::BcKind::Dirichlet;
+    bc
 }

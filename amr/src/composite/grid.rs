@@ -13,8 +13,9 @@ use std::sync::Arc;
 /// Ghost width of the cell data the composite operators read.
 pub const NGROW: i64 = 1;
 
-/// A [`PatchHierarchy`] with what the composite operators need: homogeneous Neumann at the
-/// physical sides and periodic images elsewhere (`bc`), the cached quadratic coarse-fine
+/// A [`PatchHierarchy`] with what the composite operators need: the homogeneous side
+/// conditions `bc` of `phi` (Neumann or Dirichlet on physical sides, periodic images on
+/// periodic ones), the cached quadratic coarse-fine
 /// stencil of every level above 0 (cell data, one ghost, from the next coarser level), and
 /// per level the mask `covered = 1` on the cells under the next finer level (0 elsewhere).
 ///
@@ -40,25 +41,47 @@ pub fn neumann_bc(periodic: [bool; 3]) -> [BcKind; 6] {
     })
 }
 
-/// The homogeneous cell-centred Neumann/periodic fill of a level.
-pub fn cell_fill(level: &PatchLevel) -> HomogeneousFill {
+/// The homogeneous cell-centred fill of a level for the side conditions `bc`.
+pub fn cell_fill(level: &PatchLevel, bc: [BcKind; 6]) -> HomogeneousFill {
     HomogeneousFill {
         centring: Centring::Cell,
-        bc: neumann_bc(level.geom.periodic),
+        bc,
         domain: level.domain(Centring::Cell),
     }
 }
 
 impl CompositeGrid {
-    /// # Panics
-    /// When a fine box is not aligned to its ratio, or a coarse-fine stencil cannot be built
-    /// (levels not properly nested).
+    /// Homogeneous Neumann on every physical side.
     pub fn new(hier: PatchHierarchy) -> Self {
+        let bc = neumann_bc(hier.levels[0].geom.periodic);
+        Self::with_bc(hier, bc)
+    }
+    /// Side conditions `bc` (indexed by `Side::index`): `Periodic` exactly on the periodic
+    /// sides, `Neumann` or `Dirichlet` (homogeneous; the cell ghost is the quadratic through the
+    /// wall value 0 and the first two cells) on the others.
+    ///
+    /// # Panics
+    /// When `bc` disagrees with the periodicity or has another kind, when a fine box is not
+    /// aligned to its ratio, or when a coarse-fine stencil cannot be built (levels not
+    /// properly nested).
+    pub fn with_bc(hier: PatchHierarchy, bc: [BcKind; 6]) -> Self {
         let n = hier.num_levels();
+        for s in Side::ALL {
+            let k = bc[s.index()];
+            assert_eq!(
+                k == BcKind::Periodic,
+                hier.levels[0].geom.periodic[s.dir],
+                "side {s:?}: {k:?} and the periodicity disagree"
+            );
+            assert!(
+                k != BcKind::Extrapolate,
+                "side {s:?}: Extrapolate is not supported"
+            );
+        }
         assert_eq!(hier.ratios.len() + 1, n, "one ratio per level above 0");
         let l0 = &hier.levels[0];
         assert!(l0.covers_domain(), "level 0 must cover the domain");
-        let fills = hier.levels.iter().map(|l| cell_fill(l)).collect();
+        let fills = hier.levels.iter().map(|l| cell_fill(l, bc)).collect();
         let cf = (0..n)
             .map(|l| {
                 (l > 0).then(|| {
@@ -96,7 +119,7 @@ impl CompositeGrid {
             })
             .collect();
         CompositeGrid {
-            bc: neumann_bc(l0.geom.periodic),
+            bc,
             hier,
             fills,
             cf,
@@ -123,10 +146,10 @@ impl CompositeGrid {
     pub fn covered(&self, l: usize) -> &LevelData {
         &self.covered[l]
     }
-    /// Always true: with Neumann and periodic sides only, the constants are the null space of
-    /// the composite Laplacian.
+    /// True when no side is Dirichlet: then the constants are the null space of the composite
+    /// Laplacian.
     pub fn is_singular(&self) -> bool {
-        true
+        !self.bc.contains(&BcKind::Dirichlet)
     }
     /// Zeroed cell data on level `l` with the composite ghost width.
     pub fn new_cell(&self, l: usize) -> LevelData {
@@ -145,7 +168,8 @@ impl CompositeGrid {
     }
     /// Fill the ghosts of `phi` on level `l`: same-level exchange, then the coarse-fine
     /// quadratic ghosts from `coarse` (level `l - 1`; `None` = homogeneous, coarse data zero),
-    /// then the physical sides (homogeneous Neumann: `phi(-1-m) = phi(m)`).
+    /// then the physical sides (homogeneous Neumann `phi(-1) = phi(0)`, Dirichlet
+    /// `phi(-1) = -2 phi(0) + phi(1)/3`).
     pub fn fill_ghosts(&self, l: usize, phi: &mut LevelData, coarse: Option<&LevelData>) {
         phi.exchange();
         if let Some(st) = &self.cf[l] {

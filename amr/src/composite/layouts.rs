@@ -5,6 +5,7 @@ use super::grid::CompositeGrid;
 use crate::data::LevelData;
 use crate::geom::{chop, Centring, IBox, IntVect};
 use crate::level::{Geometry, PatchHierarchy, PatchLevel};
+use crate::mg::BcKind;
 
 /// A hash of `s` mapped to `[-1/2, 1/2)`.
 pub fn hash_unit(mut s: u64) -> f64 {
@@ -101,7 +102,8 @@ pub fn periodic_hierarchy() -> PatchHierarchy {
 }
 
 /// Random face data: each face a hash of its level, direction and index (wrapped in periodic
-/// directions, so every copy of a face agrees), zero on physical sides (no net boundary flux).
+/// directions, so every copy of a face agrees), zero on the Neumann sides (walls); on a
+/// Dirichlet side (outflow) the normal faces stay random and the projection adjusts them.
 ///
 /// Two ghost layers, as the hierarchy Navier–Stokes integrator keeps its velocity (the
 /// composite operators read and write valid faces only).
@@ -116,7 +118,9 @@ pub fn random_faces(grid: &CompositeGrid, seed: u64) -> Vec<[LevelData; 3]> {
             let tag = seed * 64 + (l as u64) * 4 + d as u64;
             ud.par_for_each(|_, _, a| {
                 for p in a.valid().iter() {
-                    let wall = !g.periodic[d] && (p[d] == dom.lo[d] || p[d] == dom.hi[d]);
+                    let closed = |high: bool| grid.bc[2 * d + usize::from(high)] == BcKind::Neumann;
+                    let wall =
+                        (p[d] == dom.lo[d] && closed(false)) || (p[d] == dom.hi[d] && closed(true));
                     let w = IntVect([0, 1, 2].map(|e| {
                         if g.periodic[e] {
                             p[e].rem_euclid(g.period(e))

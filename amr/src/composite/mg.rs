@@ -10,7 +10,7 @@ use crate::data::LevelData;
 use crate::geom::{Centring, IntVect};
 use crate::level::PatchLevel;
 use crate::mg::multigrid::{add_valid, copy_valid};
-use crate::mg::{HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
+use crate::mg::{BcKind, HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
 use crate::transfer::{average_down, CfStencil};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -129,22 +129,30 @@ impl Relax<'_> {
     }
 }
 
-/// `1 / diag` on the valid cells of `level`: `diag = -2 sum_d h_d^-2`, plus `h_d^-2` for each
-/// Neumann wall beside the cell (its ghost is the cell itself), plus `w h_d^-2` for each
-/// coarse-fine ghost beside it whose stencil gives the cell the weight `w`.
-fn inv_diag(level: &Arc<PatchLevel>, cf: Option<&CfStencil>) -> LevelData {
+/// `1 / diag` on the valid cells of `level`: `diag = -2 sum_d h_d^-2`, plus `k h_d^-2` for
+/// each physical side beside the cell, `k` the weight of the cell in its ghost (Neumann 1,
+/// Dirichlet -2), plus `w h_d^-2` for each coarse-fine ghost beside it whose stencil gives the
+/// cell the weight `w`.
+fn inv_diag(level: &Arc<PatchLevel>, cf: Option<&CfStencil>, bc: [BcKind; 6]) -> LevelData {
     let g = &level.geom;
     let w = [0, 1, 2].map(|d| 1.0 / (g.dx[d] * g.dx[d]));
     let mut diag = LevelData::new(level, Centring::Cell, NGROW);
     let dom = g.domain;
+    let own = |k: BcKind| match k {
+        BcKind::Neumann => 1.0,
+        BcKind::Dirichlet => -2.0,
+        _ => 0.0,
+    };
     diag.par_for_each(|p, _, a| {
         let v = *a.valid();
         for pt in v.iter() {
             let mut s = -2.0 * (w[0] + w[1] + w[2]);
             for d in 0..3 {
-                if !g.periodic[d] {
-                    s += w[d] * f64::from(u8::from(pt[d] == dom.lo[d]));
-                    s += w[d] * f64::from(u8::from(pt[d] == dom.hi[d]));
+                if pt[d] == dom.lo[d] {
+                    s += w[d] * own(bc[2 * d]);
+                }
+                if pt[d] == dom.hi[d] {
+                    s += w[d] * own(bc[2 * d + 1]);
                 }
             }
             a.set(pt[0], pt[1], pt[2], s);
@@ -182,8 +190,8 @@ fn inv_diag(level: &Arc<PatchLevel>, cf: Option<&CfStencil>) -> LevelData {
 ///    `e_{l-1}`;
 /// 4. `phi += e`.
 ///
-/// With Neumann and periodic sides the problem is singular: `f` loses its composite mean and
-/// so does `phi` at the end. Covered cells of `phi` hold the average of their children.
+/// With no Dirichlet side the problem is singular: `f` loses its composite mean and so does
+/// `phi` at the end. Covered cells of `phi` hold the average of their children.
 pub struct CompositeMg {
     pub grid: Arc<CompositeGrid>,
     pub params: CompositeParams,
@@ -233,8 +241,8 @@ impl CompositeMg {
                     let nd = |lv: &Arc<PatchLevel>| LevelData::new(lv, Centring::Cell, NGROW);
                     v.push(Sub {
                         ratio_up: step,
-                        inv_diag: inv_diag(&lev, Some(&cf)),
-                        fill: cell_fill(&lev),
+                        inv_diag: inv_diag(&lev, Some(&cf), grid.bc),
+                        fill: cell_fill(&lev, grid.bc),
                         cf,
                         e: nd(&lev),
                         rhs: nd(&lev),
@@ -246,7 +254,7 @@ impl CompositeMg {
             })
             .collect();
         let diag = (0..n)
-            .map(|l| inv_diag(grid.level(l), grid.cf(l)))
+            .map(|l| inv_diag(grid.level(l), grid.cf(l), grid.bc))
             .collect();
         let stage = (0..n)
             .map(|l| {
@@ -295,7 +303,9 @@ impl CompositeMg {
         for (dst, src) in self.f.iter_mut().zip(f) {
             copy_valid(dst, src);
         }
-        remove_composite_mean(&grid, &mut self.f);
+        if grid.is_singular() {
+            remove_composite_mean(&grid, &mut self.f);
+        }
         let mut st = SolveStats {
             rhs_norm: composite_max_abs(&grid, &self.f),
             ..Default::default()
@@ -313,7 +323,9 @@ impl CompositeMg {
             st.cycles += 1;
             st.history.push(self.residual(phi));
         }
-        remove_composite_mean(&grid, phi);
+        if grid.is_singular() {
+            remove_composite_mean(&grid, phi);
+        }
         average_down_cells(&grid, phi);
         st.converged = st.final_residual() <= target;
         st
