@@ -6,8 +6,13 @@ use super::bc::{fill_velocity_boundary, set_normal_planes, FluidBc, VelocityProf
 use super::mac::add_gradient;
 use super::navier_stokes::FluidParams;
 use super::viscous::add_laplacian;
-use bolus_amr::transfer::{average_down, fill_fine_ghosts};
+use bolus_amr::composite::inner::composite_max_abs;
+use bolus_amr::composite::ops::composite_divergence;
+use bolus_amr::composite::{project, CompositeGrid, CompositeMg, CompositeParams};
+use bolus_amr::mg::SolveStats;
+use bolus_amr::transfer::{average_down, CfStencil};
 use bolus_amr::{Centring, IBox, LevelData, PatchHierarchy};
+use std::sync::Arc;
 
 /// Velocity on the faces and kinematic pressure `pi = p / rho` on the cells of every level of
 /// a hierarchy, advanced with explicit viscosity and convection (AB2) and the composite MAC
@@ -32,6 +37,23 @@ pub struct HierarchyNavierStokes {
     /// Per level, component and patch: the faces a step updates (the patch's faces minus
     /// Dirichlet boundary planes and periodic high images).
     regions: Vec<[Vec<IBox>; 3]>,
+    /// The composite pressure solver (its grid holds the pressure's side conditions).
+    mg: CompositeMg,
+    /// Pressure increment per level (one ghost).
+    phi: Vec<LevelData>,
+    /// Per level above 0 and component: the cached coarse-fine stencil of the velocity (two
+    /// ghosts) over the next coarser level.
+    cf_u: Vec<[CfStencil; 3]>,
+}
+
+/// What one hierarchy step did.
+#[derive(Clone, Debug, Default)]
+pub struct HierarchyStepStats {
+    pub poisson: SolveStats,
+    /// `max |D_c u| h_min / max |u|` over the composite cells after the step.
+    pub max_rel_div: f64,
+    /// `dt sum_d max |u_d| / h_d` on the finest level's spacing.
+    pub cfl: f64,
 }
 
 fn faces(level: &std::sync::Arc<bolus_amr::PatchLevel>, ngrow: i64) -> [LevelData; 3] {
@@ -68,7 +90,33 @@ impl HierarchyNavierStokes {
                 })
             })
             .collect();
+        let grid = Arc::new(CompositeGrid::with_bc(hier.clone(), bc.pressure_kinds()));
+        let phi = grid.new_cells();
+        let mg = CompositeMg::new(
+            grid,
+            CompositeParams {
+                tol: params.mg.tol,
+                ..CompositeParams::default()
+            },
+        );
+        let cf_u = (1..hier.num_levels())
+            .map(|l| {
+                [0, 1, 2].map(|d| {
+                    CfStencil::build(
+                        &hier.levels[l],
+                        2,
+                        &hier.levels[l - 1],
+                        2,
+                        hier.ratios[l - 1],
+                        Centring::Face(d),
+                    )
+                })
+            })
+            .collect();
         HierarchyNavierStokes {
+            mg,
+            phi,
+            cf_u,
             u: hier.levels.iter().map(|l| faces(l, 2)).collect(),
             pi: hier
                 .levels
@@ -136,9 +184,9 @@ impl HierarchyNavierStokes {
             let u = &mut rest[0];
             for (d, ud) in u.iter_mut().enumerate() {
                 set_normal_planes(ud, d, &self.bc, t);
-                match coarser.last() {
-                    Some(c) => fill_fine_ghosts(ud, &c[d], self.hier.ratios[l - 1]),
-                    None => ud.exchange(),
+                ud.exchange();
+                if let Some(c) = coarser.last() {
+                    self.cf_u[l - 1][d].apply(ud, Some(&c[d]));
                 }
             }
             fill_velocity_boundary(u, &self.bc, nu, t, None);
@@ -154,7 +202,7 @@ impl HierarchyNavierStokes {
     /// 3. the composite projection `L_c phi = D_c u* / dt`, `u^{n+1} = u* - dt G_c phi`,
     ///    `pi^{n+1/2} = pi^{n-1/2} + phi`;
     /// 4. average down.
-    pub fn step_unfinished(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) {
+    pub fn step(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
         let t = self.time;
         let nu = self.nu();
         let kappa = self.params.kappa;
@@ -210,42 +258,68 @@ impl HierarchyNavierStokes {
             }
         }
         std::mem::swap(&mut self.e_old, &mut self.e_new);
+        // A face shared by two patches was computed in each from that patch's own coarse-fine
+        // ghosts, which differ at the round-off of the interpolation error: the owner's value
+        // wins, or the composite divergence would not telescope.
         for u in &mut self.u {
             for (d, ud) in u.iter_mut().enumerate() {
                 set_normal_planes(ud, d, &self.bc, t + dt);
+                ud.exchange();
             }
         }
-        self.project_unfinished(dt);
+        let poisson = self.project(dt);
         self.average_down_all();
         self.time = t + dt;
         self.step += 1;
         self.fill_velocity_ghosts(self.time);
-    }
-    /// Pressure ghosts on every level: exchange, coarse-fine quadratic interpolation, and the
-    /// homogeneous Neumann/Dirichlet rule of the pressure at physical sides.
-    fn fill_pressure_ghosts(&mut self) {
-        let kinds = self.bc.pressure_kinds();
-        for l in 0..self.num_levels() {
-            let (coarser, rest) = self.pi.split_at_mut(l);
-            let p = &mut rest[0];
-            match coarser.last() {
-                Some(c) => fill_fine_ghosts(p, c, self.hier.ratios[l - 1]),
-                None => p.exchange(),
-            }
-            let domain = p.level.geom.domain;
-            p.fill_boundary(&bolus_amr::mg::HomogeneousFill {
-                centring: Centring::Cell,
-                bc: kinds,
-                domain,
-            });
+        HierarchyStepStats {
+            poisson,
+            max_rel_div: self.max_rel_div(),
+            cfl: self.cfl(dt),
         }
     }
-    /// Composite `max |D_c u| h_min / max |u|` (lands with `amr::composite`).
-    pub fn max_rel_div_unfinished(&mut self) -> f64 {
-        unimplemented!("composite divergence: not wired yet")
+    /// Pressure ghosts on every level: exchange, the cached quadratic coarse-fine stencil, and
+    /// the homogeneous side rule of the pressure.
+    fn fill_pressure_ghosts(&mut self) {
+        let grid = self.mg.grid.clone();
+        for l in 0..self.num_levels() {
+            let (coarser, rest) = self.pi.split_at_mut(l);
+            grid.fill_ghosts(l, &mut rest[0], coarser.last());
+        }
     }
-    /// The composite MAC projection of step 3 (lands with `amr::composite`).
-    fn project_unfinished(&mut self, _dt: f64) {
-        unimplemented!("composite MAC projection: not wired yet")
+    /// Composite `max |D_c u| h_min / max |u|` (`h_min` of the finest level).
+    pub fn max_rel_div(&self) -> f64 {
+        let grid = &self.mg.grid;
+        let mut div = grid.new_cells();
+        composite_divergence(grid, &self.u, &mut div);
+        let umax = self
+            .u
+            .iter()
+            .flat_map(|u| u.iter().map(LevelData::max_abs))
+            .fold(0.0, f64::max);
+        if umax == 0.0 {
+            return 0.0;
+        }
+        composite_max_abs(grid, &div) * self.hier.finest().geom.h_min() / umax
+    }
+    /// `dt sum_d max |u_d| / h_d` with the finest level's spacing.
+    pub fn cfl(&self, dt: f64) -> f64 {
+        let h = self.hier.finest().geom.dx;
+        (0..3)
+            .map(|d| {
+                let m = self.u.iter().map(|u| u[d].max_abs()).fold(0.0, f64::max);
+                m / h[d]
+            })
+            .sum::<f64>()
+            * dt
+    }
+    /// Step 3: `L_c phi' = D_c u*`, `u = u* - G_c phi'` (so `phi' = dt phi`), then
+    /// `pi += phi' / dt` on every level.
+    fn project(&mut self, dt: f64) -> SolveStats {
+        let st = project(&mut self.mg, &mut self.u, &mut self.phi);
+        for (pi, phi) in self.pi.iter_mut().zip(&self.phi) {
+            pi.axpby(1.0, 1.0 / dt, phi);
+        }
+        st
     }
 }

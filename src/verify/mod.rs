@@ -41,6 +41,7 @@ pub fn names() -> &'static [&'static str] {
         "duct",
         "kernels",
         "dilation",
+        "amr",
     ]
 }
 
@@ -53,6 +54,7 @@ pub fn run(name: &str, quick: bool) -> anyhow::Result<Report> {
         "duct" => duct::report(quick),
         "kernels" => kernels::report(quick),
         "dilation" => dilation::report(quick)?,
+        "amr" => amr::report(quick),
         _ => anyhow::bail!("unknown verification '{name}'; known: {:?}", names()),
     })
 }

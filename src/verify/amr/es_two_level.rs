@@ -58,8 +58,8 @@ pub fn run(n: i64) -> TwoLevelRun {
     ns.set_velocity(&es, 0.0);
     let mut max_rel_div: f64 = 0.0;
     for _ in 0..steps {
-        ns.step_unfinished(dt, None);
-        max_rel_div = max_rel_div.max(ns.max_rel_div_unfinished());
+        let st = ns.step(dt, None);
+        max_rel_div = max_rel_div.max(st.max_rel_div);
     }
     let views: Vec<LevelView> = (0..ns.num_levels())
         .map(|l| LevelView {

@@ -1,2 +1,103 @@
 //! `bolus verify amr`: the adaptive-mesh checks of docs/amr.md, "Verification".
 pub mod es_two_level;
+
+use bolus_amr::composite::checks::{
+    accuracy_check, cf_stencil_check, projection_check, rate_figures,
+};
+use bolus_amr::composite::layouts::projection_hierarchy;
+use serde_json::{json, Map};
+
+fn order(a: f64, b: f64) -> f64 {
+    (a / b).log2()
+}
+
+/// Every AMR check (quick: the CI-sized Ethier–Steinman pair).
+pub fn report(quick: bool) -> super::Report {
+    let mut fig = Map::new();
+    let mut put = |k: &str, v: f64| {
+        fig.insert(k.to_string(), json!(v));
+    };
+    let mut text = String::new();
+    let mut pass = true;
+
+    let (stencil_vs_fit, cf_quadratic_err) = cf_stencil_check();
+    put("cf_quadratic_err", cf_quadratic_err);
+    put("cf_stencil_vs_fit", stencil_vs_fit);
+    pass &= cf_quadratic_err <= 1e-12 && stencil_vs_fit <= 1e-13;
+    text += &format!(
+        "coarse-fine interpolation, ratios 2, 4, 2x2x1, cells and faces, face/edge/corner ghosts:\n  \
+         cf_quadratic_err {cf_quadratic_err:.2e} (<= 1e-12); cached stencil vs fit {stencil_vs_fit:.2e} (<= 1e-13)\n"
+    );
+
+    let p = projection_check(projection_hierarchy(), 1e-12);
+    put("composite_max_rel_div", p.composite_max_rel_div);
+    put("projection_idempotence_err", p.projection_idempotence_err);
+    pass &= p.composite_max_rel_div <= 1e-10 && p.projection_idempotence_err <= 1e-10;
+    text += &format!(
+        "composite MAC projection, 3 levels, random faces, tol 1e-12 ({} + {} cycles):\n  \
+         composite_max_rel_div {:.2e} (<= 1e-10), projection_idempotence_err {:.2e} (<= 1e-10)\n",
+        p.first.cycles, p.second.cycles, p.composite_max_rel_div, p.projection_idempotence_err
+    );
+
+    let r = rate_figures();
+    put("worst_rate", r.worst_rate);
+    put("worst_rate_aniso", r.worst_rate_aniso);
+    pass &= r.worst_rate <= 0.15 && r.worst_rate_aniso <= 0.3;
+    text += "composite Poisson, V(2,2), random rhs, tol 1e-10:\n";
+    for (name, st) in &r.rows {
+        text += &format!(
+            "  {name:<40} cycles {:>3}  mean rate {:.3}\n",
+            st.cycles,
+            st.mean_rate()
+        );
+    }
+    text += &format!(
+        "  worst_rate {:.3} (<= 0.15), worst_rate_aniso {:.3} (<= 0.3)\n",
+        r.worst_rate, r.worst_rate_aniso
+    );
+
+    let (e0, e1, ord) = accuracy_check(if quick { 8 } else { 16 }, false);
+    put("order_poisson_2level", ord);
+    pass &= ord >= 1.8;
+    text += &format!("composite Poisson accuracy, 2 levels: max error {e0:.3e} -> {e1:.3e}, order {ord:.3} (>= 1.8)\n");
+
+    let ns: &[i64] = if quick { &[8, 16] } else { &[16, 32] };
+    let runs: Vec<_> = ns.iter().map(|&n| es_two_level::run(n)).collect();
+    let (c, f) = (&runs[0], &runs[1]);
+    let ou = order(c.errors.u_linf, f.errors.u_linf);
+    let op = order(c.errors.p_l2, f.errors.p_l2);
+    let opi = order(c.errors.p_linf, f.errors.p_linf);
+    put("order_u_linf_2level", ou);
+    put("order_p_l2_2level", op);
+    put("order_p_linf_2level", opi);
+    put("order_u_l2_2level", order(c.errors.u_l2, f.errors.u_l2));
+    let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
+    put("max_rel_div_2level", div);
+    pass &= ou >= 1.8 && op >= 1.8 && div <= 1e-10;
+    text += &format!(
+        "Ethier-Steinman, 2 levels (fine box [-1/2,1/2]^3, ratio 2), t = {}, explicit viscosity number {}:\n",
+        es_two_level::T_END,
+        es_two_level::VISCOUS_NUMBER
+    );
+    text += "    N  steps   err_u_linf    err_u_l2    err_p_l2   err_p_linf  max_rel_div\n";
+    for r in &runs {
+        text += &format!(
+            "{:>5} {:>6} {:>12.4e} {:>11.4e} {:>11.4e} {:>12.4e} {:>12.2e}\n",
+            r.n,
+            r.steps,
+            r.errors.u_linf,
+            r.errors.u_l2,
+            r.errors.p_l2,
+            r.errors.p_linf,
+            r.max_rel_div
+        );
+    }
+    text += &format!("  orders: u_linf {ou:.3} (>= 1.8), p_l2 {op:.3} (>= 1.8), p_linf {opi:.3}\n");
+
+    super::Report {
+        name: "amr".into(),
+        pass,
+        figures: fig,
+        text,
+    }
+}
