@@ -152,6 +152,12 @@ pub struct Structure {
     /// vectors use the minimum image, `d - P round(d / P)`, so an element must be shorter than
     /// half the period; node positions themselves are never wrapped.
     pub period: [Option<f64>; 3],
+    /// Surface cells along the fiber surfaces, if the generator knows them: quads of node
+    /// indices in cyclic order `[a, b, c, d]` (edges `ab, bc, cd, da`, diagonals `ac, bd`); a
+    /// triangle repeats its last node, `[a, b, c, c]`. They set each node's Lagrangian spacing
+    /// (`crate::ib::spacing`). `None` (e.g. IBAMR files): the spacing falls back to the
+    /// spring-connected neighbours.
+    pub surface_cells: Option<Vec<[usize; 4]>>,
 }
 
 /// What is wrong with a structure.
@@ -160,7 +166,7 @@ pub enum StructureError {
     /// An element refers to a node that does not exist.
     #[error("{element} {index}: node {node} out of range (structure has {n_nodes} nodes)")]
     NodeOutOfRange {
-        /// `"spring"`, `"beam"` or `"target"`.
+        /// `"spring"`, `"beam"`, `"surface cell"` or `"target"`.
         element: &'static str,
         /// Element index.
         index: usize,
@@ -240,6 +246,11 @@ impl Structure {
             node_ok("beam", e, b.j)?;
             node_ok("beam", e, b.k)?;
             nonneg("beam", e, "stiffness", b.stiffness)?;
+        }
+        for (e, c) in self.surface_cells.iter().flatten().enumerate() {
+            for &node in c {
+                node_ok("surface cell", e, node)?;
+            }
         }
         for (e, t) in self.targets.iter().enumerate() {
             node_ok("target", e, t.node)?;

@@ -88,7 +88,7 @@ impl IbTransfer {
 /// `sum_k wz[k] sum_j wy[j] sum_i wx[i] a(i0x + i, i0y + j, i0z + k)`, the x sums along the
 /// contiguous rows.
 #[inline(always)]
-fn sum_stencil<W: AsRef<[f64]>>(
+pub(crate) fn sum_stencil<W: AsRef<[f64]>>(
     a: &FArray,
     (ix, wx): &(i64, W),
     (iy, wy): &(i64, W),

@@ -8,12 +8,20 @@
 
 pub mod boundary;
 pub mod integrator;
+pub mod interaction;
 pub mod interp;
 pub mod kernel;
+pub mod level_aware;
+pub mod spacing;
 pub mod spread;
+pub mod tagging;
 
 pub use integrator::{stiffness_dt, IbError, IbIntegrator, IbStepStats, IbTimers};
+pub use interaction::{interaction_levels, Interaction, LevelRule};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
+pub use level_aware::{adjoint_check, LevelIb, Placement};
+pub use spacing::{node_spacing, surface_groups};
+pub use tagging::tag_interaction_levels;
 
 use crate::fluid::FluidBc;
 use bolus_amr::{Geometry, IntVect, PatchLevel};

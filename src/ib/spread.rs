@@ -92,7 +92,7 @@ impl IbTransfer {
 /// `a(i0x + i, i0y + j, i0z + k) += f wx[i] wy[j] wz[k]`, as `(f wz) wy` times each `wx` along
 /// the contiguous x rows.
 #[inline(always)]
-fn add_stencil<W: AsRef<[f64]>>(
+pub(crate) fn add_stencil<W: AsRef<[f64]>>(
     a: &mut FArray,
     f: f64,
     (ix, wx): &(i64, W),

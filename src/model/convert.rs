@@ -122,6 +122,7 @@ pub fn tube_structure(mesh: &TubeMesh, opts: &TubeStructureOptions) -> Structure
         beams,
         targets,
         period: [None, None, mesh.periodic_z.then_some(mesh.length)],
+        surface_cells: Some(mesh.surface_cells()),
     }
 }
 

@@ -216,6 +216,36 @@ impl TubeMesh {
         [i, rest - self.ring_offset[i], k]
     }
 
+    /// The surface cells of every ring surface (`r = r_i`): the quads
+    /// `[(i, j, k), (i, j+1, k), (i, j+1, k+1), (i, j, k+1)]` (node sites `(ring, angle,
+    /// section)`) spanned by circumferential and axial neighbours, `j + 1` taken modulo
+    /// `N_θ(i)` and, z-periodic, `k + 1` modulo `N_z`; ordered ring, section, angle. A ring
+    /// has `N_θ(i) (N_z - 1)` cells (`N_θ(i) N_z` z-periodic). Radial faces are not surface
+    /// cells: leakage is through the ring surfaces (DESIGN.md §4.4).
+    pub fn surface_cells(&self) -> Vec<[usize; 4]> {
+        let n_lines = if self.periodic_z {
+            self.n_z
+        } else {
+            self.n_z - 1
+        };
+        let mut cells = Vec::with_capacity(self.ring_n_theta.iter().sum::<usize>() * n_lines);
+        for (i, &nt) in self.ring_n_theta.iter().enumerate() {
+            for k in 0..n_lines {
+                let k1 = (k + 1) % self.n_z;
+                for j in 0..nt {
+                    let j1 = (j + 1) % nt;
+                    cells.push([
+                        self.node_index(i, j, k),
+                        self.node_index(i, j1, k),
+                        self.node_index(i, j1, k1),
+                        self.node_index(i, j, k1),
+                    ]);
+                }
+            }
+        }
+        cells
+    }
+
     /// Radial extent `(ρ⁻, ρ⁺)` of ring `i`'s circumferential and axial patches.
     pub fn ring_extent(&self, i: usize) -> [f64; 2] {
         let r = &self.ring_radius;

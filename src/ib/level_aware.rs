@@ -1,0 +1,612 @@
+//! Level-aware spreading and interpolation on a patch hierarchy (DESIGN.md §4.4, docs/ib.md
+//! "Level-aware IB").
+//!
+//! Each node `k` has a kernel width `ell_k` (length units, [`crate::ib::interaction`]). It
+//! transfers on level `T_k`, the finest level whose patches hold its whole support strictly
+//! ([`LevelIb::place`]), with the kernel scale `sigma_d = max(1, ell_d / h_T[d])`, by the
+//! single-level operators of `src/ib` (scaled stencils, boundary fill and its transpose,
+//! reverse exchange):
+//!
+//! ```text
+//! interpolation:  U_k = sum_{f in T_k} u_T(f) delta_k(x_f - X_k) dV_T          (velocity)
+//! spreading:      G_T(f) = sum_{k: T_k = T} F_k delta_k(x_f - X_k) dV_T        (force)
+//! ```
+//!
+//! `u_T` is level `T` after averaging the finer levels down (a covered coarse face holds the
+//! mean of the `n = r_t1 r_t2` fine faces on it; [`LevelIb::average_down`]). Spreading is the
+//! transpose on the composite grid: the force `G(F)` on a covered coarse face `F` goes to
+//! its `n` children, `G(F)/n` each (as force density: `g_f(c) += r_d g_c(F)`, `d` the face
+//! normal), coarse to fine, and covered coarse faces are cleared; the composite density is
+//! `g = G / W_f` with the composite weights `W_f`: `dV_l` for an uncovered face, `0` for a
+//! covered one, `dV_l (1 + r_d)/2` for a fine face on a coarse-fine interface normal to `d`
+//! (half a fine, half a coarse cell). Then `sum_k U_k . F_k = sum_f W_f u_f g_f` exactly.
+
+use super::boundary::{transpose_boundary, zero_dirichlet_planes, IbGhostFill};
+use super::interp::sum_stencil;
+use super::kernel::{ghost_width, Kernel};
+use super::spread::add_stencil;
+use super::{node_stencils, Locator, ScaledRule};
+use crate::fluid::FluidBc;
+use bolus_amr::geom::{Centring, IBox, IntVect};
+use bolus_amr::transfer::average_down;
+use bolus_amr::{FArray, Geometry, LevelData, PatchHierarchy, PatchLevel, TagSet};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// MAC data of one level: component `d` on `Face(d)`.
+pub type FaceData = [LevelData; 3];
+
+/// Where each node transfers ([`LevelIb::place`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placement {
+    /// Transfer level `T_k`.
+    pub level: Vec<u8>,
+    /// Kernel scale on that level, `max(1, ell_d / h_T[d])`.
+    pub scale: Vec<[f64; 3]>,
+}
+
+/// Level-aware transfer operators on a hierarchy (module docs).
+#[derive(Clone, Debug)]
+pub struct LevelIb {
+    pub hierarchy: PatchHierarchy,
+    pub bc: FluidBc,
+    pub kernel: Kernel,
+    /// Per level, its cells covered by its patches.
+    cover: Vec<TagSet>,
+    /// Per level, its cells covered by the next finer level (`None` on the finest).
+    finer: Vec<Option<TagSet>>,
+}
+
+/// Periodic shifts `{-n, 0, n}` per periodic direction of `g` (index units), zero first.
+fn shifts(g: &Geometry) -> Vec<IntVect> {
+    let mut s = vec![IntVect::ZERO];
+    for d in 0..3 {
+        if g.periodic[d] {
+            let n = g.domain.len(d);
+            for v in s.clone() {
+                s.push(v.with(d, v[d] - n));
+                s.push(v.with(d, v[d] + n));
+            }
+        }
+    }
+    s
+}
+
+/// Cell `c` moved into the domain through periodic directions; `None` beyond a non-periodic
+/// side.
+fn wrap_cell(g: &Geometry, mut c: IntVect) -> Option<IntVect> {
+    for d in 0..3 {
+        let (lo, n) = (g.domain.lo[d], g.domain.len(d));
+        if g.periodic[d] {
+            c[d] = lo + (c[d] - lo).rem_euclid(n);
+        } else if c[d] < lo || c[d] >= lo + n {
+            return None;
+        }
+    }
+    Some(c)
+}
+
+/// True when every cell of `b` inside the domain (periodic directions: through the images) is
+/// tagged in `t`.
+fn box_covered(t: &TagSet, g: &Geometry, b: &IBox) -> bool {
+    let mut pieces: [Vec<(i64, i64)>; 3] = Default::default();
+    for (d, piece) in pieces.iter_mut().enumerate() {
+        let (lo, hi, n) = (g.domain.lo[d], g.domain.hi[d], g.domain.len(d));
+        if g.periodic[d] {
+            for s in [-n, 0, n] {
+                let (a, z) = (b.lo[d].max(lo + s), b.hi[d].min(hi + s));
+                if a <= z {
+                    piece.push((a - s, z - s));
+                }
+            }
+        } else {
+            let (a, z) = (b.lo[d].max(lo), b.hi[d].min(hi));
+            if a <= z {
+                piece.push((a, z));
+            }
+        }
+    }
+    for &(x0, x1) in &pieces[0] {
+        for &(y0, y1) in &pieces[1] {
+            for &(z0, z1) in &pieces[2] {
+                let q = IBox::new(IntVect::new(x0, y0, z0), IntVect::new(x1, y1, z1));
+                if t.count_in(&q) != q.num_pts() {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// The cells of `level` covered by its patches.
+fn cover_of(level: &PatchLevel) -> TagSet {
+    let mut t = TagSet::new(level.geom.domain);
+    for b in level.boxes() {
+        t.set_box(b);
+    }
+    t
+}
+
+/// Calls `f(point)` for every face of `Face(d)` that patch `p` holds: the faces it owns, and
+/// the faces on its high side in `d` that no patch owns (a coarse-fine interface there).
+fn for_each_held(
+    level: &PatchLevel,
+    cover: &TagSet,
+    p: usize,
+    d: usize,
+    mut f: impl FnMut(IntVect),
+) {
+    let c = Centring::Face(d);
+    let own = level.owned(p, c);
+    for pt in own.iter() {
+        f(pt);
+    }
+    let v = level.valid(p, c);
+    if own.hi[d] == v.hi[d] {
+        return;
+    }
+    let mut plane = v;
+    plane.lo[d] = v.hi[d];
+    for pt in plane.iter() {
+        if wrap_cell(&level.geom, pt).is_some_and(|cell| !cover.get(cell)) {
+            f(pt);
+        }
+    }
+}
+
+/// True when face `pt` of `Face(d)` lies on a coarse-fine interface of its level: exactly one
+/// of its two cells is in the domain (through periodic images) and not covered by the level.
+fn on_cf_interface(g: &Geometry, cover: &TagSet, pt: IntVect, d: usize) -> bool {
+    let out = |c: IntVect| wrap_cell(g, c).is_some_and(|w| !cover.get(w));
+    out(pt) != out(pt - IntVect::unit(d))
+}
+
+/// True when face `pt` of `Face(d)` is covered by the finer level (`finer` its cells
+/// covered): one of its two cells is.
+fn covered_face(g: &Geometry, finer: &TagSet, pt: IntVect, d: usize) -> bool {
+    let inn = |c: IntVect| wrap_cell(g, c).is_some_and(|w| finer.get(w));
+    inn(pt) || inn(pt - IntVect::unit(d))
+}
+
+impl LevelIb {
+    /// The operators on `hierarchy` (levels properly nested, fine boxes aligned to the
+    /// ratios), boundary conditions `bc` (on every level's geometry), kernel `kernel`.
+    pub fn new(hierarchy: PatchHierarchy, bc: FluidBc, kernel: Kernel) -> Self {
+        assert!(
+            hierarchy.levels[0].covers_domain(),
+            "level 0 must cover the domain"
+        );
+        let cover: Vec<TagSet> = hierarchy.levels.iter().map(|l| cover_of(l)).collect();
+        let finer = (0..hierarchy.num_levels())
+            .map(|m| {
+                let fine = hierarchy.levels.get(m + 1)?;
+                let r = hierarchy.ratios[m];
+                let mut t = TagSet::new(hierarchy.levels[m].geom.domain);
+                for b in fine.boxes() {
+                    assert!(b.coarsenable(r), "fine box {b:?} not aligned to {r:?}");
+                    t.set_box(&b.coarsen(r));
+                }
+                Some(t)
+            })
+            .collect();
+        LevelIb {
+            hierarchy,
+            bc,
+            kernel,
+            cover,
+            finer,
+        }
+    }
+
+    fn level(&self, m: usize) -> &Arc<PatchLevel> {
+        &self.hierarchy.levels[m]
+    }
+
+    /// The support cells of a node at `y` (inside the domain) on level `m` at kernel scale
+    /// `scale`, one box per component `d`: the cells on either side of its `Face(d)` stencil
+    /// points.
+    fn support_cells(&self, m: usize, y: [f64; 3], scale: [f64; 3]) -> [IBox; 3] {
+        let rule = ScaledRule {
+            kernel: self.kernel,
+            scale,
+        };
+        let st = node_stencils(&rule, &self.level(m).geom, y);
+        std::array::from_fn(|d| {
+            let mut b = IBox::new(IntVect::ZERO, IntVect::ZERO);
+            for e in 0..3 {
+                let (i0, s) = &st[e][usize::from(e != d)];
+                b.lo[e] = *i0 - i64::from(e == d);
+                b.hi[e] = *i0 + s.n as i64 - 1;
+            }
+            b
+        })
+    }
+
+    /// Transfer level and scale of every node at `xs` with kernel width `width` (length
+    /// units): the finest level `T` on which, at scale `max(1, ell_d / h_T[d])`, every support
+    /// cell of every component ([`support_cells`](Self::support_cells)) inside the domain is
+    /// covered by `T`'s patches. Then no support point lies on a coarse-fine interface of `T`
+    /// (both cells of every face it touches are `T`'s), so direct spreading never lands on a
+    /// face whose weight is not `dV_T`. Level 0 always qualifies.
+    pub fn place(&self, xs: &[[f64; 3]], width: &[[f64; 3]]) -> Placement {
+        assert_eq!(xs.len(), width.len(), "one width per node");
+        let (level, scale) = xs
+            .par_iter()
+            .zip(width)
+            .map(|(&x, ell)| {
+                for m in (0..self.hierarchy.num_levels()).rev() {
+                    let g = &self.level(m).geom;
+                    let scale: [f64; 3] = std::array::from_fn(|d| (ell[d] / g.dx[d]).max(1.0));
+                    if m == 0 {
+                        return (0u8, scale);
+                    }
+                    let (y, _) = Locator::new(g).locate(x);
+                    let sup = self.support_cells(m, y, scale);
+                    if sup.iter().all(|b| box_covered(&self.cover[m], g, b)) {
+                        return (m as u8, scale);
+                    }
+                }
+                unreachable!()
+            })
+            .unzip();
+        Placement { level, scale }
+    }
+
+    /// The nodes transferring on level `m`, per patch of `m`: `(node, position in the
+    /// domain)`, in node order.
+    fn bin(&self, m: usize, place: &Placement, xs: &[[f64; 3]]) -> Vec<Vec<(usize, [f64; 3])>> {
+        let level = self.level(m);
+        let loc = Locator::new(&level.geom);
+        let boxes = level.boxes();
+        let mut out = vec![Vec::new(); boxes.len()];
+        for (k, &x) in xs.iter().enumerate() {
+            if place.level[k] as usize != m {
+                continue;
+            }
+            let (y, c) = loc.locate(x);
+            let p = boxes
+                .iter()
+                .position(|b| b.contains(c))
+                .expect("a placed node lies in a patch of its level");
+            out[p].push((k, y));
+        }
+        out
+    }
+
+    fn ngrow(&self, bins: &[Vec<(usize, [f64; 3])>], place: &Placement) -> i64 {
+        bins.iter()
+            .flatten()
+            .map(|&(k, _)| ghost_width(&self.kernel, place.scale[k]))
+            .max()
+            .unwrap_or(1)
+    }
+
+    /// Spread forces `fs` at `xs` into the composite force density (force per volume), one
+    /// [`FaceData`] per level: uncovered faces hold `g = G / W_f` (module docs), covered coarse
+    /// faces 0. Valid points (every copy) are set; ghosts hold copies or zeros.
+    pub fn spread(&self, place: &Placement, xs: &[[f64; 3]], fs: &[[f64; 3]]) -> Vec<FaceData> {
+        assert_eq!(xs.len(), fs.len(), "one force per node");
+        let nl = self.hierarchy.num_levels();
+        let mut g: Vec<FaceData> = (0..nl)
+            .map(|m| self.spread_level(m, place, xs, fs))
+            .collect();
+        for m in 0..nl.saturating_sub(1) {
+            let (c, f) = g.split_at_mut(m + 1);
+            self.push_to_finer(m, &mut c[m], &mut f[0]);
+        }
+        for (m, gm) in g.iter_mut().enumerate().skip(1) {
+            let r = self.hierarchy.ratios[m - 1];
+            self.scale_cf_faces(m, gm, r);
+        }
+        g
+    }
+
+    /// `G_m / dV_m`: the nodes placed on level `m` spread there (density at level `m`'s
+    /// weights).
+    fn spread_level(
+        &self,
+        m: usize,
+        place: &Placement,
+        xs: &[[f64; 3]],
+        fs: &[[f64; 3]],
+    ) -> FaceData {
+        let level = self.level(m);
+        let geom = &level.geom;
+        let bins = self.bin(m, place, xs);
+        let ngrow = self.ngrow(&bins, place);
+        let mut w = [0, 1, 2].map(|d| LevelData::new(level, Centring::Face(d), ngrow));
+        let inv_vol = 1.0 / geom.cell_volume();
+        let [w0, w1, w2] = &mut w;
+        w0.arrays_mut()
+            .par_iter_mut()
+            .zip(w1.arrays_mut())
+            .zip(w2.arrays_mut())
+            .zip(&bins)
+            .for_each(|(((a0, a1), a2), nodes)| {
+                for &(k, y) in nodes {
+                    let rule = ScaledRule {
+                        kernel: self.kernel,
+                        scale: place.scale[k],
+                    };
+                    let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(&rule, geom, y);
+                    let f = fs[k];
+                    add_stencil(a0, f[0] * inv_vol, &nx, &cy, &cz);
+                    add_stencil(a1, f[1] * inv_vol, &cx, &ny, &cz);
+                    add_stencil(a2, f[2] * inv_vol, &cx, &cy, &nz);
+                }
+                for (comp, a) in [a0, a1, a2].into_iter().enumerate() {
+                    transpose_boundary(a, &self.bc, comp, geom);
+                }
+            });
+        for (comp, wd) in w.iter_mut().enumerate() {
+            zero_dirichlet_planes(wd, &self.bc, comp);
+            wd.sum_ghosts_into_owners();
+            wd.exchange();
+        }
+        w
+    }
+
+    /// The transpose of averaging level `m + 1` onto level `m`: every held fine face `c` on a
+    /// coarse plane (`c_d = r_d I_d`) gets `r_d g_c(I)` from its parent `I`
+    /// (`I_e = floor(c_e / r_e)`), then the covered coarse faces are cleared.
+    fn push_to_finer(&self, m: usize, gc: &mut FaceData, gf: &mut FaceData) {
+        let r = self.hierarchy.ratios[m];
+        let (cl, fl) = (self.level(m), self.level(m + 1));
+        let cgeom = &cl.geom;
+        let sh = shifts(cgeom);
+        let coarsened: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r)).collect();
+        let fine_cover = &self.cover[m + 1];
+        for d in 0..3 {
+            let c = Centring::Face(d);
+            // coarse values on the coarsened fine boxes, read from the coarse owners
+            let parents: Vec<FArray> = coarsened
+                .par_iter()
+                .map(|cb| {
+                    let v = cb.convert(c);
+                    let mut a = FArray::new(v, 0);
+                    for q in 0..cl.num_patches() {
+                        let own = cl.owned(q, c);
+                        for s in &sh {
+                            let reg = v.intersect(&own.shift(*s));
+                            if !reg.is_empty() {
+                                a.copy_shifted(gc[d].patch(q), &reg.shift(-*s), *s);
+                            }
+                        }
+                    }
+                    a
+                })
+                .collect();
+            let rd = r[d] as f64;
+            gf[d]
+                .arrays_mut()
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(p, a)| {
+                    let pa = &parents[p];
+                    for_each_held(fl, fine_cover, p, d, |pt| {
+                        if pt[d].rem_euclid(r[d]) != 0 {
+                            return;
+                        }
+                        let parent = pt.floor_div(r);
+                        let i = a.at(pt);
+                        a.data_mut()[i] += rd * pa.data()[pa.at(parent)];
+                    });
+                });
+            gf[d].exchange();
+            gc[d].par_for_each(|_, _, a| {
+                let v = *a.valid();
+                for cb in &coarsened {
+                    for s in &sh {
+                        let reg = v.intersect(&cb.convert(c).shift(*s));
+                        if !reg.is_empty() {
+                            a.fill_region(&reg, 0.0);
+                        }
+                    }
+                }
+            });
+        }
+    }
+
+    /// `g *= 2/(1 + r_d)` on the faces of level `m` normal to `d` on its coarse-fine
+    /// interface (`G / W` with `W = dV (1 + r_d)/2`).
+    fn scale_cf_faces(&self, m: usize, g: &mut FaceData, r: IntVect) {
+        let level = self.level(m).clone();
+        let cover = &self.cover[m];
+        for (d, gd) in g.iter_mut().enumerate() {
+            let f = 2.0 / (1.0 + r[d] as f64);
+            gd.arrays_mut()
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(p, a)| {
+                    for_each_held(&level, cover, p, d, |pt| {
+                        if on_cf_interface(&level.geom, cover, pt, d) {
+                            let i = a.at(pt);
+                            a.data_mut()[i] *= f;
+                        }
+                    });
+                });
+        }
+    }
+
+    /// Average every level down onto the next coarser one, finest first
+    /// (`bolus_amr::transfer::average_down`): afterwards each covered coarse face holds the
+    /// mean of the fine faces on it. The valid points of every level must agree between copies
+    /// (as after `exchange`).
+    pub fn average_down(&self, u: &mut [FaceData]) {
+        for m in (1..u.len()).rev() {
+            let (c, f) = u.split_at_mut(m);
+            for d in 0..3 {
+                average_down(&f[0][d], &mut c[m - 1][d], self.hierarchy.ratios[m - 1]);
+            }
+        }
+    }
+
+    /// Interpolate the composite velocity `u` (one [`FaceData`] per level, averaged down:
+    /// [`average_down`](Self::average_down)) to the nodes `xs`, each from its placed level:
+    /// `U_k = sum_f u_T(f) delta_k(x_f - X_k) dV_T`.
+    pub fn interpolate(&self, place: &Placement, u: &[FaceData], xs: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; xs.len()];
+        for m in 0..self.hierarchy.num_levels() {
+            let bins = self.bin(m, place, xs);
+            if bins.iter().all(Vec::is_empty) {
+                continue;
+            }
+            let level = self.level(m);
+            let geom = &level.geom;
+            let ngrow = self.ngrow(&bins, place);
+            let work: Vec<LevelData> = (0..3)
+                .map(|comp| {
+                    let mut w = LevelData::new(level, Centring::Face(comp), ngrow);
+                    w.par_for_each(|p, _, a| {
+                        let v = *a.valid();
+                        a.copy_region(u[m][comp].patch(p), &v);
+                    });
+                    zero_dirichlet_planes(&mut w, &self.bc, comp);
+                    w.fill_ghosts(&IbGhostFill { bc: &self.bc, comp });
+                    w
+                })
+                .collect();
+            let vals: Vec<Vec<[f64; 3]>> = work[0]
+                .arrays()
+                .par_iter()
+                .zip(work[1].arrays())
+                .zip(work[2].arrays())
+                .zip(&bins)
+                .map(|(((a0, a1), a2), nodes)| {
+                    nodes
+                        .iter()
+                        .map(|&(k, y)| {
+                            let rule = ScaledRule {
+                                kernel: self.kernel,
+                                scale: place.scale[k],
+                            };
+                            let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(&rule, geom, y);
+                            [
+                                sum_stencil(a0, &nx, &cy, &cz),
+                                sum_stencil(a1, &cx, &ny, &cz),
+                                sum_stencil(a2, &cx, &cy, &nz),
+                            ]
+                        })
+                        .collect()
+                })
+                .collect();
+            for (nodes, v) in bins.iter().zip(vals) {
+                for (&(k, _), uk) in nodes.iter().zip(v) {
+                    out[k] = uk;
+                }
+            }
+        }
+        out
+    }
+
+    /// The composite inner product `sum_f W_f u_f g_f` (module docs) over the faces each
+    /// level's patches hold, covered coarse faces excluded.
+    pub fn composite_dot(&self, u: &[FaceData], g: &[FaceData]) -> f64 {
+        let mut total = 0.0;
+        for m in 0..self.hierarchy.num_levels() {
+            let level = self.level(m);
+            let geom = &level.geom;
+            let cover = &self.cover[m];
+            let dv = geom.cell_volume();
+            for d in 0..3 {
+                let cf = match m {
+                    0 => 1.0,
+                    _ => 0.5 * (1.0 + self.hierarchy.ratios[m - 1][d] as f64),
+                };
+                let part: f64 = (0..level.num_patches())
+                    .into_par_iter()
+                    .map(|p| {
+                        let (a, b) = (u[m][d].patch(p), g[m][d].patch(p));
+                        let mut s = 0.0;
+                        for_each_held(level, cover, p, d, |pt| {
+                            if let Some(f) = &self.finer[m] {
+                                if covered_face(geom, f, pt, d) {
+                                    return;
+                                }
+                            }
+                            let w = if m > 0 && on_cf_interface(geom, cover, pt, d) {
+                                dv * cf
+                            } else {
+                                dv
+                            };
+                            s += w * a.data()[a.at(pt)] * b.data()[b.at(pt)];
+                        });
+                        s
+                    })
+                    .sum();
+                total += part;
+            }
+        }
+        total
+    }
+
+    /// Calls `f(level, patch, d, point)` for every composite unknown: each face held by a
+    /// patch and not covered by a finer level.
+    pub fn for_each_unknown(&self, mut f: impl FnMut(usize, usize, usize, IntVect)) {
+        for m in 0..self.hierarchy.num_levels() {
+            let level = self.level(m);
+            for p in 0..level.num_patches() {
+                for d in 0..3 {
+                    for_each_held(level, &self.cover[m], p, d, |pt| {
+                        let covered = self.finer[m]
+                            .as_ref()
+                            .is_some_and(|t| covered_face(&level.geom, t, pt, d));
+                        if !covered {
+                            f(m, p, d, pt);
+                        }
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// Adjointness of level-aware spreading and interpolation, `|sum_k U_k . F_k - <u, g>_comp| /
+/// sum_k |U_k| |F_k|`: `u` filled on the composite unknowns by `value(level, d, point)`
+/// (copies made consistent by exchange, the known normal planes zeroed), averaged down,
+/// interpolated; `g` spread from `fs`. For `bolus verify amr`.
+pub fn adjoint_check(
+    ib: &LevelIb,
+    place: &Placement,
+    xs: &[[f64; 3]],
+    fs: &[[f64; 3]],
+    mut value: impl FnMut(usize, usize, IntVect) -> f64,
+) -> f64 {
+    let mut u: Vec<FaceData> = ib
+        .hierarchy
+        .levels
+        .iter()
+        .map(|l| [0, 1, 2].map(|d| LevelData::new(l, Centring::Face(d), 0)))
+        .collect();
+    ib.for_each_unknown(|m, p, d, pt| {
+        let v = value(m, d, pt);
+        let a = u[m][d].patch_mut(p);
+        let i = a.at(pt);
+        a.data_mut()[i] = v;
+    });
+    for um in u.iter_mut() {
+        for (d, ud) in um.iter_mut().enumerate() {
+            ud.exchange();
+            zero_dirichlet_planes(ud, &ib.bc, d);
+        }
+    }
+    ib.average_down(&mut u);
+    let uk = ib.interpolate(place, &u, xs);
+    let g = ib.spread(place, xs, fs);
+    let lhs: f64 = uk
+        .iter()
+        .zip(fs)
+        .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+        .sum();
+    let norm: f64 = uk
+        .iter()
+        .zip(fs)
+        .map(|(a, b)| {
+            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+            na * nb
+        })
+        .sum();
+    (lhs - ib.composite_dot(&u, &g)).abs() / norm
+}

@@ -1,0 +1,440 @@
+//! Level-aware IB (docs/ib.md, "Level-aware IB"): node spacing from surface cells,
+//! interaction levels with hysteresis and layer uniformity, tags, and the adjointness of
+//! level-aware spreading and interpolation on a three-level hierarchy.
+
+use bolus::fiber::Structure;
+use bolus::fluid::{FluidBc, SideBc};
+use bolus::ib::interaction::{interaction_levels, raw_level, Interaction, LevelRule};
+use bolus::ib::level_aware::{adjoint_check, LevelIb};
+use bolus::ib::spacing::{node_spacing, surface_spacing};
+use bolus::ib::tagging::tag_interaction_levels;
+use bolus::ib::{DeltaKernel, Kernel, Stencil1};
+use bolus::model::tube::{generate_tube, TubeSpec};
+use bolus_amr::geom::{IBox, IntVect};
+use bolus_amr::{Geometry, PatchHierarchy, PatchLevel};
+use std::f64::consts::PI;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn hash01(m: usize, d: usize, p: IntVect) -> f64 {
+    let mut h = 0x9e3779b97f4a7c15u64 ^ (m as u64) << 60 ^ (d as u64) << 56;
+    for c in p.0 {
+        h = (h ^ c as u64).wrapping_mul(0x100000001b3).rotate_left(29);
+    }
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51afd7ed558ccd);
+    h ^= h >> 33;
+    (h >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+}
+
+#[test]
+fn tube_spacing_is_the_circumferential_and_axial_projection() {
+    for periodic in [false, true] {
+        let mut spec = TubeSpec::paper(0.5, &[(2, 12), (2, 24)]);
+        spec.n_z = 8;
+        spec.length = 2.0;
+        spec.periodic_z = periodic;
+        let mesh = generate_tube(&spec).unwrap();
+        let s = Structure::from(&mesh);
+        s.validate().unwrap();
+        let sp = node_spacing(&s, &s.nodes);
+        let mut worst = 0.0f64;
+        for (k, sk) in sp.iter().enumerate() {
+            let [i, j, _] = mesh.node_site(k);
+            let nt = mesh.ring_n_theta[i];
+            let r = mesh.ring_radius[i];
+            let th = |j: usize| 2.0 * PI * (j % nt) as f64 / nt as f64;
+            let (t0, tm, tp) = (th(j), th(j + nt - 1), th(j + 1));
+            let want = [
+                r * ((tp.cos() - t0.cos()).abs()).max((t0.cos() - tm.cos()).abs()),
+                r * ((tp.sin() - t0.sin()).abs()).max((t0.sin() - tm.sin()).abs()),
+                mesh.dz,
+            ];
+            for d in 0..3 {
+                worst = worst.max((sk[d] - want[d]).abs());
+            }
+        }
+        assert!(
+            worst <= 1e-12,
+            "periodic {periodic}: max |s - exact| = {worst:e}"
+        );
+    }
+}
+
+#[test]
+fn sheared_quad_long_diagonal_sets_the_spacing() {
+    let x = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.625, 0.75, 0.25],
+        [0.625, 0.75, 0.25],
+    ];
+    let s = surface_spacing(&x, &[[0, 1, 2, 3]], &[None; 3]);
+    for sk in &s {
+        // edges project to 1 and 0.625 in x; the long diagonal 0-2 to 1.625
+        assert_eq!(*sk, [1.625, 0.75, 0.25]);
+    }
+    // a triangle repeats its last node
+    let t = surface_spacing(&x, &[[0, 1, 3, 3]], &[None; 3]);
+    assert_eq!(t[0], [1.0, 0.75, 0.25]);
+}
+
+/// `h_l = (4, 4, 8) / 2^l`; the spacing binds in x (`s = (a, 0.1, 0.1)`).
+fn levels3() -> Vec<[f64; 3]> {
+    vec![[4.0, 4.0, 8.0], [2.0, 2.0, 4.0], [1.0, 1.0, 2.0]]
+}
+
+#[test]
+fn interaction_levels_hysteresis_at_the_thresholds() {
+    let h = levels3();
+    let rule = LevelRule::default();
+    let lv = |a: f64, prev: Option<u8>| raw_level(&h, &[a, 0.1, 0.1], prev, &rule);
+    // no history: finest with h >= 2 s
+    assert_eq!(lv(1.0, None), (1, false));
+    assert_eq!(lv(0.5, None), (2, false));
+    assert_eq!(lv(2.0, None), (0, false));
+    assert_eq!(lv(2.01, None), (0, true));
+    // finer only at h >= 2.2 s: level 2 has h = 1
+    assert_eq!(lv(0.47, Some(1)), (1, false)); // 1 < 1.034
+    assert_eq!(lv(0.45, Some(1)), (2, false)); // 1 >= 0.99
+    assert_eq!(lv(0.95, Some(0)), (0, false)); // level 1: 2 < 2.09
+    assert_eq!(lv(0.9, Some(0)), (1, false)); // 2 >= 1.98, level 2: 1 < 1.98
+    assert_eq!(lv(0.4, Some(0)), (2, false)); // straight to the finest with the margin
+                                              // coarser only at h < 1.8 s
+    assert_eq!(lv(0.54, Some(2)), (2, false)); // 1 >= 0.972
+    assert_eq!(lv(0.56, Some(2)), (1, false)); // 1 < 1.008: to the nominal level
+    assert_eq!(lv(1.05, Some(1)), (1, false)); // 2 >= 1.89 (nominal would be 0)
+    assert_eq!(lv(1.12, Some(1)), (0, false)); // 2 < 2.016
+    assert_eq!(lv(2.1, Some(2)), (0, true));
+    // leak: level 0, kernel scale 2 s / h_0 in the failing direction
+    let x = vec![[0.0; 3], [50.0, 0.0, 0.0]];
+    let inter = interaction_levels(
+        &[[2.5, 0.1, 5.0], [1.0, 0.1, 0.1]],
+        &h,
+        None,
+        &x,
+        &[None; 3],
+        &[0, 1],
+        Kernel::Ib4,
+        &rule,
+    );
+    assert_eq!(inter.level, vec![0, 1]);
+    assert_eq!(inter.leak, vec![true, false]);
+    assert_eq!(inter.width[0], [5.0, 4.0, 10.0]);
+    assert_eq!(inter.width[1], [2.0, 2.0, 4.0]);
+}
+
+#[test]
+fn interaction_levels_are_uniform_along_a_layer_within_a_kernel_width() {
+    // h_l = 1, 0.5, 0.25; IB_4 (w = 2): a level-0 node reaches |dx| < 2
+    let h = vec![[1.0; 3], [0.5; 3], [0.25; 3]];
+    let n = 41;
+    let mut x: Vec<[f64; 3]> = (0..n).map(|k| [0.25 * k as f64, 0.0, 0.0]).collect();
+    let mut s = vec![[0.1; 3]; n];
+    s[20] = [0.45, 0.1, 0.1]; // raw level 0 at x = 5
+    let mut groups = vec![0u32; n];
+    // a node of another layer beside it keeps its own level
+    x.push([5.0, 0.01, 0.0]);
+    s.push([0.1; 3]);
+    groups.push(1);
+    let inter = interaction_levels(
+        &s,
+        &h,
+        None,
+        &x,
+        &[None; 3],
+        &groups,
+        Kernel::Ib4,
+        &LevelRule::default(),
+    );
+    for k in 0..n {
+        let want = if (13..=27).contains(&k) { 0 } else { 2 };
+        assert_eq!(inter.level[k], want, "node {k} at x = {}", x[k][0]);
+    }
+    assert_eq!(inter.level[n], 2);
+    // periodic: the reach wraps (period 10.25, node 0 at distance 0.25 from node 40)
+    let mut s2 = vec![[0.1; 3]; n];
+    s2[0] = [0.45, 0.1, 0.1];
+    let inter = interaction_levels(
+        &s2,
+        &h,
+        None,
+        &x[..n],
+        &[Some(0.25 * n as f64), None, None],
+        &groups[..n],
+        Kernel::Ib4,
+        &LevelRule::default(),
+    );
+    for k in 0..n {
+        let dist = (0.25 * k as f64).min(0.25 * (n - k) as f64);
+        let want = if dist < 2.0 { 0 } else { 2 };
+        assert_eq!(inter.level[k], want, "periodic node {k}");
+    }
+}
+
+#[test]
+fn broadened_ib4_keeps_its_identities_on_the_finer_lattice() {
+    let k = Kernel::Ib4;
+    let mut rng = Rng(0x1234_5678_9abc_def1);
+    let (mut e0, mut e1, mut e2) = (0.0f64, 0.0f64, 0.0f64);
+    for scale in [2.0, 4.0] {
+        for _ in 0..2000 {
+            let t = rng.next() * 40.0 - 20.0;
+            let st = Stencil1::new(&k, t, scale);
+            let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
+            for (m, w) in st.weights().iter().enumerate() {
+                let r = (st.i0 + m as i64) as f64 - t;
+                s0 += w;
+                s1 += w * r;
+                s2 += w * w;
+            }
+            e0 = e0.max((s0 - 1.0).abs());
+            e1 = e1.max(s1.abs());
+            // each of the `scale` sub-lattices carries 3/8 / scale^2
+            e2 = e2.max((s2 - 0.375 / scale).abs());
+        }
+    }
+    assert!(e0 <= 1e-14, "sum: {e0:e}");
+    assert!(e1 <= 1e-14, "first moment: {e1:e}");
+    assert!(e2 <= 1e-14, "sum of squares: {e2:e}");
+    assert!(k.half_width() == 2.0);
+}
+
+fn bx(lo: [i64; 3], hi: [i64; 3]) -> IBox {
+    IBox::new(IntVect(lo), IntVect(hi))
+}
+
+/// 16 x 16 x 8 cells on the unit cube (dz = 2 dx), x low wall, x high traction, y and z
+/// periodic; level 1 three boxes (one on the wall, touching both z sides), level 2 two boxes.
+fn hierarchy() -> (PatchHierarchy, FluidBc) {
+    let g0 = Geometry::new([16, 16, 8], [0.0; 3], [1.0; 3], [false, true, true]);
+    let r = IntVect::new(2, 2, 2);
+    let l0 = PatchLevel::chopped(g0.clone(), [8, 8, 4], 2);
+    let g1 = g0.refine(r);
+    let l1 = PatchLevel::new(
+        g1.clone(),
+        vec![
+            bx([0, 4, 0], [15, 15, 15]),
+            bx([0, 16, 0], [15, 27, 15]),
+            bx([16, 4, 0], [23, 27, 15]),
+        ],
+    );
+    let g2 = g1.refine(r);
+    let l2 = PatchLevel::new(
+        g2,
+        vec![bx([0, 12, 8], [15, 27, 23]), bx([16, 28, 8], [39, 43, 23])],
+    );
+    let bc = FluidBc {
+        sides: [
+            SideBc::Wall,
+            SideBc::Traction { backflow: 0.0 },
+            SideBc::Periodic,
+            SideBc::Periodic,
+            SideBc::Periodic,
+            SideBc::Periodic,
+        ],
+    };
+    (
+        PatchHierarchy {
+            levels: vec![l0, l1, l2],
+            ratios: vec![r, r],
+        },
+        bc,
+    )
+}
+
+#[test]
+fn level_aware_transfer_is_adjoint_with_the_composite_weights() {
+    let (hier, bc) = hierarchy();
+    let h: Vec<[f64; 3]> = hier.levels.iter().map(|l| l.geom.dx).collect();
+    let ib = LevelIb::new(hier, bc, Kernel::Ib4);
+    let mut rng = Rng(0xdead_beef_cafe_f00d);
+    let mut xs = Vec::new();
+    let mut width = Vec::new();
+    for n in 0..600 {
+        // a third anywhere, a third in level 1 ([0, 0.75] x [0.125, 0.875] x z), a third in
+        // the level-2 boxes D ([0, 0.25] x [0.1875, 0.4375]) and E ([0.25, 0.625] x
+        // [0.4375, 0.6875]), both z in [0.25, 0.75]
+        let (a, b, c) = (rng.next(), rng.next(), rng.next());
+        let x = match n % 3 {
+            0 => [a, b, c],
+            1 => [0.75 * a, 0.125 + 0.75 * b, c],
+            _ if n % 2 == 0 => [0.25 * a, 0.1875 + 0.25 * b, 0.25 + 0.5 * c],
+            _ => [0.25 + 0.375 * a, 0.4375 + 0.25 * b, 0.25 + 0.5 * c],
+        };
+        let x = if n % 50 == 1 { [0.0, x[1], x[2]] } else { x };
+        xs.push(x);
+        width.push(match n % 5 {
+            0 => h[0],
+            1 | 2 => h[1],
+            3 => h[2],
+            _ => h[0].map(|v| 1.37 * v), // a leak-risk width, non-integer scale everywhere
+        });
+    }
+    let place = ib.place(&xs, &width);
+    let mut per_level = [0usize; 3];
+    let mut broadened = [0usize; 3];
+    for k in 0..xs.len() {
+        let t = place.level[k] as usize;
+        per_level[t] += 1;
+        if place.scale[k].iter().any(|&s| s > 1.0) {
+            broadened[t] += 1;
+        }
+    }
+    assert!(
+        per_level.iter().all(|&c| c >= 30),
+        "per level {per_level:?}"
+    );
+    assert!(
+        broadened[1] >= 10 && broadened[2] >= 10,
+        "broadened {broadened:?}"
+    );
+    let fs: Vec<[f64; 3]> = (0..xs.len())
+        .map(|_| [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5])
+        .collect();
+    let err = adjoint_check(&ib, &place, &xs, &fs, hash01);
+    println!("adjoint_rel_err {err:e}, nodes per level {per_level:?}, broadened {broadened:?}");
+    assert!(err <= 1e-12, "adjoint_rel_err {err:e}");
+}
+
+#[test]
+fn placement_keeps_supports_off_coarse_fine_interfaces() {
+    let (hier, bc) = hierarchy();
+    let h: Vec<[f64; 3]> = hier.levels.iter().map(|l| l.geom.dx).collect();
+    let ib = LevelIb::new(hier.clone(), bc, Kernel::Ib4);
+    // level-2 box D is y in [0.1875, 0.4375], x in [0, 0.25], z in [0.25, 0.75]
+    let xs = [
+        [0.1, 0.30, 0.5], // inside D: level 2
+        [0.1, 0.19, 0.5], // 0.0025 inside D's y side: support crosses it, level 1
+        [0.0, 0.30, 0.5], // on the wall inside D: support clipped there, level 2
+        [0.1, 0.30, 0.5], // inside D, width h_0 (scale 4 on level 2 does not fit): 1
+        [0.9, 0.9, 0.1],  // outside every refined box: 0
+    ];
+    let width = [h[2], h[2], h[2], h[0], h[2]];
+    let place = ib.place(&xs, &width);
+    assert_eq!(place.level, vec![2, 1, 2, 1, 0]);
+    assert_eq!(place.scale[3], [2.0, 2.0, 2.0]);
+    assert_eq!(place.scale[1], [1.0; 3]);
+    // every placed node's stencil cells (both sides of each face) lie in its level's boxes
+    let mut rng = Rng(77);
+    let xs: Vec<[f64; 3]> = (0..400)
+        .map(|_| [0.4 * rng.next(), 0.5 * rng.next(), rng.next()])
+        .collect();
+    let width: Vec<[f64; 3]> = (0..400).map(|k| h[k % 3]).collect();
+    let place = ib.place(&xs, &width);
+    for (k, &x) in xs.iter().enumerate() {
+        let t = place.level[k] as usize;
+        if t == 0 {
+            continue;
+        }
+        let lev = &hier.levels[t];
+        let g = &lev.geom;
+        for d in 0..3 {
+            let mut lo = [0i64; 3];
+            let mut hi = [0i64; 3];
+            for e in 0..3 {
+                let off = if e == d { 0.0 } else { 0.5 };
+                let st = Stencil1::new(&Kernel::Ib4, x[e] / g.dx[e] - off, place.scale[k][e]);
+                lo[e] = st.i0 - i64::from(e == d);
+                hi[e] = st.i0 + st.n as i64 - 1;
+            }
+            for c in bx(lo, hi).iter() {
+                let mut w = c;
+                let mut inside = true;
+                for e in 0..3 {
+                    let n = g.domain.len(e);
+                    if g.periodic[e] {
+                        w[e] = w[e].rem_euclid(n);
+                    } else if w[e] < 0 || w[e] >= n {
+                        inside = false;
+                    }
+                }
+                if inside {
+                    assert!(
+                        lev.boxes().iter().any(|b| b.contains(w)),
+                        "node {k} on level {t}: support cell {c:?} outside the level"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn tags_cover_every_support_on_every_coarser_level() {
+    let g0 = Geometry::new([16, 16, 8], [0.0; 3], [1.0; 3], [false, true, true]);
+    let r = IntVect::new(2, 2, 2);
+    let geoms = vec![g0.clone(), g0.refine(r), g0.refine(r).refine(r)];
+    let h: Vec<[f64; 3]> = geoms.iter().map(|g| g.dx).collect();
+    let mut rng = Rng(4242);
+    let n = 300;
+    let xs: Vec<[f64; 3]> = (0..n)
+        .map(|_| [rng.next(), rng.next(), rng.next()])
+        .collect();
+    let level: Vec<u8> = (0..n).map(|k| (k % 3) as u8).collect();
+    let inter = Interaction {
+        width: level.iter().map(|&l| h[l as usize]).collect(),
+        leak: vec![false; n],
+        level,
+    };
+    let w = Kernel::Ib4.half_width();
+    for buffer in [[0i64; 3], [1, 2, 1]] {
+        let tags = tag_interaction_levels(&geoms, &xs, &inter, Kernel::Ib4, &[buffer; 2]);
+        assert_eq!(tags.len(), 2);
+        let mut checked = 0;
+        for k in 0..n {
+            for (l, t) in tags.iter().enumerate().take(inter.level[k] as usize) {
+                let g = &geoms[l];
+                // cells meeting the open support (X - w ell, X + w ell), periodic y, z
+                let rng_d = |d: usize| -> Vec<i64> {
+                    let (xk, a, hd) = (xs[k][d], w * inter.width[k][d], g.dx[d]);
+                    let lo = ((xk - a) / hd).floor() as i64 - 1;
+                    let hi = ((xk + a) / hd).ceil() as i64 + 1;
+                    (lo..=hi)
+                        .filter(|&i| (i + 1) as f64 * hd > xk - a && (i as f64) * hd < xk + a)
+                        .collect()
+                };
+                for i in rng_d(0) {
+                    for j in rng_d(1) {
+                        for kk in rng_d(2) {
+                            if i < 0 || i >= g.domain.len(0) {
+                                continue;
+                            }
+                            let c = IntVect::new(
+                                i,
+                                j.rem_euclid(g.domain.len(1)),
+                                kk.rem_euclid(g.domain.len(2)),
+                            );
+                            assert!(t.get(c), "node {k} level {l}: cell {c:?} untagged");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+    }
+    // one node: exactly its support cells grown by the buffer, nothing else
+    let one = Interaction {
+        level: vec![2],
+        leak: vec![false],
+        width: vec![h[2]],
+    };
+    let x = [[0.53, 0.51, 0.55]];
+    let tags = tag_interaction_levels(&geoms, &x, &one, Kernel::Ib4, &[[1, 2, 1]; 2]);
+    // level 1, h = (1/32, 1/32, 1/16), support half-width (1/32, 1/32, 1/16): cells x 15..17
+    // (16.96 -+ 1), y 15..17 (16.32 -+ 1), z 7..9 (8.8 -+ 1), grown by (1, 2, 1)
+    assert_eq!(tags[1].count(), 5 * 7 * 5);
+    assert_eq!(tags[1].bounding_box(), bx([14, 13, 6], [18, 19, 10]));
+    // level 0, h = (1/16, 1/16, 1/8): cells x 7..8 (8.48 -+ 0.5), y 7..8, z 3..4, grown
+    assert_eq!(tags[0].count(), 4 * 6 * 4);
+    assert_eq!(tags[0].bounding_box(), bx([6, 5, 2], [9, 10, 5]));
+}
