@@ -4,7 +4,7 @@
 
 use bolus::fiber::Structure;
 use bolus::fluid::{FluidBc, SideBc};
-use bolus::ib::interaction::{interaction_levels, raw_level, Interaction, LevelRule};
+use bolus::ib::interaction::{interaction_levels, raw_level, Interaction, Layers, LevelRule};
 use bolus::ib::level_aware::{adjoint_check, LevelIb};
 use bolus::ib::spacing::{node_spacing, surface_spacing};
 use bolus::ib::tagging::tag_interaction_levels;
@@ -120,9 +120,11 @@ fn interaction_levels_hysteresis_at_the_thresholds() {
         &[[2.5, 0.1, 5.0], [1.0, 0.1, 0.1]],
         &h,
         None,
-        &x,
-        &[None; 3],
-        &[0, 1],
+        Layers {
+            x: &x,
+            period: &[None; 3],
+            groups: &[0, 1],
+        },
         Kernel::Ib4,
         &rule,
     );
@@ -149,15 +151,17 @@ fn interaction_levels_are_uniform_along_a_layer_within_a_kernel_width() {
         &s,
         &h,
         None,
-        &x,
-        &[None; 3],
-        &groups,
+        Layers {
+            x: &x,
+            period: &[None; 3],
+            groups: &groups,
+        },
         Kernel::Ib4,
         &LevelRule::default(),
     );
-    for k in 0..n {
+    for (k, xk) in x.iter().enumerate().take(n) {
         let want = if (13..=27).contains(&k) { 0 } else { 2 };
-        assert_eq!(inter.level[k], want, "node {k} at x = {}", x[k][0]);
+        assert_eq!(inter.level[k], want, "node {k} at x = {}", xk[0]);
     }
     assert_eq!(inter.level[n], 2);
     // periodic: the reach wraps (period 10.25, node 0 at distance 0.25 from node 40)
@@ -167,9 +171,11 @@ fn interaction_levels_are_uniform_along_a_layer_within_a_kernel_width() {
         &s2,
         &h,
         None,
-        &x[..n],
-        &[Some(0.25 * n as f64), None, None],
-        &groups[..n],
+        Layers {
+            x: &x[..n],
+            period: &[Some(0.25 * n as f64), None, None],
+            groups: &groups[..n],
+        },
         Kernel::Ib4,
         &LevelRule::default(),
     );
@@ -390,8 +396,8 @@ fn tags_cover_every_support_on_every_coarser_level() {
         let tags = tag_interaction_levels(&geoms, &xs, &inter, Kernel::Ib4, &[buffer; 2]);
         assert_eq!(tags.len(), 2);
         let mut checked = 0;
-        for k in 0..n {
-            for (l, t) in tags.iter().enumerate().take(inter.level[k] as usize) {
+        for (k, &lk) in inter.level.iter().enumerate() {
+            for (l, t) in tags.iter().enumerate().take(lk as usize) {
                 let g = &geoms[l];
                 // cells meeting the open support (X - w ell, X + w ell), periodic y, z
                 let rng_d = |d: usize| -> Vec<i64> {

@@ -81,20 +81,29 @@ pub fn raw_level(h: &[[f64; 3]], s: &[f64; 3], prev: Option<u8>, rule: &LevelRul
     (level as u8, level == 0 && !ok(&h[0], s, rule.nominal))
 }
 
+/// Where the nodes are, for the uniformity rule.
+#[derive(Clone, Copy, Debug)]
+pub struct Layers<'a> {
+    /// Node positions (length units).
+    pub x: &'a [[f64; 3]],
+    /// Periods of the structure (minimum image), as `Structure::period`.
+    pub period: &'a [Option<f64>; 3],
+    /// Uniformity group of each node (e.g. [`crate::ib::spacing::surface_groups`]).
+    pub groups: &'a [u32],
+}
+
 /// The interaction of every node (module docs): spacings `s`, cell sizes `h` per level,
-/// previous levels `prev` (hysteresis; `None` at the first assignment), positions `x` with
-/// their periods, uniformity groups `groups` (e.g. [`crate::ib::spacing::surface_groups`]),
-/// kernel `kernel`.
+/// previous levels `prev` (hysteresis; `None` at the first assignment), node layout
+/// `layers`, kernel `kernel`.
 pub fn interaction_levels(
     s: &[[f64; 3]],
     h: &[[f64; 3]],
     prev: Option<&[u8]>,
-    x: &[[f64; 3]],
-    period: &[Option<f64>; 3],
-    groups: &[u32],
+    layers: Layers<'_>,
     kernel: Kernel,
     rule: &LevelRule,
 ) -> Interaction {
+    let Layers { x, period, groups } = layers;
     let n = s.len();
     assert!(
         x.len() == n && groups.len() == n,

@@ -446,8 +446,13 @@ impl LevelIb {
     /// [`average_down`](Self::average_down)) to the nodes `xs`, each from its placed level:
     /// `U_k = sum_f u_T(f) delta_k(x_f - X_k) dV_T`.
     pub fn interpolate(&self, place: &Placement, u: &[FaceData], xs: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        assert_eq!(
+            u.len(),
+            self.hierarchy.num_levels(),
+            "one FaceData per level"
+        );
         let mut out = vec![[0.0; 3]; xs.len()];
-        for m in 0..self.hierarchy.num_levels() {
+        for (m, um) in u.iter().enumerate() {
             let bins = self.bin(m, place, xs);
             if bins.iter().all(Vec::is_empty) {
                 continue;
@@ -460,7 +465,7 @@ impl LevelIb {
                     let mut w = LevelData::new(level, Centring::Face(comp), ngrow);
                     w.par_for_each(|p, _, a| {
                         let v = *a.valid();
-                        a.copy_region(u[m][comp].patch(p), &v);
+                        a.copy_region(um[comp].patch(p), &v);
                     });
                     zero_dirichlet_planes(&mut w, &self.bc, comp);
                     w.fill_ghosts(&IbGhostFill { bc: &self.bc, comp });

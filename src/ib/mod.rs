@@ -17,7 +17,7 @@ pub mod spread;
 pub mod tagging;
 
 pub use integrator::{stiffness_dt, IbError, IbIntegrator, IbStepStats, IbTimers};
-pub use interaction::{interaction_levels, Interaction, LevelRule};
+pub use interaction::{interaction_levels, Interaction, Layers, LevelRule};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
 pub use level_aware::{adjoint_check, LevelIb, Placement};
 pub use spacing::{node_spacing, surface_groups};

@@ -101,13 +101,13 @@ pub fn surface_groups(n_nodes: usize, cells: &[[usize; 4]]) -> Vec<u32> {
     let mut id = vec![u32::MAX; n_nodes];
     let mut next = 0u32;
     let mut out = vec![0u32; n_nodes];
-    for k in 0..n_nodes {
+    for (k, o) in out.iter_mut().enumerate() {
         let r = root(&mut parent, k);
         if id[r] == u32::MAX {
             id[r] = next;
             next += 1;
         }
-        out[k] = id[r];
+        *o = id[r];
     }
     out
 }
