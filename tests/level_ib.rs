@@ -444,3 +444,120 @@ fn tags_cover_every_support_on_every_coarser_level() {
     assert_eq!(tags[0].count(), 4 * 6 * 4);
     assert_eq!(tags[0].bounding_box(), bx([6, 5, 2], [9, 10, 5]));
 }
+
+/// The whole chain on a z-periodic tube: spacing, interaction levels, tags, Berger-Rigoutsos
+/// boxes, placement and the adjointness on the hierarchy built from the tags.
+#[test]
+fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
+    use bolus::ib::spacing::surface_groups;
+    use bolus_amr::{berger_rigoutsos, ClusterParams};
+    let spec = TubeSpec {
+        inner_radius: 0.25,
+        outer_radius: 0.35,
+        length: 1.0,
+        layers: vec![(2, 96), (2, 192), (2, 384)],
+        n_z: 64,
+        modulus: 1.0,
+        periodic_z: true,
+        hold_ends: false,
+        predilate_inner_radius: None,
+    };
+    let mesh = generate_tube(&spec).unwrap();
+    let s = Structure::from(&mesh);
+    let g0 = Geometry::new(
+        [16, 16, 8],
+        [-0.5, -0.5, 0.0],
+        [0.5, 0.5, 1.0],
+        [false, false, true],
+    );
+    let r = IntVect::new(2, 2, 2);
+    let geoms = vec![g0.clone(), g0.refine(r), g0.refine(r).refine(r)];
+    let h: Vec<[f64; 3]> = geoms.iter().map(|g| g.dx).collect();
+    let sp = node_spacing(&s, &s.nodes);
+    let groups = surface_groups(s.n_nodes(), s.surface_cells.as_ref().unwrap());
+    assert_eq!(
+        *groups.iter().max().unwrap(),
+        5,
+        "one group per ring surface"
+    );
+    let inter = interaction_levels(
+        &sp,
+        &h,
+        None,
+        Layers {
+            x: &s.nodes,
+            period: &s.period,
+            groups: &groups,
+        },
+        Kernel::Ib4,
+        &LevelRule::default(),
+    );
+    assert!(inter.leak.iter().all(|&l| !l));
+    let mut count = [0usize; 3];
+    for &l in &inter.level {
+        count[l as usize] += 1;
+    }
+    assert!(
+        count.iter().all(|&c| c > 1000),
+        "interaction levels {count:?}"
+    );
+    let tags = tag_interaction_levels(&geoms, &s.nodes, &inter, Kernel::Ib4, &[[2, 2, 2]; 2]);
+    let params = ClusterParams::new(0.7, [2, 2, 2], [16, 16, 16]);
+    let b1: Vec<IBox> = berger_rigoutsos(&tags[0], &params)
+        .iter()
+        .map(|b| b.refine(r))
+        .collect();
+    let b2: Vec<IBox> = berger_rigoutsos(&tags[1], &params)
+        .iter()
+        .map(|b| b.refine(r))
+        .collect();
+    let l1 = PatchLevel::new(geoms[1].clone(), b1.clone());
+    let rule1 = bolus_amr::NestingRule::new(r, 1, geoms[1].domain).with_periodic(g0.periodic);
+    assert!(rule1.is_nested(&b2, &b1), "level 2 not nested in level 1");
+    let hier = PatchHierarchy {
+        levels: vec![
+            PatchLevel::chopped(g0, [8, 8, 8], 2),
+            l1,
+            PatchLevel::new(geoms[2].clone(), b2),
+        ],
+        ratios: vec![r, r],
+    };
+    let bc = FluidBc {
+        sides: [
+            SideBc::Wall,
+            SideBc::Wall,
+            SideBc::Wall,
+            SideBc::Traction { backflow: 0.0 },
+            SideBc::Periodic,
+            SideBc::Periodic,
+        ],
+    };
+    let ib = LevelIb::new(hier, bc, Kernel::Ib4);
+    let place = ib.place(&s.nodes, &inter.width);
+    // the tags suffice: every node transfers on its interaction level or finer, with the
+    // kernel scaled to its interaction level's cell size
+    let mut pairs = std::collections::BTreeMap::new();
+    for k in 0..s.n_nodes() {
+        let (li, lt) = (inter.level[k] as usize, place.level[k] as usize);
+        *pairs.entry((li, lt)).or_insert(0usize) += 1;
+        assert!(lt >= li, "node {k}: interaction level {li}, placed on {lt}");
+        let want: [f64; 3] = std::array::from_fn(|d| h[li][d] / h[lt][d]);
+        assert_eq!(place.scale[k], want, "node {k}");
+    }
+    println!("(interaction, transfer) level counts: {pairs:?}");
+    let mut rng = Rng(99);
+    let fs: Vec<[f64; 3]> = (0..s.n_nodes())
+        .map(|_| [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5])
+        .collect();
+    let err = adjoint_check(&ib, &place, &s.nodes, &fs, hash01);
+    println!(
+        "tube: {} nodes, interaction levels {count:?}, boxes {:?}, adjoint_rel_err {err:e}",
+        s.n_nodes(),
+        ib.hierarchy
+            .levels
+            .iter()
+            .map(|l| l.num_patches())
+            .collect::<Vec<_>>()
+    );
+    assert!(err <= 1e-12, "adjoint_rel_err {err:e}");
+}
