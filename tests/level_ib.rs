@@ -62,6 +62,7 @@ fn tube_spacing_is_the_circumferential_and_axial_projection() {
                 worst = worst.max((sk[d] - want[d]).abs());
             }
         }
+        println!("tube spacing, periodic {periodic}: max |s - exact| = {worst:e}");
         assert!(
             worst <= 1e-12,
             "periodic {periodic}: max |s - exact| = {worst:e}"
@@ -208,6 +209,7 @@ fn broadened_ib4_keeps_its_identities_on_the_finer_lattice() {
             e2 = e2.max((s2 - 0.375 / scale).abs());
         }
     }
+    println!("IB_4 at scales 2, 4: sum {e0:e}, first moment {e1:e}, sum of squares {e2:e}");
     assert!(e0 <= 1e-14, "sum: {e0:e}");
     assert!(e1 <= 1e-14, "first moment: {e1:e}");
     assert!(e2 <= 1e-14, "sum of squares: {e2:e}");

@@ -615,3 +615,82 @@ pub fn adjoint_check(
         .sum();
     (lhs - ib.composite_dot(&u, &g)).abs() / norm
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    fn geom() -> Geometry {
+        Geometry::new([8, 8, 4], [0.0; 3], [1.0; 3], [true, false, true])
+    }
+
+    fn level() -> Arc<PatchLevel> {
+        let b = |lo: [i64; 3], hi: [i64; 3]| IBox::new(IntVect(lo), IntVect(hi));
+        // touches both x sides (periodic) and the y low side; two boxes abut in y
+        PatchLevel::new(
+            geom(),
+            vec![
+                b([0, 0, 0], [3, 3, 3]),
+                b([4, 2, 0], [7, 5, 1]),
+                b([4, 6, 0], [5, 7, 1]),
+            ],
+        )
+    }
+
+    #[test]
+    fn held_faces_are_the_faces_of_the_union_once_each() {
+        let l = level();
+        let cov = cover_of(&l);
+        for d in 0..3 {
+            let c = Centring::Face(d);
+            let mut want = HashSet::new();
+            for p in 0..l.num_patches() {
+                for pt in l.valid(p, c).iter() {
+                    // a node index equal to the domain length is the low face's image
+                    let mut w = pt;
+                    for e in 0..3 {
+                        if l.geom.periodic[e] {
+                            w[e] = w[e].rem_euclid(l.geom.domain.len(e));
+                        }
+                    }
+                    want.insert(w);
+                }
+            }
+            let mut got = Vec::new();
+            for p in 0..l.num_patches() {
+                for_each_held(&l, &cov, p, d, |pt| {
+                    let mut w = pt;
+                    for e in 0..3 {
+                        if l.geom.periodic[e] {
+                            w[e] = w[e].rem_euclid(l.geom.domain.len(e));
+                        }
+                    }
+                    got.push(w);
+                });
+            }
+            let set: HashSet<_> = got.iter().copied().collect();
+            assert_eq!(set.len(), got.len(), "Face({d}): a face held twice");
+            assert_eq!(set, want, "Face({d})");
+        }
+    }
+
+    #[test]
+    fn box_coverage_reads_periodic_images_and_clips_walls() {
+        let l = level();
+        let cov = cover_of(&l);
+        let g = &l.geom;
+        let b = |lo: [i64; 3], hi: [i64; 3]| IBox::new(IntVect(lo), IntVect(hi));
+        // x wraps from the high box [4, 7] into the low box [0, 3] (y 2..3, z 0..1)
+        assert!(box_covered(&cov, g, &b([6, 2, 0], [9, 3, 1])));
+        // z wraps: z = -1 is z = 3, which the first box covers
+        assert!(box_covered(&cov, g, &b([1, 1, -1], [2, 2, 0])));
+        // y below the wall is clipped
+        assert!(box_covered(&cov, g, &b([1, -3, 1], [2, 1, 2])));
+        // x = 6, y = 6 is outside every box
+        assert!(!box_covered(&cov, g, &b([5, 5, 0], [6, 6, 0])));
+        assert!(on_cf_interface(g, &cov, IntVect::new(6, 6, 0), 0));
+        assert!(!on_cf_interface(g, &cov, IntVect::new(4, 2, 0), 0));
+        assert!(!on_cf_interface(g, &cov, IntVect::new(0, 2, 0), 0));
+    }
+}

@@ -111,3 +111,22 @@ pub fn surface_groups(n_nodes: usize, cells: &[[usize; 4]]) -> Vec<u32> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tube::{generate_tube, TubeSpec};
+
+    #[test]
+    fn tube_surface_groups_are_its_rings() {
+        let mut spec = TubeSpec::paper(0.5, &[(2, 8), (2, 16)]);
+        spec.n_z = 5;
+        let mesh = generate_tube(&spec).unwrap();
+        let cells = mesh.surface_cells();
+        assert_eq!(cells.len(), (2 * 8 + 2 * 16) * 4);
+        let g = surface_groups(mesh.nodes.len(), &cells);
+        for (k, &gk) in g.iter().enumerate() {
+            assert_eq!(gk as usize, mesh.node_site(k)[0], "node {k}");
+        }
+    }
+}
