@@ -563,3 +563,78 @@ fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
     );
     assert!(err <= 1e-12, "adjoint_rel_err {err:e}");
 }
+
+/// Interpolation from every level, broadened or not, reproduces a linear velocity field at the
+/// node (IB_4's zero first moment; average-down is exact for linear fields): positions,
+/// centrings and scales agree on every level.
+#[test]
+fn level_aware_interpolation_is_exact_for_linear_fields() {
+    use bolus::ib::level_aware::FaceData;
+    use bolus_amr::geom::Centring;
+    use bolus_amr::LevelData;
+    let (hier, bc) = hierarchy();
+    let h: Vec<[f64; 3]> = hier.levels.iter().map(|l| l.geom.dx).collect();
+    let ib = LevelIb::new(hier, bc, Kernel::Ib4);
+    let coef = [
+        [0.3, 1.0, -2.0, 0.5],
+        [-1.2, 0.25, 0.75, -1.5],
+        [2.0, -0.5, 1.25, 0.125],
+    ];
+    let lin = |d: usize, x: [f64; 3]| {
+        coef[d][0] + coef[d][1] * x[0] + coef[d][2] * x[1] + coef[d][3] * x[2]
+    };
+    let mut u: Vec<FaceData> = ib
+        .hierarchy
+        .levels
+        .iter()
+        .map(|l| {
+            [0, 1, 2].map(|d| {
+                let mut ud = LevelData::new(l, Centring::Face(d), 0);
+                for p in 0..l.num_patches() {
+                    let a = ud.patch_mut(p);
+                    for pt in l.valid(p, Centring::Face(d)).iter() {
+                        let x = l.geom.position(pt, Centring::Face(d));
+                        a.set(pt[0], pt[1], pt[2], lin(d, x));
+                    }
+                }
+                ud
+            })
+        })
+        .collect();
+    ib.average_down(&mut u);
+    let mut rng = Rng(31337);
+    // supports clear of the wall, the traction side and the periodic seams
+    let xs: Vec<[f64; 3]> = (0..300)
+        .map(|n| match n % 2 {
+            0 => [
+                0.25 + 0.5 * rng.next(),
+                0.25 + 0.5 * rng.next(),
+                0.35 + 0.3 * rng.next(),
+            ],
+            _ => [
+                0.28 + 0.32 * rng.next(),
+                0.45 + 0.22 * rng.next(),
+                0.35 + 0.3 * rng.next(),
+            ],
+        })
+        .collect();
+    let width: Vec<[f64; 3]> = (0..xs.len()).map(|k| h[k % 3]).collect();
+    let place = ib.place(&xs, &width);
+    let mut seen = [[false; 2]; 3];
+    for k in 0..xs.len() {
+        seen[place.level[k] as usize][usize::from(place.scale[k][0] > 1.0)] = true;
+    }
+    assert!(
+        seen[0][0] && seen[1][0] && seen[1][1] && seen[2][0] && seen[2][1],
+        "levels and scales covered: {seen:?}"
+    );
+    let uk = ib.interpolate(&place, &u, &xs);
+    let mut worst = 0.0f64;
+    for (x, v) in xs.iter().zip(&uk) {
+        for d in 0..3 {
+            worst = worst.max((v[d] - lin(d, *x)).abs());
+        }
+    }
+    println!("linear field: max |U - u(X)| = {worst:e}");
+    assert!(worst <= 1e-13, "max |U - u(X)| = {worst:e}");
+}
