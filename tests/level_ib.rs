@@ -631,8 +631,8 @@ fn level_aware_interpolation_is_exact_for_linear_fields() {
     let uk = ib.interpolate(&place, &u, &xs);
     let mut worst = 0.0f64;
     for (x, v) in xs.iter().zip(&uk) {
-        for d in 0..3 {
-            worst = worst.max((v[d] - lin(d, *x)).abs());
+        for (d, vd) in v.iter().enumerate() {
+            worst = worst.max((vd - lin(d, *x)).abs());
         }
     }
     println!("linear field: max |U - u(X)| = {worst:e}");
