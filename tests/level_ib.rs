@@ -551,6 +551,13 @@ fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
     let fs: Vec<[f64; 3]> = (0..s.n_nodes())
         .map(|_| [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5])
         .collect();
+    let t0 = std::time::Instant::now();
+    let g = ib.spread(&place, &s.nodes, &fs);
+    let t_spread = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    let _ = ib.interpolate(&place, &g, &s.nodes);
+    let t_interp = t0.elapsed().as_secs_f64();
+    println!("tube: spread {t_spread:.3} s, interpolate {t_interp:.3} s (not a benchmark)");
     let err = adjoint_check(&ib, &place, &s.nodes, &fs, hash01);
     println!(
         "tube: {} nodes, interaction levels {count:?}, boxes {:?}, adjoint_rel_err {err:e}",

@@ -259,17 +259,26 @@ impl LevelIb {
         let level = self.level(m);
         let loc = Locator::new(&level.geom);
         let boxes = level.boxes();
+        let located: Vec<Option<(usize, [f64; 3])>> = xs
+            .par_iter()
+            .zip(&place.level)
+            .map(|(&x, &lv)| {
+                if lv as usize != m {
+                    return None;
+                }
+                let (y, c) = loc.locate(x);
+                let p = boxes
+                    .iter()
+                    .position(|b| b.contains(c))
+                    .expect("a placed node lies in a patch of its level");
+                Some((p, y))
+            })
+            .collect();
         let mut out = vec![Vec::new(); boxes.len()];
-        for (k, &x) in xs.iter().enumerate() {
-            if place.level[k] as usize != m {
-                continue;
+        for (k, l) in located.into_iter().enumerate() {
+            if let Some((p, y)) = l {
+                out[p].push((k, y));
             }
-            let (y, c) = loc.locate(x);
-            let p = boxes
-                .iter()
-                .position(|b| b.contains(c))
-                .expect("a placed node lies in a patch of its level");
-            out[p].push((k, y));
         }
         out
     }
