@@ -118,6 +118,23 @@ mod tests {
     use crate::model::tube::{generate_tube, TubeSpec};
 
     #[test]
+    fn without_surface_cells_the_springs_set_the_spacing() {
+        use crate::fiber::Spring;
+        let s = Structure {
+            nodes: vec![[0.0, 0.0, 0.0], [0.3, -0.1, 0.0], [0.0, 0.5, 9.75]],
+            springs: vec![Spring::new(0, 1, 1.0, 0.3), Spring::new(0, 2, 1.0, 0.5)],
+            period: [None, None, Some(10.0)],
+            ..Default::default()
+        };
+        let sp = node_spacing(&s, &s.nodes);
+        // the 0-2 spring wraps in z: dz = -0.25, not 9.75
+        assert_eq!(
+            sp,
+            vec![[0.3, 0.5, 0.25], [0.3, 0.1, 0.0], [0.0, 0.5, 0.25]]
+        );
+    }
+
+    #[test]
     fn tube_surface_groups_are_its_rings() {
         let mut spec = TubeSpec::paper(0.5, &[(2, 8), (2, 16)]);
         spec.n_z = 5;
