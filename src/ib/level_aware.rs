@@ -177,6 +177,18 @@ impl LevelIb {
             hierarchy.levels[0].covers_domain(),
             "level 0 must cover the domain"
         );
+        assert_eq!(
+            hierarchy.ratios.len() + 1,
+            hierarchy.num_levels(),
+            "one ratio per level pair"
+        );
+        for l in &hierarchy.levels {
+            assert_eq!(
+                bc.periodic(),
+                l.geom.periodic,
+                "boundary conditions and levels disagree on periodicity"
+            );
+        }
         let cover: Vec<TagSet> = hierarchy.levels.iter().map(|l| cover_of(l)).collect();
         let finer = (0..hierarchy.num_levels())
             .map(|m| {
