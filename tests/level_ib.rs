@@ -645,3 +645,59 @@ fn level_aware_interpolation_is_exact_for_linear_fields() {
     println!("linear field: max |U - u(X)| = {worst:e}");
     assert!(worst <= 1e-13, "max |U - u(X)| = {worst:e}");
 }
+
+/// The composite weights of the level-aware transfer against the composite solver's
+/// (`bolus_amr::composite::inner::face_weights`), face by face (each face summed over its
+/// copies): equal everywhere except on the non-periodic physical sides, where the transfer
+/// keeps the single-level `dV` and the solver uses the half cell `dV/2`.
+#[test]
+fn composite_weights_match_the_solver_except_on_physical_sides() {
+    use bolus_amr::composite::inner::face_weights;
+    use bolus_amr::composite::CompositeGrid;
+    use std::collections::HashMap;
+    let (hier, bc) = hierarchy();
+    let ib = LevelIb::new(hier.clone(), bc, Kernel::Ib4);
+    let grid = CompositeGrid::new(hier.clone());
+    let total = |w: &[bolus::ib::level_aware::FaceData]| {
+        let mut m: HashMap<(usize, usize, IntVect), f64> = HashMap::new();
+        for (l, wl) in w.iter().enumerate() {
+            let g = &hier.levels[l].geom;
+            for (d, wd) in wl.iter().enumerate() {
+                for a in wd.arrays() {
+                    for pt in a.valid().iter() {
+                        let mut q = pt;
+                        for e in 0..3 {
+                            if g.periodic[e] {
+                                q[e] = q[e].rem_euclid(g.domain.len(e));
+                            }
+                        }
+                        *m.entry((l, d, q)).or_insert(0.0) += a.get(pt[0], pt[1], pt[2]);
+                    }
+                }
+            }
+        }
+        m
+    };
+    let mine = total(&ib.face_weights());
+    let theirs = total(&face_weights(&grid));
+    assert_eq!(mine.len(), theirs.len());
+    let (mut sides, mut cf) = (0, 0);
+    for (key, &w) in &mine {
+        let (l, d, pt) = *key;
+        let g = &hier.levels[l].geom;
+        let on_side = !g.periodic[d] && (pt[d] == 0 || pt[d] == g.domain.len(d));
+        let want = if on_side {
+            2.0 * theirs[key]
+        } else {
+            theirs[key]
+        };
+        assert!(
+            (w - want).abs() <= 1e-15 * g.cell_volume(),
+            "level {l} Face({d}) {pt:?}: {w} vs solver {}",
+            theirs[key]
+        );
+        sides += usize::from(on_side && w > 0.0);
+        cf += usize::from(l > 0 && w > 1.01 * g.cell_volume());
+    }
+    assert!(sides > 100 && cf > 100, "{sides} side faces, {cf} CF faces");
+}

@@ -128,28 +128,12 @@ fn cover_of(level: &PatchLevel) -> TagSet {
     t
 }
 
-/// Calls `f(point)` for every face of `Face(d)` that patch `p` holds: the faces it owns, and
-/// the faces on its high side in `d` that no patch owns (a coarse-fine interface there).
-fn for_each_held(
-    level: &PatchLevel,
-    cover: &TagSet,
-    p: usize,
-    d: usize,
-    mut f: impl FnMut(IntVect),
-) {
-    let c = Centring::Face(d);
-    let own = level.owned(p, c);
-    for pt in own.iter() {
-        f(pt);
-    }
-    let v = level.valid(p, c);
-    if own.hi[d] == v.hi[d] {
-        return;
-    }
-    let mut plane = v;
-    plane.lo[d] = v.hi[d];
-    for pt in plane.iter() {
-        if wrap_cell(&level.geom, pt).is_some_and(|cell| !cover.get(cell)) {
+/// Calls `f(point)` for every face of `Face(d)` that patch `p` owns (`PatchLevel::owned`:
+/// every face held by the level once, the faces on a patch's high side at a coarse-fine
+/// interface included).
+fn for_each_held(level: &PatchLevel, p: usize, d: usize, mut f: impl FnMut(IntVect)) {
+    for b in level.ownership(Centring::Face(d))[p].iter() {
+        for pt in b.iter() {
             f(pt);
         }
     }
@@ -377,7 +361,6 @@ impl LevelIb {
         let cgeom = &cl.geom;
         let sh = shifts(cgeom);
         let coarsened: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r)).collect();
-        let fine_cover = &self.cover[m + 1];
         for d in 0..3 {
             let c = Centring::Face(d);
             // coarse values on the coarsened fine boxes, read from the coarse owners
@@ -386,10 +369,9 @@ impl LevelIb {
                 .map(|cb| {
                     let v = cb.convert(c);
                     let mut a = FArray::new(v, 0);
-                    for q in 0..cl.num_patches() {
-                        let own = cl.owned(q, c);
-                        for s in &sh {
-                            let reg = v.intersect(&own.shift(*s));
+                    for (q, own) in cl.ownership(c).iter().enumerate() {
+                        for (ob, s) in own.iter().flat_map(|b| sh.iter().map(move |s| (b, s))) {
+                            let reg = v.intersect(&ob.shift(*s));
                             if !reg.is_empty() {
                                 a.copy_shifted(gc[d].patch(q), &reg.shift(-*s), *s);
                             }
@@ -405,7 +387,7 @@ impl LevelIb {
                 .enumerate()
                 .for_each(|(p, a)| {
                     let pa = &parents[p];
-                    for_each_held(fl, fine_cover, p, d, |pt| {
+                    for_each_held(fl, p, d, |pt| {
                         if pt[d].rem_euclid(r[d]) != 0 {
                             return;
                         }
@@ -440,7 +422,7 @@ impl LevelIb {
                 .par_iter_mut()
                 .enumerate()
                 .for_each(|(p, a)| {
-                    for_each_held(&level, cover, p, d, |pt| {
+                    for_each_held(&level, p, d, |pt| {
                         if on_cf_interface(&level.geom, cover, pt, d) {
                             let i = a.at(pt);
                             a.data_mut()[i] *= f;
@@ -526,40 +508,66 @@ impl LevelIb {
         out
     }
 
-    /// The composite inner product `sum_f W_f u_f g_f` (module docs) over the faces each
-    /// level's patches hold, covered coarse faces excluded.
+    /// The composite weight `W_f` (volume units) of face `pt` of `Face(d)` on level `m`, a
+    /// face that level holds: 0 when a finer level covers it (one of its cells is under
+    /// level `m + 1`), `dV_m (1 + r_d)/2` on a coarse-fine interface of level `m >= 1`, else
+    /// `dV_m` (physical sides included, as in the single-level transfer).
+    fn weight(&self, m: usize, d: usize, pt: IntVect) -> f64 {
+        let geom = &self.level(m).geom;
+        if let Some(f) = &self.finer[m] {
+            if covered_face(geom, f, pt, d) {
+                return 0.0;
+            }
+        }
+        let dv = geom.cell_volume();
+        if m > 0 && on_cf_interface(geom, &self.cover[m], pt, d) {
+            dv * 0.5 * (1.0 + self.hierarchy.ratios[m - 1][d] as f64)
+        } else {
+            dv
+        }
+    }
+
+    /// The composite weights as face data (no ghosts): `W_f` ([`weight`](Self::weight)) on
+    /// the face's owner, 0 on its other copies.
+    pub fn face_weights(&self) -> Vec<FaceData> {
+        (0..self.hierarchy.num_levels())
+            .map(|m| {
+                let level = self.level(m);
+                [0, 1, 2].map(|d| {
+                    let mut w = LevelData::new(level, Centring::Face(d), 0);
+                    w.arrays_mut()
+                        .par_iter_mut()
+                        .enumerate()
+                        .for_each(|(p, a)| {
+                            for_each_held(level, p, d, |pt| {
+                                let i = a.at(pt);
+                                a.data_mut()[i] = self.weight(m, d, pt);
+                            });
+                        });
+                    w
+                })
+            })
+            .collect()
+    }
+
+    /// The composite inner product `sum_f W_f u_f g_f` (module docs), each face once.
     pub fn composite_dot(&self, u: &[FaceData], g: &[FaceData]) -> f64 {
         let mut total = 0.0;
         for m in 0..self.hierarchy.num_levels() {
             let level = self.level(m);
-            let geom = &level.geom;
-            let cover = &self.cover[m];
-            let dv = geom.cell_volume();
             for d in 0..3 {
-                let cf = match m {
-                    0 => 1.0,
-                    _ => 0.5 * (1.0 + self.hierarchy.ratios[m - 1][d] as f64),
-                };
                 let part: f64 = (0..level.num_patches())
                     .into_par_iter()
                     .map(|p| {
                         let (a, b) = (u[m][d].patch(p), g[m][d].patch(p));
                         let mut s = 0.0;
-                        for_each_held(level, cover, p, d, |pt| {
-                            if let Some(f) = &self.finer[m] {
-                                if covered_face(geom, f, pt, d) {
-                                    return;
-                                }
-                            }
-                            let w = if m > 0 && on_cf_interface(geom, cover, pt, d) {
-                                dv * cf
-                            } else {
-                                dv
-                            };
-                            s += w * a.data()[a.at(pt)] * b.data()[b.at(pt)];
+                        for_each_held(level, p, d, |pt| {
+                            s += self.weight(m, d, pt) * a.data()[a.at(pt)] * b.data()[b.at(pt)];
                         });
                         s
                     })
+                    .collect::<Vec<f64>>()
+                    .iter()
                     .sum();
                 total += part;
             }
@@ -574,7 +582,7 @@ impl LevelIb {
             let level = self.level(m);
             for p in 0..level.num_patches() {
                 for d in 0..3 {
-                    for_each_held(level, &self.cover[m], p, d, |pt| {
+                    for_each_held(level, p, d, |pt| {
                         let covered = self.finer[m]
                             .as_ref()
                             .is_some_and(|t| covered_face(&level.geom, t, pt, d));
@@ -662,7 +670,6 @@ mod tests {
     #[test]
     fn held_faces_are_the_faces_of_the_union_once_each() {
         let l = level();
-        let cov = cover_of(&l);
         for d in 0..3 {
             let c = Centring::Face(d);
             let mut want = HashSet::new();
@@ -680,7 +687,7 @@ mod tests {
             }
             let mut got = Vec::new();
             for p in 0..l.num_patches() {
-                for_each_held(&l, &cov, p, d, |pt| {
+                for_each_held(&l, p, d, |pt| {
                     let mut w = pt;
                     for e in 0..3 {
                         if l.geom.periodic[e] {
