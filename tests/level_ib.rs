@@ -10,30 +10,10 @@ use bolus::ib::spacing::{node_spacing, surface_spacing};
 use bolus::ib::tagging::tag_interaction_levels;
 use bolus::ib::{DeltaKernel, Kernel, Stencil1};
 use bolus::model::tube::{generate_tube, TubeSpec};
+use bolus::verify::amr::adjoint::{adjoint_figures, hash01, hierarchy, Rng};
 use bolus_amr::geom::{IBox, IntVect};
 use bolus_amr::{Geometry, PatchHierarchy, PatchLevel};
 use std::f64::consts::PI;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-fn hash01(m: usize, d: usize, p: IntVect) -> f64 {
-    let mut h = 0x9e3779b97f4a7c15u64 ^ (m as u64) << 60 ^ (d as u64) << 56;
-    for c in p.0 {
-        h = (h ^ c as u64).wrapping_mul(0x100000001b3).rotate_left(29);
-    }
-    h ^= h >> 33;
-    h = h.wrapping_mul(0xff51afd7ed558ccd);
-    h ^= h >> 33;
-    (h >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-}
 
 #[test]
 fn tube_spacing_is_the_circumferential_and_axial_projection() {
@@ -194,7 +174,7 @@ fn broadened_ib4_keeps_its_identities_on_the_finer_lattice() {
     let (mut e0, mut e1, mut e2) = (0.0f64, 0.0f64, 0.0f64);
     for scale in [2.0, 4.0] {
         for _ in 0..2000 {
-            let t = rng.next() * 40.0 - 20.0;
+            let t = rng.uniform() * 40.0 - 20.0;
             let st = Stencil1::new(&k, t, scale);
             let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
             for (m, w) in st.weights().iter().enumerate() {
@@ -222,81 +202,10 @@ fn bx(lo: [i64; 3], hi: [i64; 3]) -> IBox {
 
 /// 16 x 16 x 8 cells on the unit cube (dz = 2 dx), x low wall, x high traction, y and z
 /// periodic; level 1 three boxes (one on the wall, touching both z sides), level 2 two boxes.
-fn hierarchy() -> (PatchHierarchy, FluidBc) {
-    let g0 = Geometry::new([16, 16, 8], [0.0; 3], [1.0; 3], [false, true, true]);
-    let r = IntVect::new(2, 2, 2);
-    let l0 = PatchLevel::chopped(g0.clone(), [8, 8, 4], 2);
-    let g1 = g0.refine(r);
-    let l1 = PatchLevel::new(
-        g1.clone(),
-        vec![
-            bx([0, 4, 0], [15, 15, 15]),
-            bx([0, 16, 0], [15, 27, 15]),
-            bx([16, 4, 0], [23, 27, 15]),
-        ],
-    );
-    let g2 = g1.refine(r);
-    let l2 = PatchLevel::new(
-        g2,
-        vec![bx([0, 12, 8], [15, 27, 23]), bx([16, 28, 8], [39, 43, 23])],
-    );
-    let bc = FluidBc {
-        sides: [
-            SideBc::Wall,
-            SideBc::Traction { backflow: 0.0 },
-            SideBc::Periodic,
-            SideBc::Periodic,
-            SideBc::Periodic,
-            SideBc::Periodic,
-        ],
-    };
-    (
-        PatchHierarchy {
-            levels: vec![l0, l1, l2],
-            ratios: vec![r, r],
-        },
-        bc,
-    )
-}
-
 #[test]
 fn level_aware_transfer_is_adjoint_with_the_composite_weights() {
-    let (hier, bc) = hierarchy();
-    let h: Vec<[f64; 3]> = hier.levels.iter().map(|l| l.geom.dx).collect();
-    let ib = LevelIb::new(hier, bc, Kernel::Ib4);
-    let mut rng = Rng(0xdead_beef_cafe_f00d);
-    let mut xs = Vec::new();
-    let mut width = Vec::new();
-    for n in 0..600 {
-        // a third anywhere, a third in level 1 ([0, 0.75] x [0.125, 0.875] x z), a third in
-        // the level-2 boxes D ([0, 0.25] x [0.1875, 0.4375]) and E ([0.25, 0.625] x
-        // [0.4375, 0.6875]), both z in [0.25, 0.75]
-        let (a, b, c) = (rng.next(), rng.next(), rng.next());
-        let x = match n % 3 {
-            0 => [a, b, c],
-            1 => [0.75 * a, 0.125 + 0.75 * b, c],
-            _ if n % 2 == 0 => [0.25 * a, 0.1875 + 0.25 * b, 0.25 + 0.5 * c],
-            _ => [0.25 + 0.375 * a, 0.4375 + 0.25 * b, 0.25 + 0.5 * c],
-        };
-        let x = if n % 50 == 1 { [0.0, x[1], x[2]] } else { x };
-        xs.push(x);
-        width.push(match n % 5 {
-            0 => h[0],
-            1 | 2 => h[1],
-            3 => h[2],
-            _ => h[0].map(|v| 1.37 * v), // a leak-risk width, non-integer scale everywhere
-        });
-    }
-    let place = ib.place(&xs, &width);
-    let mut per_level = [0usize; 3];
-    let mut broadened = [0usize; 3];
-    for k in 0..xs.len() {
-        let t = place.level[k] as usize;
-        per_level[t] += 1;
-        if place.scale[k].iter().any(|&s| s > 1.0) {
-            broadened[t] += 1;
-        }
-    }
+    let f = adjoint_figures();
+    let (per_level, broadened, err) = (f.per_level, f.broadened, f.adjoint_rel_err);
     assert!(
         per_level.iter().all(|&c| c >= 30),
         "per level {per_level:?}"
@@ -305,10 +214,6 @@ fn level_aware_transfer_is_adjoint_with_the_composite_weights() {
         broadened[1] >= 10 && broadened[2] >= 10,
         "broadened {broadened:?}"
     );
-    let fs: Vec<[f64; 3]> = (0..xs.len())
-        .map(|_| [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5])
-        .collect();
-    let err = adjoint_check(&ib, &place, &xs, &fs, hash01);
     println!("adjoint_rel_err {err:e}, nodes per level {per_level:?}, broadened {broadened:?}");
     assert!(err <= 1e-12, "adjoint_rel_err {err:e}");
 }
@@ -334,7 +239,7 @@ fn placement_keeps_supports_off_coarse_fine_interfaces() {
     // every placed node's stencil cells (both sides of each face) lie in its level's boxes
     let mut rng = Rng(77);
     let xs: Vec<[f64; 3]> = (0..400)
-        .map(|_| [0.4 * rng.next(), 0.5 * rng.next(), rng.next()])
+        .map(|_| [0.4 * rng.uniform(), 0.5 * rng.uniform(), rng.uniform()])
         .collect();
     let width: Vec<[f64; 3]> = (0..400).map(|k| h[k % 3]).collect();
     let place = ib.place(&xs, &width);
@@ -385,7 +290,7 @@ fn tags_cover_every_support_on_every_coarser_level() {
     let mut rng = Rng(4242);
     let n = 300;
     let xs: Vec<[f64; 3]> = (0..n)
-        .map(|_| [rng.next(), rng.next(), rng.next()])
+        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
         .collect();
     let level: Vec<u8> = (0..n).map(|k| (k % 3) as u8).collect();
     let inter = Interaction {
@@ -549,7 +454,13 @@ fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
     println!("(interaction, transfer) level counts: {pairs:?}");
     let mut rng = Rng(99);
     let fs: Vec<[f64; 3]> = (0..s.n_nodes())
-        .map(|_| [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5])
+        .map(|_| {
+            [
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+            ]
+        })
         .collect();
     let t0 = std::time::Instant::now();
     let g = ib.spread(&place, &s.nodes, &fs);
@@ -614,14 +525,14 @@ fn level_aware_interpolation_is_exact_for_linear_fields() {
     let xs: Vec<[f64; 3]> = (0..300)
         .map(|n| match n % 2 {
             0 => [
-                0.25 + 0.5 * rng.next(),
-                0.25 + 0.5 * rng.next(),
-                0.35 + 0.3 * rng.next(),
+                0.25 + 0.5 * rng.uniform(),
+                0.25 + 0.5 * rng.uniform(),
+                0.35 + 0.3 * rng.uniform(),
             ],
             _ => [
-                0.28 + 0.32 * rng.next(),
-                0.45 + 0.22 * rng.next(),
-                0.35 + 0.3 * rng.next(),
+                0.28 + 0.32 * rng.uniform(),
+                0.45 + 0.22 * rng.uniform(),
+                0.35 + 0.3 * rng.uniform(),
             ],
         })
         .collect();
@@ -700,4 +611,35 @@ fn composite_weights_match_the_solver_except_on_physical_sides() {
         cf += usize::from(l > 0 && w > 1.01 * g.cell_volume());
     }
     assert!(sides > 100 && cf > 100, "{sides} side faces, {cf} CF faces");
+}
+
+/// A 2x2x1 hierarchy: a direction no level refines does not hold a node on level 0, but its
+/// under-resolution there is still the leak flag with the kernel broadened in it alone (the
+/// paper's tube: axial spacing 10/99 against h_z = 0.2).
+#[test]
+fn an_unrefined_direction_does_not_hold_nodes_on_level_0() {
+    let h = [[0.2, 0.2, 0.2], [0.1, 0.1, 0.2], [0.05, 0.05, 0.2]];
+    let rule = LevelRule::default();
+    let s = [0.04, 0.03, 10.0 / 99.0];
+    // x, y pass on level 1 (0.1 >= 0.08), not on 2; z fails everywhere but is never refined
+    assert_eq!(raw_level(&h, &s, None, &rule), (1, true));
+    // refined directions still decide: x at 0.06 fails level 1 (0.1 < 0.12)
+    assert_eq!(raw_level(&h, &[0.06, 0.03, 0.05], None, &rule), (0, false));
+    let x = vec![[0.0; 3]];
+    let inter = interaction_levels(
+        &[s],
+        &h,
+        None,
+        Layers {
+            x: &x,
+            period: &[None; 3],
+            groups: &[0],
+        },
+        Kernel::Ib4,
+        &rule,
+    );
+    assert_eq!((inter.level[0], inter.leak[0]), (1, true));
+    let w = inter.width[0];
+    assert_eq!([w[0], w[1]], [0.1, 0.1]);
+    assert!((w[2] - 2.0 * 10.0 / 99.0).abs() < 1e-15, "{w:?}");
 }

@@ -51,12 +51,19 @@ where
             return e.exit_code();
         }
     };
-    match cli.command {
+    // The command runs on a worker of a pool (threads: RAYON_NUM_THREADS or the cores), so
+    // the many small patch loops of a step start without a cross-thread wake-up each: on the
+    // two-level Ethier-Steinman step this is 3x faster (docs/performance.md).
+    let command = move || match cli.command {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),
         Command::Verify(a) => verify::main(a),
         Command::Compare(a) => compare::main(a),
         Command::Bench(a) => bench::main(a),
+    };
+    match rayon::ThreadPoolBuilder::new().build() {
+        Ok(pool) => pool.install(command),
+        Err(_) => command(),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
 use super::{run_loop, RunSummary, Simulation, StepFailure, StepReport, StructureSummary};
-use crate::fiber::{image_near, spring_tension, RestLength};
+use crate::fiber::{image_near, spring_tension, RestLength, Structure};
 use crate::fluid::NavierStokes;
 use crate::ib::{IbError, IbIntegrator};
 use crate::io::config::{Config, StructureSpec};
@@ -42,7 +42,22 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
         .as_ref()
         .context("the config has no [structure]: not an IB run")?;
     let (fluid, initial) = super::setup(cfg);
-    let (structure, tube) = match spec {
+    let (structure, tube) = config_structure(spec)?;
+    let integrator =
+        IbIntegrator::with_tolerance(fluid, structure, cfg.ib.kernel, cfg.ib.node_tolerance)
+            .context("coupling the structure to the fluid")?;
+    Ok(IbCase {
+        integrator,
+        tube,
+        dt: cfg.dt(),
+        initial,
+    })
+}
+
+/// The structure of `[structure]`: a tube generated from the config and moved by
+/// `[center[0], center[1], z0]` (with its mesh), or IBAMR files read from `structure.files`.
+pub fn config_structure(spec: &StructureSpec) -> Result<(Structure, Option<TubeMesh>)> {
+    Ok(match spec {
         StructureSpec::Tube(t) => {
             let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
             mesh.translate([t.center[0], t.center[1], t.z0]);
@@ -53,15 +68,6 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
                 .with_context(|| format!("reading the IBAMR structure {}", files.display()))?;
             (s, None)
         }
-    };
-    let integrator =
-        IbIntegrator::with_tolerance(fluid, structure, cfg.ib.kernel, cfg.ib.node_tolerance)
-            .context("coupling the structure to the fluid")?;
-    Ok(IbCase {
-        integrator,
-        tube,
-        dt: cfg.dt(),
-        initial,
     })
 }
 

@@ -8,6 +8,7 @@
 //! ([`monitor::Watch`]), writes VTK steps, a `.pvd` series and `history.csv`
 //! ([`output::RunOutput`]) and prints progress.
 
+pub mod amr;
 pub mod bc;
 pub mod ib;
 pub mod monitor;

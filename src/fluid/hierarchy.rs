@@ -9,7 +9,7 @@ use super::viscous::add_laplacian;
 use bolus_amr::composite::inner::composite_max_abs;
 use bolus_amr::composite::ops::composite_divergence;
 use bolus_amr::composite::{project, CompositeGrid, CompositeMg, CompositeParams};
-use bolus_amr::mg::SolveStats;
+use bolus_amr::mg::{BcKind, SolveStats};
 use bolus_amr::transfer::{average_down, CfStencil};
 use bolus_amr::{Centring, IBox, LevelData, PatchHierarchy};
 use std::sync::Arc;
@@ -60,13 +60,17 @@ fn faces(level: &std::sync::Arc<bolus_amr::PatchLevel>, ngrow: i64) -> [LevelDat
     [0, 1, 2].map(|d| LevelData::new(level, Centring::Face(d), ngrow))
 }
 
-impl HierarchyNavierStokes {
-    pub fn new(hier: PatchHierarchy, bc: FluidBc, params: FluidParams) -> Self {
-        let periodic = bc.periodic();
-        assert_eq!(
-            periodic, hier.levels[0].geom.periodic,
-            "periodicity mismatch"
-        );
+/// What depends on the box layout alone: the composite solver, the velocity's coarse-fine
+/// stencils and the update regions.
+struct Layout {
+    mg: CompositeMg,
+    phi: Vec<LevelData>,
+    cf_u: Vec<[CfStencil; 3]>,
+    regions: Vec<[Vec<IBox>; 3]>,
+}
+
+impl Layout {
+    fn new(hier: &PatchHierarchy, bc: &FluidBc, params: &FluidParams) -> Layout {
         let regions = hier
             .levels
             .iter()
@@ -75,13 +79,10 @@ impl HierarchyNavierStokes {
                     let c = Centring::Face(d);
                     let mut unknown = lev.domain(c);
                     let kinds = bc.velocity_kinds(d);
-                    if kinds[2 * d] == bolus_amr::mg::BcKind::Dirichlet {
+                    if kinds[2 * d] == BcKind::Dirichlet {
                         unknown.lo[d] += 1;
                     }
-                    if matches!(
-                        kinds[2 * d + 1],
-                        bolus_amr::mg::BcKind::Dirichlet | bolus_amr::mg::BcKind::Periodic
-                    ) {
+                    if matches!(kinds[2 * d + 1], BcKind::Dirichlet | BcKind::Periodic) {
                         unknown.hi[d] -= 1;
                     }
                     (0..lev.num_patches())
@@ -113,10 +114,28 @@ impl HierarchyNavierStokes {
                 })
             })
             .collect();
-        HierarchyNavierStokes {
+        Layout {
             mg,
             phi,
             cf_u,
+            regions,
+        }
+    }
+}
+
+impl HierarchyNavierStokes {
+    pub fn new(hier: PatchHierarchy, bc: FluidBc, params: FluidParams) -> Self {
+        assert_eq!(
+            bc.periodic(),
+            hier.levels[0].geom.periodic,
+            "periodicity mismatch"
+        );
+        let layout = Layout::new(&hier, &bc, &params);
+        HierarchyNavierStokes {
+            mg: layout.mg,
+            phi: layout.phi,
+            cf_u: layout.cf_u,
+            regions: layout.regions,
             u: hier.levels.iter().map(|l| faces(l, 2)).collect(),
             pi: hier
                 .levels
@@ -127,11 +146,28 @@ impl HierarchyNavierStokes {
             e_new: hier.levels.iter().map(|l| faces(l, 0)).collect(),
             time: 0.0,
             step: 0,
-            regions,
             hier,
             bc,
             params,
         }
+    }
+    /// Move the state onto `new` (same level 0): the velocity and the Adams–Bashforth history
+    /// by the divergence-preserving face interpolation, the pressure by the quadratic cell
+    /// interpolation, copied where the old levels overlap the new ones, then averaged down
+    /// (`bolus_amr::regrid`); the solver, stencils and regions are rebuilt for the new
+    /// layout. The velocity stays discretely divergence-free.
+    pub fn regrid(&mut self, new: PatchHierarchy) {
+        self.u = bolus_amr::regrid::regrid_faces(&self.u, &new, 2);
+        self.e_old = bolus_amr::regrid::regrid_faces(&self.e_old, &new, 0);
+        self.pi = bolus_amr::regrid::regrid_cells(&self.pi, &new, 1);
+        self.e_new = new.levels.iter().map(|l| faces(l, 0)).collect();
+        let layout = Layout::new(&new, &self.bc, &self.params);
+        self.mg = layout.mg;
+        self.phi = layout.phi;
+        self.cf_u = layout.cf_u;
+        self.regions = layout.regions;
+        self.hier = new;
+        self.fill_velocity_ghosts(self.time);
     }
     pub fn nu(&self) -> f64 {
         self.params.mu / self.params.rho

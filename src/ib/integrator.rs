@@ -314,7 +314,8 @@ impl IbIntegrator {
     }
 }
 
-fn axpy(x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
+/// `x + a v` per node.
+pub(crate) fn axpy(x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
     x.iter()
         .zip(v)
         .map(|(x, v)| std::array::from_fn(|d| x[d] + a * v[d]))

@@ -2,16 +2,20 @@
 //! §4.4, docs/ib.md "Level-aware IB").
 //!
 //! With `h_l[d]` the cell size of level `l` (coarsest 0) and `s_d` the node spacing
-//! ([`crate::ib::spacing`]), `ok(l, f)` means `h_l[d] >= f s_d` in every direction `d`
-//! (cells at least `f` node spacings wide). Since `h_l` shrinks with `l`, `ok` holds on
-//! `0..=L*(f)` for some `L*(f)`, or on no level.
+//! ([`crate::ib::spacing`]), `ok(l, f)` means `h_l[d] >= f s_d` in every direction `d` that
+//! some level up to `l` refines (cells at least `f` node spacings wide); a direction with
+//! `h_l[d] = h_0[d]` passes, since it is no finer than on level 0 (a 2x2x1 hierarchy over a
+//! tube whose axial node spacing is half the axial cell size). Since `h_l` shrinks with `l`,
+//! `ok` holds on `0..=L*(f)` for some `L*(f)`.
 //!
 //! 1. Raw level (hysteresis, relative to the previous assignment `P`; none: `L*(2)`):
 //!    - `!ok(P, 1.8)`: coarser, to `L*(2)` (level 0 if none);
 //!    - else `ok(P + 1, 2.2)`: finer, to `L*(2.2)`;
 //!    - else `P`.
-//! 2. Leak risk: raw level 0 and `!ok(0, 2)`. The node stays on 0 with the kernel scale
-//!    `sigma_d = max(1, 2 s_d / h_0[d])`; otherwise `sigma = 1`.
+//! 2. Leak risk: `h_0[d] < 2 s_d` in some direction (level 0 fails strictly, whatever the
+//!    raw level). The kernel scale is `sigma_d = max(1, 2 s_d / h_0[d])`, above 1 only in the
+//!    failing directions, which are level 0's or unrefined ones (a refined direction that
+//!    passes on level `L > 0` passes on 0); otherwise `sigma = 1`.
 //! 3. Uniformity along a layer: node `k` takes the coarsest raw level among the nodes `j` of
 //!    its group (`groups[j] == groups[k]`, `k` included) whose kernel support reaches it,
 //!    `|X_j,d - X_k,d| < w h_{L_j}[d] sigma_j,d` in every `d` (`w` the kernel's half-width,
@@ -61,9 +65,18 @@ fn ok(h: &[f64; 3], s: &[f64; 3], f: f64) -> bool {
     (0..3).all(|d| h[d] >= f * s[d])
 }
 
+/// `ok` on level `l` of `h`, where a direction that no level up to `l` refines (`h_l[d] =
+/// h_0[d]`) always passes: the criterion guards against cells finer than the node spacing,
+/// and such a direction is no finer than on level 0 (whose failure is the leak flag). A
+/// 2x2x1 hierarchy over a tube whose axial node spacing is at half the axial cell size is
+/// the case: without it no node could ever leave level 0.
+fn level_ok(h: &[[f64; 3]], l: usize, s: &[f64; 3], f: f64) -> bool {
+    (0..3).all(|d| h[l][d] >= f * s[d] || h[l][d] == h[0][d])
+}
+
 /// `L*(f)`: the finest level with `ok(l, f)`, or `None`.
 fn finest_ok(h: &[[f64; 3]], s: &[f64; 3], f: f64) -> Option<usize> {
-    (0..h.len()).rev().find(|&l| ok(&h[l], s, f))
+    (0..h.len()).rev().find(|&l| level_ok(h, l, s, f))
 }
 
 /// Steps 1 and 2 of the module docs for one node: `(raw level, leak)`.
@@ -72,13 +85,13 @@ pub fn raw_level(h: &[[f64; 3]], s: &[f64; 3], prev: Option<u8>, rule: &LevelRul
     let nominal = finest_ok(h, s, rule.nominal);
     let level = match prev.map(|p| (p as usize).min(h.len() - 1)) {
         None => nominal.unwrap_or(0),
-        Some(p) if !ok(&h[p], s, rule.coarser) => nominal.unwrap_or(0),
-        Some(p) if p + 1 < h.len() && ok(&h[p + 1], s, rule.finer) => {
+        Some(p) if !level_ok(h, p, s, rule.coarser) => nominal.unwrap_or(0),
+        Some(p) if p + 1 < h.len() && level_ok(h, p + 1, s, rule.finer) => {
             finest_ok(h, s, rule.finer).unwrap_or(p)
         }
         Some(p) => p,
     };
-    (level as u8, level == 0 && !ok(&h[0], s, rule.nominal))
+    (level as u8, !ok(&h[0], s, rule.nominal))
 }
 
 /// Where the nodes are, for the uniformity rule.

@@ -7,6 +7,7 @@
 //! volume factor), including near physical boundaries and across patch edges.
 
 pub mod boundary;
+pub mod hierarchy_integrator;
 pub mod integrator;
 pub mod interaction;
 pub mod interp;

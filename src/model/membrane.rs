@@ -60,6 +60,7 @@ pub fn tensioned_cylinder(
     };
     let mut springs = Vec::new();
     let mut triangles = Vec::new();
+    let mut quads = Vec::new();
     for j in 0..n_z {
         for i in 0..n_theta {
             let (p, q) = (node(i, j), node(i + 1, j));
@@ -76,6 +77,7 @@ pub fn tensioned_cylinder(
             let up1 = node(i + 1, (j + 1) % n_z);
             triangles.push([p, q, up1]);
             triangles.push([p, up1, up]);
+            quads.push([p, q, up1, up]);
         }
     }
     Membrane {
@@ -83,6 +85,7 @@ pub fn tensioned_cylinder(
             nodes,
             springs,
             period,
+            surface_cells: Some(quads),
             ..Structure::default()
         },
         triangles,

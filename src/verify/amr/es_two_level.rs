@@ -40,6 +40,11 @@ pub fn hierarchy(n: i64) -> PatchHierarchy {
 }
 
 pub fn run(n: i64) -> TwoLevelRun {
+    run_on(n, hierarchy(n))
+}
+
+/// [`run`] on any hierarchy over the base `n^3`.
+pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
     let es = EthierSteinman::default();
     let bc = FluidBc {
         sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
@@ -49,7 +54,6 @@ pub fn run(n: i64) -> TwoLevelRun {
         rho: 1.0,
         ..FluidParams::default()
     };
-    let hier = hierarchy(n);
     let hf = hier.finest().geom.dx;
     let sum: f64 = hf.iter().map(|h| 2.0 / (h * h)).sum();
     let steps = (T_END * es.nu * sum / VISCOUS_NUMBER).ceil() as usize;
@@ -81,5 +85,20 @@ pub fn run(n: i64) -> TwoLevelRun {
         steps,
         errors,
         max_rel_div,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The full-size pair, for `cargo test --release -- --ignored es_two_level_full`.
+    #[test]
+    #[ignore]
+    fn es_two_level_full() {
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        for n in [16, 32] {
+            let t = std::time::Instant::now();
+            let r = pool.install(|| super::run(n));
+            println!("{n}: {r:?} in {:?}", t.elapsed());
+        }
     }
 }

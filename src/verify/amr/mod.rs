@@ -1,11 +1,18 @@
 //! `bolus verify amr`: the adaptive-mesh checks of docs/amr.md, "Verification".
+pub mod adjoint;
 pub mod es_two_level;
+pub mod ring;
 
 use bolus_amr::composite::checks::{
     accuracy_check, cf_stencil_check, projection_check, rate_figures,
 };
 use bolus_amr::composite::layouts::projection_hierarchy;
 use serde_json::{json, Map};
+
+/// The ring bound: the two-level run's nodes talk to the fluid at the widths of either
+/// single-level run, so its spurious flow should not exceed the worse of the two by more than
+/// this factor (allowed for the coarse-fine interface the flow crosses).
+pub const RING_FACTOR: f64 = 2.0;
 
 fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
@@ -93,6 +100,37 @@ pub fn report(quick: bool) -> super::Report {
         );
     }
     text += &format!("  orders: u_linf {ou:.3} (>= 1.8), p_l2 {op:.3} (>= 1.8), p_linf {opi:.3}\n");
+
+    let a = adjoint::adjoint_figures();
+    put("adjoint_rel_err", a.adjoint_rel_err);
+    pass &= a.adjoint_rel_err <= 1e-12;
+    text += &format!(
+        "level-aware spreading/interpolation, 3 levels, nodes per transfer level {:?} (broadened {:?}):\n  \
+         adjoint_rel_err {:.2e} (<= 1e-12)\n",
+        a.per_level, a.broadened, a.adjoint_rel_err
+    );
+
+    let two = ring::run(16, 2);
+    let coarse = ring::run(16, 1);
+    let fine = ring::run(32, 1);
+    let reference = coarse.max_velocity.max(fine.max_velocity);
+    put("ring_spurious_velocity", two.max_velocity);
+    put("ring_uniform_coarse", coarse.max_velocity);
+    put("ring_uniform_fine", fine.max_velocity);
+    put("ring_bound", RING_FACTOR * reference);
+    pass &= two.max_velocity <= RING_FACTOR * reference;
+    text += &format!(
+        "tensioned ring at rest, {} steps: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
+         cells {:?}); one level h0 {:.3e}, h0/2 {:.3e}; bound {RING_FACTOR} x {:.3e} = {:.3e}\n",
+        ring::STEPS,
+        two.max_velocity,
+        two.per_level,
+        two.cells,
+        coarse.max_velocity,
+        fine.max_velocity,
+        reference,
+        RING_FACTOR * reference
+    );
 
     super::Report {
         name: "amr".into(),

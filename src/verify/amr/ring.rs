@@ -1,0 +1,134 @@
+//! The tensioned ring at rest (docs/amr.md, "Verification"): a z-periodic cylinder membrane
+//! whose node spacing varies around it (dense on one side, sparse on the other), so that its
+//! nodes interact on two levels. Its uniform tension is balanced by a pressure jump, so the
+//! exact flow is at rest; the discrete IB leaves a spurious flow whose size the one-level runs
+//! of the same ring calibrate.
+
+use crate::driver::amr::AmrRule;
+use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc};
+use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::{Kernel, LevelIb};
+use crate::model::membrane::tensioned_cylinder;
+use bolus_amr::regrid::HierarchyParams;
+use bolus_amr::{ClusterParams, Geometry, IntVect, PatchLevel};
+
+/// Steps of every ring run.
+pub const STEPS: usize = 200;
+/// Time step: `nu dt sum_d 2 / h_d^2 = 0.046` on the finest cells `(1/32, 1/32, 1/16)`.
+pub const DT: f64 = 1e-5;
+
+/// One run of the ring.
+#[derive(Clone, Debug)]
+pub struct RingRun {
+    /// Levels of the hierarchy (1: uniform).
+    pub levels: usize,
+    /// Cells per level.
+    pub cells: Vec<usize>,
+    /// Nodes per interaction level (0, 1).
+    pub per_level: [usize; 2],
+    /// `max |u|` over every level after [`STEPS`] steps (length/time).
+    pub max_velocity: f64,
+    /// `max |U_k|` of the nodes in the last step.
+    pub max_node_speed: f64,
+    /// Where `max |u|` is: level, component and face position.
+    pub max_at: (usize, usize, [f64; 3]),
+}
+
+/// The ring in `[0, 1]^2 x [0, 1/4]` (walls in x and y, periodic in z) on a base of
+/// `n x n x 4` cells, refined by 2x2x1 up to `max_levels` by the node-density rule: radius
+/// 1/4, 96 nodes around (spacing `1 + 0.6 cos(phi)` times the mean), 8 rings, tension 1,
+/// stiffness 1000; rho = mu = 1.
+pub fn run(n: i64, max_levels: usize) -> RingRun {
+    run_with(n, max_levels, false)
+}
+
+/// [`run`]; `coarse_kernels`: after the hierarchy is built from the rule, every node talks to
+/// the fluid at the level-0 kernel width (no kernel-width jump along the ring), to separate
+/// the hierarchy's own spurious flow from that of the jumps.
+pub fn run_with(n: i64, max_levels: usize, coarse_kernels: bool) -> RingRun {
+    let lz = 0.25;
+    let geom = Geometry::new([n, n, 4], [0.0; 3], [1.0, 1.0, lz], [false, false, true]);
+    let base = PatchLevel::chopped(geom.clone(), [n / 2, n / 2, 4], 2);
+    let m = tensioned_cylinder([0.5, 0.5], 0.25, 96, 8, lz, 0.6, 1000.0, 1.0);
+    let ratio = IntVect::new(2, 2, 1);
+    let mut geoms = vec![geom];
+    for _ in 1..max_levels {
+        let g = geoms.last().expect("base").refine(ratio);
+        geoms.push(g);
+    }
+    let rule = AmrRule {
+        params: HierarchyParams {
+            max_levels,
+            ratios: vec![ratio; max_levels.saturating_sub(1)],
+            cluster: ClusterParams::new(0.7, [4, 4, 4], [32, 32, 4]),
+            nesting_buffer: 1,
+            fixed_boxes: Vec::new(),
+        },
+        geoms,
+        kernel: Kernel::Ib4,
+        tag_nodes: true,
+        regrid_displacement: 0.5,
+    };
+    let s = m.structure;
+    let inter = rule.interaction(&s, &s.nodes, None);
+    let (hier, _) = rule.build(base, &s.nodes, &inter, rule.max_displacement(0.0));
+    let bc = FluidBc {
+        sides: std::array::from_fn(|i| {
+            if i >= 4 {
+                SideBc::Periodic
+            } else {
+                SideBc::Wall
+            }
+        }),
+    };
+    let params = FluidParams {
+        rho: 1.0,
+        mu: 1.0,
+        ..FluidParams::default()
+    };
+    let mut inter = inter;
+    if coarse_kernels {
+        let h0 = rule.geoms[0].dx;
+        inter.level.iter_mut().for_each(|l| *l = 0);
+        inter.width.iter_mut().for_each(|w| *w = h0);
+    }
+    let cells = hier.levels.iter().map(|l| l.num_cells()).collect();
+    let levels = hier.num_levels();
+    let fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
+    let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
+    let mut per_level = [0usize; 2];
+    for &l in &inter.level {
+        per_level[(l as usize).min(1)] += 1;
+    }
+    let mut it = HierarchyIbIntegrator::new(fluid, transfer, s, inter, None)
+        .expect("the ring's structure is valid");
+    let mut max_node_speed = 0.0;
+    for _ in 0..STEPS {
+        let st = it.step(DT).expect("the ring step");
+        max_node_speed = st.max_node_speed;
+    }
+    let (mut max_velocity, mut max_at) = (0.0, (0, 0, [0.0; 3]));
+    for (l, u) in it.fluid.u.iter().enumerate() {
+        for (d, c) in u.iter().enumerate() {
+            let g = &c.level.geom;
+            for p in 0..c.num_patches() {
+                for q in c.owned_points(p) {
+                    let v = c.patch(p).get(q[0], q[1], q[2]).abs();
+                    if v > max_velocity {
+                        max_velocity = v;
+                        max_at = (l, d, g.position(q, bolus_amr::Centring::Face(d)));
+                    }
+                }
+            }
+        }
+    }
+    RingRun {
+        levels,
+        cells,
+        per_level,
+        max_velocity,
+        max_node_speed,
+        max_at,
+    }
+}
