@@ -4,24 +4,11 @@
 
 use bolus::analytic::ethier_steinman::EthierSteinman;
 use bolus::fluid::hierarchy::HierarchyNavierStokes;
-use bolus::fluid::{FluidBc, FluidParams, SideBc};
 use bolus::verify::amr::es_two_level;
 use bolus_amr::{IBox, IntVect, PatchHierarchy, PatchLevel};
-use std::sync::Arc;
 
 fn es_fluid(n: i64) -> (HierarchyNavierStokes, EthierSteinman) {
-    let es = EthierSteinman::default();
-    let bc = FluidBc {
-        sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
-    };
-    let params = FluidParams {
-        mu: es.nu,
-        rho: 1.0,
-        ..FluidParams::default()
-    };
-    let mut ns = HierarchyNavierStokes::new(es_two_level::hierarchy(n), bc, params);
-    ns.set_velocity(&es, 0.0);
-    (ns, es)
+    es_two_level::fluid(es_two_level::hierarchy(n))
 }
 
 #[test]

@@ -428,3 +428,24 @@ pub fn fill_velocity_boundary(
         });
     }
 }
+
+/// Every owned face of `u` set to the average of `prof`'s normal component over the face at
+/// time `t`: the flux per area, so a divergence-free profile is discretely divergence-free.
+pub fn set_face_averages(u: &mut [LevelData; 3], prof: &dyn VelocityProfile, t: f64) {
+    let g = u[0].level.geom.clone();
+    for (d, ud) in u.iter_mut().enumerate() {
+        let c = Centring::Face(d);
+        ud.par_for_each(|_, owned, a| {
+            for p in owned.iter().flat_map(IBox::iter) {
+                let x = g.position(p, c);
+                let (mut lo, mut hi) = (x, x);
+                for e in (0..3).filter(|&e| e != d) {
+                    lo[e] -= 0.5 * g.dx[e];
+                    hi[e] += 0.5 * g.dx[e];
+                }
+                let n = a.at(p);
+                a.data_mut()[n] = prof.face_average(d, lo, hi, t);
+            }
+        });
+    }
+}

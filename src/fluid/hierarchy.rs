@@ -2,7 +2,9 @@
 //! (`docs/amr.md`, "Time step on the hierarchy").
 
 use super::advection::convection;
-use super::bc::{fill_velocity_boundary, set_normal_planes, FluidBc, VelocityProfile};
+use super::bc::{
+    fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, VelocityProfile,
+};
 use super::mac::add_gradient;
 use super::navier_stokes::FluidParams;
 use super::viscous::add_laplacian;
@@ -178,22 +180,7 @@ impl HierarchyNavierStokes {
     /// Face averages of `prof` at `t` on every level, then averaged down.
     pub fn set_velocity(&mut self, prof: &dyn VelocityProfile, t: f64) {
         for u in &mut self.u {
-            let g = u[0].level.geom.clone();
-            for (d, ud) in u.iter_mut().enumerate() {
-                let c = Centring::Face(d);
-                ud.par_for_each(|_, owned, a| {
-                    for p in owned.iter().flat_map(IBox::iter) {
-                        let x = g.position(p, c);
-                        let (mut lo, mut hi) = (x, x);
-                        for e in (0..3).filter(|&e| e != d) {
-                            lo[e] -= 0.5 * g.dx[e];
-                            hi[e] += 0.5 * g.dx[e];
-                        }
-                        let n = a.at(p);
-                        a.data_mut()[n] = prof.face_average(d, lo, hi, t);
-                    }
-                });
-            }
+            set_face_averages(u, prof, t);
         }
         self.time = t;
         self.average_down_all();

@@ -2,7 +2,8 @@
 
 use super::advection::convection;
 use super::bc::{
-    fill_velocity_boundary, set_normal_planes, FluidBc, PressureGhosts, SideBc, VelocityProfile,
+    fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, PressureGhosts, SideBc,
+    VelocityProfile,
 };
 use super::mac::{add_gradient, divergence};
 use bolus_amr::ghost::Side;
@@ -146,22 +147,7 @@ impl NavierStokes {
     /// Set the velocity to face averages of `prof` at `t` (normal components: the flux per
     /// area through each face, so a divergence-free profile is discretely divergence-free).
     pub fn set_velocity(&mut self, prof: &dyn VelocityProfile, t: f64) {
-        let g = self.level.geom.clone();
-        for d in 0..3 {
-            let c = Centring::Face(d);
-            self.u[d].par_for_each(|_, owned, a| {
-                for p in owned.iter().flat_map(IBox::iter) {
-                    let x = g.position(p, c);
-                    let (mut lo, mut hi) = (x, x);
-                    for e in (0..3).filter(|&e| e != d) {
-                        lo[e] -= 0.5 * g.dx[e];
-                        hi[e] += 0.5 * g.dx[e];
-                    }
-                    let n = a.at(p);
-                    a.data_mut()[n] = prof.face_average(d, lo, hi, t);
-                }
-            });
-        }
+        set_face_averages(&mut self.u, prof, t);
         self.time = t;
         self.fill_velocity_ghosts(t, false);
     }

@@ -57,21 +57,6 @@ pub struct LevelIb {
     finer: Vec<Option<TagSet>>,
 }
 
-/// Periodic shifts `{-n, 0, n}` per periodic direction of `g` (index units), zero first.
-fn shifts(g: &Geometry) -> Vec<IntVect> {
-    let mut s = vec![IntVect::ZERO];
-    for d in 0..3 {
-        if g.periodic[d] {
-            let n = g.domain.len(d);
-            for v in s.clone() {
-                s.push(v.with(d, v[d] - n));
-                s.push(v.with(d, v[d] + n));
-            }
-        }
-    }
-    s
-}
-
 /// Cell `c` moved into the domain through periodic directions; `None` beyond a non-periodic
 /// side.
 fn wrap_cell(g: &Geometry, mut c: IntVect) -> Option<IntVect> {
@@ -359,7 +344,7 @@ impl LevelIb {
         let r = self.hierarchy.ratios[m];
         let (cl, fl) = (self.level(m), self.level(m + 1));
         let cgeom = &cl.geom;
-        let sh = shifts(cgeom);
+        let sh = cgeom.periodic_shifts();
         let coarsened: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r)).collect();
         for d in 0..3 {
             let c = Centring::Face(d);

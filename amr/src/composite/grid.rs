@@ -210,15 +210,7 @@ pub(crate) fn mask_patch(a: &mut FArray, m: &FArray, f: impl Fn(f64, f64) -> f64
 pub fn copy_grown(dst: &mut LevelData, src: &LevelData) {
     let sl = src.level.clone();
     let g = &sl.geom;
-    let mut shifts = vec![IntVect::ZERO];
-    for d in 0..3 {
-        if g.periodic[d] {
-            for s in shifts.clone() {
-                shifts.push(s.with(d, s[d] - g.period(d)));
-                shifts.push(s.with(d, s[d] + g.period(d)));
-            }
-        }
-    }
+    let shifts = g.periodic_shifts();
     let c = dst.centring;
     dst.arrays_mut().par_iter_mut().for_each(|a| {
         let gb = *a.gbox();

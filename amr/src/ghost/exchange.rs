@@ -22,17 +22,7 @@ pub struct ExchangePlan {
 impl ExchangePlan {
     pub fn build(level: &PatchLevel, c: Centring, ngrow: i64) -> Self {
         let g = &level.geom;
-        let mut shifts = vec![IntVect::ZERO];
-        for d in 0..3 {
-            if g.periodic[d] {
-                let n = g.period(d);
-                let cur = shifts.clone();
-                for s in cur {
-                    shifts.push(s.with(d, s[d] - n));
-                    shifts.push(s.with(d, s[d] + n));
-                }
-            }
-        }
+        let shifts = g.periodic_shifts();
         let owned = level.ownership(c);
         let copies = (0..level.num_patches())
             .map(|p| {

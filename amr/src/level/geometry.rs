@@ -60,6 +60,21 @@ impl Geometry {
             periodic: self.periodic,
         }
     }
+    /// The periodic image shifts (index units): `{-n_d, 0, n_d}` in every periodic direction
+    /// `d` combined, the zero shift first, then in the order `x`, `y`, `z`.
+    pub fn periodic_shifts(&self) -> Vec<IntVect> {
+        let mut s = vec![IntVect::ZERO];
+        for d in 0..3 {
+            if self.periodic[d] {
+                let n = self.period(d);
+                for v in s.clone() {
+                    s.push(v.with(d, v[d] - n));
+                    s.push(v.with(d, v[d] + n));
+                }
+            }
+        }
+        s
+    }
     /// Period of the domain in index units of the given centring (cells and nodes alike).
     pub fn period(&self, d: usize) -> i64 {
         self.domain.len(d)

@@ -1,7 +1,7 @@
 //! A level: disjoint patches covering part (level 0: all) of a geometry.
 
 use super::geometry::Geometry;
-use crate::geom::{chop, difference_list, Centring, IBox, IntVect};
+use crate::geom::{chop, difference_list, Centring, IBox};
 use crate::ghost::ExchangePlan;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -94,17 +94,7 @@ impl PatchLevel {
         if c == Centring::Cell {
             return interior.into_iter().map(|o| vec![o]).collect();
         }
-        let mut shifts = vec![IntVect::ZERO];
-        for d in 0..3 {
-            if self.geom.periodic[d] {
-                let len = self.geom.period(d);
-                for s in shifts.clone() {
-                    shifts.push(s.with(d, s[d] - len));
-                    shifts.push(s.with(d, s[d] + len));
-                }
-            }
-        }
-        let shifts = &shifts;
+        let shifts = &self.geom.periodic_shifts();
         let images = move |bx: &IBox| {
             let bx = *bx;
             shifts.iter().map(move |s| bx.shift(*s))

@@ -1,22 +1,7 @@
 //! Reading a level's data on any box, through periodic images.
 
 use crate::data::{FArray, LevelData};
-use crate::geom::{IBox, IntVect};
-
-/// Periodic shifts `{-n, 0, n}` per periodic direction (zero elsewhere).
-fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
-    let mut s = vec![IntVect::ZERO];
-    for d in 0..3 {
-        if periodic[d] {
-            let cur = s.clone();
-            for v in cur {
-                s.push(v.with(d, v[d] - n[d]));
-                s.push(v.with(d, v[d] + n[d]));
-            }
-        }
-    }
-    s
-}
+use crate::geom::IBox;
 
 /// Copies into `dst` (no ghosts needed) every point of `dst`'s box that `src` holds in a
 /// patch's valid region or, in a periodic direction, in the image of one; a point held by
@@ -25,7 +10,7 @@ pub(crate) fn copy_valid(dst: &mut FArray, src: &LevelData) {
     assert_eq!(dst.valid().centring, src.centring, "copy between centrings");
     let level = &src.level;
     let region = *dst.gbox();
-    let sh = shifts(level.geom.periodic, level.geom.domain.size());
+    let sh = level.geom.periodic_shifts();
     for &s in &sh {
         for p in 0..src.num_patches() {
             let r = level.valid(p, src.centring).shift(s).intersect(&region);

@@ -5,20 +5,6 @@ use crate::data::{FArray, LevelData};
 use crate::geom::{Centring, IBox, IntVect};
 use rayon::prelude::*;
 
-/// Periodic shifts `{-n, 0, n}` (coarse index units) per periodic direction, zero first.
-fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
-    let mut s = vec![IntVect::ZERO];
-    for d in 0..3 {
-        if periodic[d] {
-            for v in s.clone() {
-                s.push(v.with(d, v[d] - n[d]));
-                s.push(v.with(d, v[d] + n[d]));
-            }
-        }
-    }
-    s
-}
-
 /// Overwrite every coarse point under `fine`'s patches with the average of its fine children.
 ///
 /// With ratio `r` and centring `c`, the coarse point `I` is the mean of the fine points
@@ -37,7 +23,7 @@ pub fn average_down(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
     assert_eq!(c, coarse.centring, "average_down: centrings differ");
     let cgeom = &coarse.level.geom;
     debug_assert_eq!(fine.level.geom.domain, cgeom.domain.refine(ratio));
-    let sh = shifts(cgeom.periodic, cgeom.domain.size());
+    let sh = cgeom.periodic_shifts();
     let regions: Vec<(IBox, IntVect, usize)> = fine
         .level
         .boxes()

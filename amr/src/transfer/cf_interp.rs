@@ -23,21 +23,6 @@ pub(super) fn coarse_coord(i: i64, r: i64, node: bool) -> f64 {
     }
 }
 
-/// Periodic shifts `{-n, 0, n}` per periodic direction, the zero shift first.
-pub(super) fn shifts(periodic: [bool; 3], n: IntVect) -> Vec<IntVect> {
-    let mut s = vec![IntVect::ZERO];
-    for d in 0..3 {
-        if periodic[d] {
-            let cur = s.clone();
-            for v in cur {
-                s.push(v.with(d, v[d] - n[d]));
-                s.push(v.with(d, v[d] + n[d]));
-            }
-        }
-    }
-    s
-}
-
 /// Weight `(1 + |x|^2)^-2` of a sample at offset `x` (coarse index units) from the ghost point.
 #[inline]
 pub(super) fn weight(x: [f64; 3]) -> f64 {
@@ -91,9 +76,8 @@ pub fn interpolate_cf_ghosts(fine: &mut LevelData, coarse: &LevelData, ratio: In
         "fine level not properly nested (one coarse cell) in the coarse level"
     );
     let g = fine.ngrow();
-    let periodic = fl.geom.periodic;
-    let fine_shifts = shifts(periodic, fl.geom.domain.size());
-    let coarse_shifts = shifts(periodic, cl.geom.domain.size());
+    let fine_shifts = fl.geom.periodic_shifts();
+    let coarse_shifts = cl.geom.periodic_shifts();
     let fdom = fl.domain(c);
     let fine_boxes = fl.boxes();
     let coarse_arrays = coarse.arrays();
@@ -325,6 +309,5 @@ mod tests {
         assert_eq!(coarse_coord(0, 2, false), -0.25);
         assert_eq!(coarse_coord(3, 4, false), 0.375);
         assert_eq!(coarse_coord(6, 4, true), 1.5);
-        assert_eq!(shifts([true, false, false], IntVect::new(8, 4, 4)).len(), 3);
     }
 }

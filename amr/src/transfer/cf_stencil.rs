@@ -1,7 +1,7 @@
 //! The coarse-fine ghost interpolation of [`super::interpolate_cf_ghosts`] as a cached linear
 //! stencil (`docs/amr.md`, "Composite-grid operators and solver").
 
-use super::cf_interp::{coarse_coord, orphan_copies, shifts, weight, COARSE_HALF};
+use super::cf_interp::{coarse_coord, orphan_copies, weight, COARSE_HALF};
 use super::quad_fit::{basis, QuadFit};
 use crate::data::{FArray, LevelData};
 use crate::geom::{Centring, IBox, IntVect};
@@ -69,8 +69,8 @@ impl CfStencil {
         c: Centring,
     ) -> Self {
         debug_assert_eq!(coarse.geom.domain.refine(ratio), fine.geom.domain);
-        let fine_shifts = shifts(fine.geom.periodic, fine.geom.domain.size());
-        let coarse_shifts = shifts(coarse.geom.periodic, coarse.geom.domain.size());
+        let fine_shifts = fine.geom.periodic_shifts();
+        let coarse_shifts = coarse.geom.periodic_shifts();
         let patches = (0..fine.num_patches())
             .into_par_iter()
             .map(|p| {

@@ -43,8 +43,9 @@ pub fn run(n: i64) -> TwoLevelRun {
     run_on(n, hierarchy(n))
 }
 
-/// [`run`] on any hierarchy over the base `n^3`.
-pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
+/// The Ethier–Steinman fluid on `hier` (every side prescribed from the exact solution,
+/// `nu = 1`), at its exact face averages at t = 0.
+pub fn fluid(hier: PatchHierarchy) -> (HierarchyNavierStokes, EthierSteinman) {
     let es = EthierSteinman::default();
     let bc = FluidBc {
         sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
@@ -54,12 +55,18 @@ pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
         rho: 1.0,
         ..FluidParams::default()
     };
+    let mut ns = HierarchyNavierStokes::new(hier, bc, params);
+    ns.set_velocity(&es, 0.0);
+    (ns, es)
+}
+
+/// [`run`] on any hierarchy over the base `n^3`.
+pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
     let hf = hier.finest().geom.dx;
+    let (mut ns, es) = fluid(hier);
     let sum: f64 = hf.iter().map(|h| 2.0 / (h * h)).sum();
     let steps = (T_END * es.nu * sum / VISCOUS_NUMBER).ceil() as usize;
     let dt = T_END / steps as f64;
-    let mut ns = HierarchyNavierStokes::new(hier, bc, params);
-    ns.set_velocity(&es, 0.0);
     let mut max_rel_div: f64 = 0.0;
     for _ in 0..steps {
         let st = ns.step(dt, None);
