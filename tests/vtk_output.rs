@@ -160,3 +160,280 @@ fn python_vtk_reads_two_level_example() {
     assert!(out.status.success(), "read_vtk.py failed");
     assert!(stdout.contains("levels=2 blocks=[2, 1] cells=[64, 64] blanked=8 visible=120"));
 }
+
+// ---- A three-level Navier–Stokes hierarchy through `hierarchy_outputs` ----
+
+use bolus::amr::{PatchHierarchy, TagSet};
+use bolus::fluid::hierarchy::HierarchyNavierStokes;
+use bolus::fluid::{FluidBc, FluidParams};
+use bolus::io::vtk::{hierarchy_outputs, FLUID_VELOCITY, KINEMATIC_PRESSURE, TAGS};
+use vtkio::model::IOBuffer;
+
+/// The linear pressure-like field of the three-level test.
+fn lin_p(x: [f64; 3]) -> f64 {
+    1.0 + 2.0 * x[0] - 3.0 * x[1] + 5.0 * x[2]
+}
+
+/// Coarse levels start off by this much, so only cells `average_down` rewrote lose it.
+const STALE: f64 = 1000.0;
+
+/// Base `[0,1] x [0,1] x [0,1]` with 8x8x4 cells (`dz = 2 dx`) in two patches; level 1 over
+/// coarse cells `[2,5]^2 x [0,3]`, level 2 over coarse cells `[3,4]^2 x [1,2]`, ratios `r`.
+fn three_level_ns(r: [IntVect; 2]) -> HierarchyNavierStokes {
+    let g0 = Geometry::new([8, 8, 4], [0.0; 3], [1.0; 3], [false; 3]);
+    let l0 = PatchLevel::new(
+        g0.clone(),
+        vec![
+            IBox::new(IntVect::new(0, 0, 0), IntVect::new(3, 7, 3)),
+            IBox::new(IntVect::new(4, 0, 0), IntVect::new(7, 7, 3)),
+        ],
+    );
+    let g1 = g0.refine(r[0]);
+    let c1 = IBox::new(IntVect::new(2, 2, 0), IntVect::new(5, 5, 3));
+    let l1 = PatchLevel::new(g1.clone(), vec![c1.refine(r[0])]);
+    let c2 = IBox::new(IntVect::new(3, 3, 1), IntVect::new(4, 4, 2));
+    let l2 = PatchLevel::new(g1.refine(r[1]), vec![c2.refine(r[0]).refine(r[1])]);
+    let hier = PatchHierarchy {
+        levels: vec![l0, l1, l2],
+        ratios: r.to_vec(),
+    };
+    let mut ns = HierarchyNavierStokes::new(hier, FluidBc::all_walls(), FluidParams::default());
+    let n = ns.num_levels();
+    for l in 0..n {
+        let lev = ns.hier.levels[l].clone();
+        let stale = if l + 1 < n { STALE } else { 0.0 };
+        ns.pi[l] = field(&lev, Centring::Cell, |x| lin_p(x) + stale);
+        for d in 0..3 {
+            ns.u[l][d] = field(&lev, Centring::Face(d), move |x| {
+                (d + 1) as f64 * x[d] + 0.5 * x[(d + 1) % 3] + stale
+            });
+        }
+    }
+    ns.average_down_all();
+    ns
+}
+
+struct Vti {
+    extent: [std::ops::RangeInclusive<i32>; 3],
+    text: String,
+    cell: Vec<(String, IOBuffer)>,
+}
+
+fn read_patch(path: &Path) -> Vti {
+    let text = std::fs::read_to_string(path).unwrap();
+    let vtk = Vtk::import(path).unwrap();
+    let DataSet::ImageData { extent, pieces, .. } = vtk.data else {
+        panic!("not ImageData")
+    };
+    let piece = pieces
+        .into_iter()
+        .next()
+        .unwrap()
+        .into_loaded_piece_data(None)
+        .unwrap();
+    let cell = piece
+        .data
+        .cell
+        .into_iter()
+        .map(|a| match a {
+            Attribute::DataArray(d) => (d.name, d.data),
+            Attribute::Field { .. } => panic!("field attribute"),
+        })
+        .collect();
+    Vti {
+        extent: extent.into_ranges(),
+        text,
+        cell,
+    }
+}
+
+impl Vti {
+    fn get(&self, name: &str) -> &IOBuffer {
+        &self
+            .cell
+            .iter()
+            .find(|a| a.0 == name)
+            .unwrap_or_else(|| panic!("no array {name}"))
+            .1
+    }
+    /// The value of the attribute `name` of the `<ImageData>` tag.
+    fn image_attr(&self, name: &str) -> Vec<f64> {
+        let tag = &self.text[self.text.find("<ImageData ").unwrap()..];
+        let tag = &tag[..tag.find('>').unwrap()];
+        let key = format!(" {name}=\"");
+        let v = &tag[tag.find(&key).unwrap() + key.len()..];
+        v[..v.find('"').unwrap()]
+            .split(' ')
+            .map(|x| x.parse().unwrap())
+            .collect()
+    }
+}
+
+/// `attr="..."` values of every `<tag ...>` start tag of `text`, in order.
+fn attr_values(text: &str, tag: &str, attr: &str) -> Vec<String> {
+    text.split(&format!("<{tag} "))
+        .skip(1)
+        .map(|el| {
+            let el = &el[..el.find('>').unwrap()];
+            let key = format!("{attr}=\"");
+            let v = &el[el.find(&key).unwrap() + key.len()..];
+            v[..v.find('"').unwrap()].to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
+    let cases = [
+        ("r2", [IntVect::splat(2), IntVect::splat(2)]),
+        ("r4", [IntVect::splat(4), IntVect::splat(2)]),
+        ("r221", [IntVect::new(2, 2, 1), IntVect::new(2, 2, 1)]),
+    ];
+    for (tag, r) in cases {
+        let dir = fresh_dir(&format!("vtk-three-{tag}"));
+        let ns = three_level_ns(r);
+        // Level 0: tags on the cells level 1 covers, plus one more; level 1: one cell.
+        let g = |l: usize| ns.hier.levels[l].geom.domain;
+        let c1 = IBox::new(IntVect::new(2, 2, 0), IntVect::new(5, 5, 3));
+        let mut t0 = TagSet::new(g(0));
+        t0.set_box(&c1);
+        t0.set(IntVect::new(7, 0, 0));
+        let lo1 = ns.hier.levels[1].boxes()[0].lo;
+        let t1 = TagSet::from_points(g(1), [lo1]);
+        let outs = hierarchy_outputs(&ns, &[Some(&t0), Some(&t1)]).unwrap();
+        write_step(&dir, "h", 4, &outs).unwrap();
+
+        let vthb = std::fs::read_to_string(dir.join("h_000004.vthb")).unwrap();
+        let spacing = attr_values(&vthb, "Block", "spacing");
+        let boxes = attr_values(&vthb, "DataSet", "amr_box");
+        let files = attr_values(&vthb, "DataSet", "file");
+        assert_eq!(spacing.len(), 3, "{tag}");
+        assert_eq!(boxes.len(), 4, "{tag}");
+        let base = [0.125, 0.125, 0.25];
+        let mut block = 0;
+        let mut total = [1i64; 3];
+        let mut levels: Vec<Vec<Vti>> = Vec::new();
+        for l in 0..3 {
+            if l > 0 {
+                total = [0, 1, 2].map(|d| total[d] * r[l - 1][d]);
+            }
+            let want: Vec<f64> = (0..3).map(|d| base[d] / total[d] as f64).collect();
+            let got: Vec<f64> = spacing[l].split(' ').map(|v| v.parse().unwrap()).collect();
+            for d in 0..3 {
+                assert!((got[d] - want[d]).abs() < 1e-15, "{tag} level {l}: {got:?}");
+            }
+            let mut patches = Vec::new();
+            for (p, b) in ns.hier.levels[l].boxes().iter().enumerate() {
+                let amr_box = format!(
+                    "{} {} {} {} {} {}",
+                    b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2]
+                );
+                assert_eq!(boxes[block], amr_box, "{tag} level {l} patch {p}");
+                assert_eq!(files[block], format!("h_000004/L{l}/b{p}.vti"));
+                block += 1;
+                let vti = read_patch(&dir.join(format!("h_000004/L{l}/b{p}.vti")));
+                assert_eq!(
+                    vti.extent,
+                    [0, 1, 2].map(|d| b.lo[d] as i32..=(b.hi[d] + 1) as i32),
+                    "{tag} level {l}"
+                );
+                let sp = vti.image_attr("Spacing");
+                for d in 0..3 {
+                    assert!((sp[d] - want[d]).abs() < 1e-15, "{tag} level {l}: {sp:?}");
+                }
+                assert_eq!(vti.image_attr("Origin"), [0.0; 3]);
+                let n = b.num_pts();
+                assert_eq!(vti.get(LEVEL), &IOBuffer::I32(vec![l as i32; n]));
+                let names: Vec<&str> = vti.cell.iter().map(|a| a.0.as_str()).collect();
+                let mut want_names = vec![KINEMATIC_PRESSURE, FLUID_VELOCITY, PATCH_ID, LEVEL];
+                if l < 2 {
+                    want_names.push(TAGS);
+                }
+                assert_eq!(names, want_names, "{tag} level {l}");
+                patches.push(vti);
+            }
+            levels.push(patches);
+        }
+        // Tags: level 0 patch 0 holds coarse cells (2..=3, 2..=5, 0..=3) of c1 (32 cells)
+        // and patch 1 the other 32 plus (7, 0, 0); level 1 exactly one cell, its first.
+        let ones = |b: &IOBuffer| {
+            b.cast_into::<u8>()
+                .unwrap()
+                .iter()
+                .filter(|&&v| v == 1)
+                .count()
+        };
+        assert_eq!(ones(levels[0][0].get(TAGS)), 32, "{tag}");
+        assert_eq!(ones(levels[0][1].get(TAGS)), 33, "{tag}");
+        let t = levels[1][0].get(TAGS).cast_into::<u8>().unwrap();
+        assert_eq!((t[0], ones(levels[1][0].get(TAGS))), (1, 1), "{tag}");
+
+        // Covered coarse cells hold the mean of their children (read from the finer file)
+        // and, the field being linear, its value at the coarse centre; the others kept the
+        // stale offset.
+        for l in 0..2 {
+            let coarse = &ns.hier.levels[l];
+            let fine = &ns.hier.levels[l + 1];
+            let fbox = fine.boxes()[0];
+            let fp: Vec<f64> = levels[l + 1][0]
+                .get(KINEMATIC_PRESSURE)
+                .cast_into()
+                .unwrap();
+            let fidx = |q: IntVect| {
+                let s = fbox.size();
+                ((q[0] - fbox.lo[0]) + s[0] * ((q[1] - fbox.lo[1]) + s[1] * (q[2] - fbox.lo[2])))
+                    as usize
+            };
+            let covered = fbox.coarsen(r[l]);
+            let (mut n_cov, mut n_free, mut n_exact) = (0, 0, 0);
+            for (p, b) in coarse.boxes().iter().enumerate() {
+                let cp: Vec<f64> = levels[l][p].get(KINEMATIC_PRESSURE).cast_into().unwrap();
+                for (k, q) in b.iter().enumerate() {
+                    let exact = lin_p(coarse.geom.position(q, Centring::Cell));
+                    if covered.contains(q) {
+                        let kids = IBox::new(q, q).refine(r[l]);
+                        let mean =
+                            kids.iter().map(|c| fp[fidx(c)]).sum::<f64>() / kids.num_pts() as f64;
+                        assert!((cp[k] - mean).abs() < 1e-12, "{tag} L{l} {q:?}");
+                        // Children all exact (level 2, or level 1 under level 2): so is the
+                        // mean, the field being linear.
+                        let fresh = kids.iter().all(|c| {
+                            (fp[fidx(c)] - lin_p(fine.geom.position(c, Centring::Cell))).abs()
+                                < 1e-9
+                        });
+                        if fresh {
+                            assert!((cp[k] - exact).abs() < 1e-12, "{tag} L{l} {q:?}");
+                            n_exact += 1;
+                        }
+                        n_cov += 1;
+                    } else {
+                        assert!((cp[k] - exact - STALE).abs() < 1e-9, "{tag} L{l} {q:?}");
+                        n_free += 1;
+                    }
+                }
+            }
+            assert_eq!(n_cov, covered.num_pts(), "{tag} L{l}");
+            // Level 1 is wholly covered by exact level 2 cells; on level 0, exactly the 8
+            // cells under level 2 (coarse [3,4]^2 x [1,2]) have only exact grandchildren.
+            assert_eq!(n_exact, if l == 1 { n_cov } else { 8 }, "{tag} L{l}");
+            assert_eq!(n_cov + n_free, coarse.num_cells());
+        }
+        // The velocity is the face mean: on the finest level, component 0 of the first cell
+        // is 1 * x_centre + 0.5 * y_centre exactly (linear in x, constant across the cell).
+        let f = &ns.hier.levels[2];
+        let q = f.boxes()[0].lo;
+        let x = f.geom.position(q, Centring::Cell);
+        let u: Vec<f64> = levels[2][0].get(FLUID_VELOCITY).cast_into().unwrap();
+        assert!(
+            (u[0] - (x[0] + 0.5 * x[1])).abs() < 1e-13,
+            "{tag}: {}",
+            u[0]
+        );
+        assert!(
+            (u[2] - (3.0 * x[2] + 0.5 * x[0])).abs() < 1e-13,
+            "{tag}: {}",
+            u[2]
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

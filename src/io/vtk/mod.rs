@@ -17,19 +17,24 @@
 //! written with [`write_atomic`](crate::io::atomic::write_atomic): a reader never sees a
 //! half-written file. See `docs/output.md` for the layout and how to open it in ParaView.
 
+mod hierarchy;
 mod pvd;
 mod vthb;
 mod vti;
 mod vtp;
 
+pub use hierarchy::{hierarchy_outputs, FLUID_VELOCITY, KINEMATIC_PRESSURE};
 pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
-pub use vti::{patch_vti, LEVEL, PATCH_ID};
-pub use vtp::{structure_vtp, StructureFrame, FAMILY, FORCE, LAYER, STRAIN, TENSION, VELOCITY};
+pub use vti::{patch_vti, LEVEL, PATCH_ID, TAGS};
+pub use vtp::{
+    structure_vtp, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER, LEAK_RISK, STRAIN,
+    TENSION, TRANSFER_LEVEL, VELOCITY,
+};
 
 use crate::io::atomic::write_atomic;
 use anyhow::{bail, ensure, Context, Result};
-use bolus_amr::{Centring, LevelData, PatchLevel};
+use bolus_amr::{Centring, LevelData, PatchLevel, TagSet};
 use rayon::prelude::*;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -55,6 +60,10 @@ pub struct LevelOutput<'a> {
     pub level: &'a PatchLevel,
     pub scalars: Vec<CellField<'a>>,
     pub vectors: Vec<FaceVectorField<'a>>,
+    /// Refinement tags of this level (cells of this level's index space; the tag set's domain
+    /// must lie in the level's domain), written as the UInt8 cell array [`TAGS`]: 1 on a
+    /// tagged cell, 0 elsewhere (also where the patch leaves the tag set's domain).
+    pub tags: Option<&'a TagSet>,
 }
 
 impl<'a> LevelOutput<'a> {
@@ -64,6 +73,7 @@ impl<'a> LevelOutput<'a> {
             level,
             scalars: Vec::new(),
             vectors: Vec::new(),
+            tags: None,
         }
     }
     pub fn scalar(mut self, name: &'a str, data: &'a LevelData) -> Self {
@@ -72,6 +82,11 @@ impl<'a> LevelOutput<'a> {
     }
     pub fn vector(mut self, name: &'a str, comps: [&'a LevelData; 3]) -> Self {
         self.vectors.push(FaceVectorField { name, comps });
+        self
+    }
+    /// Write `tags` (this level's refinement tags) as the [`TAGS`] cell array.
+    pub fn tags(mut self, tags: &'a TagSet) -> Self {
+        self.tags = Some(tags);
         self
     }
 }
@@ -216,7 +231,15 @@ fn same_layout(data: &LevelData, level: &PatchLevel) -> bool {
 }
 
 fn check_level<'a>(out: &LevelOutput<'a>) -> Result<()> {
-    let mut names = HashSet::from([PATCH_ID, LEVEL]);
+    if let Some(t) = out.tags {
+        let dom = out.level.geom.domain;
+        ensure!(
+            dom.contains_box(&t.domain()),
+            "tag set domain {:?} leaves the level domain {dom:?}",
+            t.domain()
+        );
+    }
+    let mut names = HashSet::from([PATCH_ID, LEVEL, TAGS]);
     let mut check_name = |n: &'a str| {
         ensure!(!n.is_empty(), "empty field name");
         ensure!(names.insert(n), "field name {n:?} used twice or reserved");

@@ -356,6 +356,9 @@ fn invalid_inputs_are_rejected_with_context() {
             .contains("expected Face(0)")
     );
     assert!(err(&[LevelOutput::new(&lv).scalar("c", &c_other)]).contains("another level layout"));
+    assert!(err(&[LevelOutput::new(&lv).scalar(TAGS, &c)]).contains("reserved"));
+    let wide = bolus_amr::TagSet::new(IBox::from_size([9, 8, 4]));
+    assert!(err(&[LevelOutput::new(&lv).tags(&wide)]).contains("leaves the level domain"));
     // An identical layout built separately is accepted.
     write_step(&t.0, "ok", 0, &[LevelOutput::new(&other).scalar("c", &c)]).unwrap();
 

@@ -12,6 +12,9 @@ use vtkio::model::{
 pub const PATCH_ID: &str = "patch_id";
 /// Name of the automatic cell array holding the level index, 0 = coarsest (Int32).
 pub const LEVEL: &str = "level";
+/// Name of the optional cell array of refinement tags (UInt8: 1 tagged, 0 not), written when
+/// the level's [`LevelOutput::tags`] is set.
+pub const TAGS: &str = "tags";
 
 /// The `.vti` bytes of patch `p` of `out`, which is level `level_index` of the step.
 ///
@@ -29,7 +32,7 @@ pub fn patch_vti(
 ) -> Result<Vec<u8>> {
     let cells = out.level.boxes()[p];
     let n = cells.num_pts();
-    let mut arrays = Vec::with_capacity(out.scalars.len() + out.vectors.len() + 2);
+    let mut arrays = Vec::with_capacity(out.scalars.len() + out.vectors.len() + 3);
     for f in &out.scalars {
         arrays.push(Attribute::DataArray(
             DataArray::scalars(f.name, 1).with_data(cell_values(f.data, p, &cells)),
@@ -44,6 +47,10 @@ pub fn patch_vti(
     let level = i32::try_from(level_index).context("level index does not fit Int32")?;
     arrays.push(Attribute::generic(PATCH_ID, 1).with_data(vec![patch_id; n]));
     arrays.push(Attribute::generic(LEVEL, 1).with_data(vec![level; n]));
+    if let Some(t) = out.tags {
+        let v: Vec<u8> = cells.iter().map(|c| u8::from(t.get(c))).collect();
+        arrays.push(Attribute::generic(TAGS, 1).with_data(v));
+    }
 
     let extent = point_extent(&cells)?;
     let dx = out.level.geom.dx;
