@@ -26,6 +26,14 @@ pub const STRAIN: &str = "strain";
 pub const FAMILY: &str = "family";
 /// Cell array (Int32): layer id of each spring.
 pub const LAYER: &str = "layer";
+/// Point array (Int32): the node's interaction level (`Interaction::level`, 0 = coarsest).
+pub const INTERACTION_LEVEL: &str = "interaction_level";
+/// Point array (UInt8): 1 where the node is at leak risk (`Interaction::leak`: even level 0
+/// is finer than 2 node spacings), 0 elsewhere.
+pub const LEAK_RISK: &str = "leak_risk";
+/// Point array (Int32): the level the node spreads to and interpolates from
+/// (`Placement::level`).
+pub const TRANSFER_LEVEL: &str = "transfer_level";
 
 /// One output state of a structure, as plain data. Point arrays have one entry per point,
 /// cell arrays one per line.
@@ -47,18 +55,54 @@ pub struct StructureFrame {
     pub family: Vec<u16>,
     /// Layer id of each line.
     pub layer: Vec<u16>,
-    /// Further named scalar point arrays (Float64), written after `force` and `velocity`.
+    /// Interaction level of each node ([`INTERACTION_LEVEL`]); not written when `None`.
+    pub interaction_level: Option<Vec<u8>>,
+    /// Leak-risk flag of each node ([`LEAK_RISK`]); not written when `None`.
+    pub leak_risk: Option<Vec<bool>>,
+    /// Transfer level of each node ([`TRANSFER_LEVEL`]); not written when `None`.
+    pub transfer_level: Option<Vec<u8>>,
+    /// Further named scalar point arrays (Float64), written after `force`, `velocity` and
+    /// the level arrays.
     pub extra_point_data: Vec<(String, Vec<f64>)>,
     /// Further named scalar cell arrays (Float64), written after `layer`.
     pub extra_cell_data: Vec<(String, Vec<f64>)>,
 }
 
 impl StructureFrame {
+    /// Sets the per-node level arrays from the level-aware IB state: `interaction_level` and
+    /// `leak_risk` from `inter`, `transfer_level` from `place` when given.
+    pub fn set_levels(
+        &mut self,
+        inter: &crate::ib::interaction::Interaction,
+        place: Option<&crate::ib::level_aware::Placement>,
+    ) {
+        self.interaction_level = Some(inter.level.clone());
+        self.leak_risk = Some(inter.leak.clone());
+        self.transfer_level = place.map(|p| p.level.clone());
+    }
+
+    /// The optional per-node level arrays that are set, with their lengths.
+    fn level_arrays(&self) -> Vec<(&'static str, usize)> {
+        let mut v = Vec::new();
+        if let Some(a) = &self.interaction_level {
+            v.push((INTERACTION_LEVEL, a.len()));
+        }
+        if let Some(a) = &self.leak_risk {
+            v.push((LEAK_RISK, a.len()));
+        }
+        if let Some(a) = &self.transfer_level {
+            v.push((TRANSFER_LEVEL, a.len()));
+        }
+        v
+    }
+
     /// Checks array lengths, line indices and array names (unique, not reserved, non-empty).
     pub fn validate(&self) -> Result<()> {
         let (np, nl) = (self.points.len(), self.lines.len());
         ensure!(np > 0, "a structure frame needs at least one point");
-        for (name, len) in [(FORCE, self.force.len()), (VELOCITY, self.velocity.len())] {
+        let mut point_arrays = vec![(FORCE, self.force.len()), (VELOCITY, self.velocity.len())];
+        point_arrays.extend(self.level_arrays());
+        for (name, len) in point_arrays {
             ensure!(
                 len == np,
                 "point array {name:?} has {len} entries for {np} points"
@@ -83,7 +127,13 @@ impl StructureFrame {
         {
             anyhow::bail!("line {k} {l:?} refers to a point >= {np}");
         }
-        let mut names = HashSet::from([FORCE, VELOCITY]);
+        let mut names = HashSet::from([
+            FORCE,
+            VELOCITY,
+            INTERACTION_LEVEL,
+            LEAK_RISK,
+            TRANSFER_LEVEL,
+        ]);
         for (name, v) in &self.extra_point_data {
             ensure!(
                 !name.is_empty() && names.insert(name),
@@ -120,7 +170,8 @@ fn int32(name: &str, v: &[u16]) -> Attribute {
 }
 
 /// The `.vtp` bytes of `frame`: a PolyData of `points` (Float64) with `lines` as two-point
-/// `Lines` cells; point data `force`, `velocity` (3 components), then the extra point arrays;
+/// `Lines` cells; point data `force`, `velocity` (3 components), the level arrays that are
+/// set (`interaction_level`, `leak_risk`, `transfer_level`), then the extra point arrays;
 /// cell data `tension`, `strain` (Float64), `family`, `layer` (Int32), then the extra cell
 /// arrays.
 pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result<Vec<u8>> {
@@ -129,6 +180,17 @@ pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result
         Attribute::DataArray(DataArray::vectors(FORCE).with_data(flat(&frame.force))),
         Attribute::DataArray(DataArray::vectors(VELOCITY).with_data(flat(&frame.velocity))),
     ];
+    let levels = |v: &[u8]| v.iter().map(|&l| i32::from(l)).collect::<Vec<i32>>();
+    if let Some(v) = &frame.interaction_level {
+        point.push(Attribute::generic(INTERACTION_LEVEL, 1).with_data(levels(v)));
+    }
+    if let Some(v) = &frame.leak_risk {
+        let flags: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
+        point.push(Attribute::generic(LEAK_RISK, 1).with_data(flags));
+    }
+    if let Some(v) = &frame.transfer_level {
+        point.push(Attribute::generic(TRANSFER_LEVEL, 1).with_data(levels(v)));
+    }
     for (name, v) in &frame.extra_point_data {
         point.push(Attribute::DataArray(
             DataArray::scalars(name.as_str(), 1).with_data(v.clone()),
@@ -194,8 +256,9 @@ mod tests {
             strain: vec![-0.1, 0.2],
             family: vec![0, 2],
             layer: vec![1, 0],
-            extra_point_data: vec![("interaction_level".into(), vec![0.0, 1.0, 1.0])],
+            extra_point_data: vec![("phase".into(), vec![0.0, 1.0, 1.0])],
             extra_cell_data: vec![("activation".into(), vec![0.0, 0.75])],
+            ..Default::default()
         }
     }
 
@@ -216,7 +279,7 @@ mod tests {
             assert_eq!((conn, offsets), (vec![0, 1, 1, 2], vec![2, 4]));
             let names =
                 |a: &[Attribute]| a.iter().map(|a| a.name().to_string()).collect::<Vec<_>>();
-            assert_eq!(names(&p.data.point), [FORCE, VELOCITY, "interaction_level"]);
+            assert_eq!(names(&p.data.point), [FORCE, VELOCITY, "phase"]);
             assert_eq!(
                 names(&p.data.cell),
                 [TENSION, STRAIN, FAMILY, LAYER, "activation"]
@@ -230,6 +293,80 @@ mod tests {
             };
             assert_eq!(t.data.cast_into::<f64>().unwrap(), [-1.5, 2.5]);
         }
+    }
+
+    fn point_array(bytes: Vec<u8>) -> Vec<(String, vtkio::model::IOBuffer)> {
+        let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).unwrap();
+        let DataSet::PolyData { pieces, .. } = vtk.data else {
+            panic!("not PolyData")
+        };
+        let Piece::Inline(p) = &pieces[0] else {
+            panic!("not inline")
+        };
+        p.data
+            .point
+            .iter()
+            .map(|a| match a {
+                Attribute::DataArray(d) => (d.name.clone(), d.data.clone()),
+                Attribute::Field { .. } => panic!("field attribute"),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn level_arrays_round_trip_from_interaction_and_placement() {
+        use crate::ib::interaction::Interaction;
+        use crate::ib::level_aware::Placement;
+        use vtkio::model::IOBuffer;
+        let inter = Interaction {
+            level: vec![2, 0, 1],
+            leak: vec![false, true, false],
+            width: vec![[0.1; 3]; 3],
+        };
+        let place = Placement {
+            level: vec![1, 0, 1],
+            scale: vec![[1.0; 3]; 3],
+        };
+        for c in [Compression::None, Compression::default()] {
+            let mut f = frame();
+            f.set_levels(&inter, Some(&place));
+            let arrays = point_array(structure_vtp(&f, c).unwrap());
+            let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
+            assert_eq!(
+                names,
+                [
+                    FORCE,
+                    VELOCITY,
+                    INTERACTION_LEVEL,
+                    LEAK_RISK,
+                    TRANSFER_LEVEL,
+                    "phase"
+                ]
+            );
+            assert_eq!(arrays[2].1, IOBuffer::I32(vec![2, 0, 1]));
+            assert_eq!(arrays[3].1, IOBuffer::U8(vec![0, 1, 0]));
+            assert_eq!(arrays[4].1, IOBuffer::I32(vec![1, 0, 1]));
+        }
+        // Without a placement only the interaction arrays are written.
+        let mut f = frame();
+        f.set_levels(&inter, None);
+        let arrays = point_array(structure_vtp(&f, Compression::None).unwrap());
+        let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [FORCE, VELOCITY, INTERACTION_LEVEL, LEAK_RISK, "phase"]
+        );
+        // Wrong lengths and reserved names are rejected.
+        f.leak_risk.as_mut().unwrap().pop();
+        assert!(f
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("\"leak_risk\" has 2 entries for 3 points"));
+        let mut f = frame();
+        f.extra_point_data
+            .push((TRANSFER_LEVEL.into(), vec![0.0; 3]));
+        assert!(f.validate().is_err());
     }
 
     #[test]
