@@ -2,5 +2,6 @@
 pub mod atomic;
 pub mod config;
 pub mod ibamr;
+pub mod regrid_log;
 pub mod units;
 pub mod vtk;
