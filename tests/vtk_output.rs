@@ -282,14 +282,48 @@ fn attr_values(text: &str, tag: &str, attr: &str) -> Vec<String> {
         .collect()
 }
 
+/// The ratio cases of the three-level tests: name, ratios, coarse cells VTK must blank
+/// (level 0 under level 1: 4x4x4 = 64 cells; level 1 under level 2: the 8 coarse cells of
+/// level 2 times the level-1 ratio's product).
+const THREE_LEVEL_CASES: [(&str, [IntVect; 2], usize); 3] = [
+    ("r2", [IntVect([2, 2, 2]), IntVect([2, 2, 2])], 64 + 8 * 8),
+    ("r4", [IntVect([4, 4, 4]), IntVect([2, 2, 2])], 64 + 8 * 64),
+    ("r221", [IntVect([2, 2, 1]), IntVect([2, 2, 1])], 64 + 8 * 4),
+];
+
+/// VTK's own AMR reader loads the isotropic ratio-2 three-level case with the expected
+/// levels, blocks and blanked (covered) cells. Needs `python3` with `vtk`.
+///
+/// The other two cases are not VTK-readable as AMR (docs/output.md, "Refinement ratios VTK
+/// accepts"; checked with VTK 9.7.2): ratios 4 then 2 blank correctly but fail
+/// `vtkOverlappingAMR::CheckValidity` (it compares every level with level 0's ratio), and the
+/// anisotropic 2x2x1 is blanked with an isotropic ratio 2 (32 and 22 cells instead of 64 and
+/// 32) and crashed the reader's process (heap corruption).
+#[test]
+#[ignore = "needs python3 with the vtk wheel"]
+fn python_vtk_reads_three_level_hierarchies() {
+    for (tag, r, blanked) in THREE_LEVEL_CASES.into_iter().take(1) {
+        let dir = fresh_dir(&format!("vtk-python-three-{tag}"));
+        let ns = three_level_ns(r);
+        write_step(&dir, "h", 0, &hierarchy_outputs(&ns, &[]).unwrap()).unwrap();
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
+        let out = Command::new(std::env::var("PYTHON").unwrap_or_else(|_| "python3".into()))
+            .arg(&script)
+            .arg(dir.join("h_000000.vthb"))
+            .args(["--expect-levels", "3", "--expect-blocks", "4"])
+            .args(["--expect-blanked", &blanked.to_string()])
+            .output()
+            .expect("cannot run python3");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        println!("{tag}: {stdout}{}", String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success(), "read_vtk.py failed on {tag}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 #[test]
 fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
-    let cases = [
-        ("r2", [IntVect::splat(2), IntVect::splat(2)]),
-        ("r4", [IntVect::splat(4), IntVect::splat(2)]),
-        ("r221", [IntVect::new(2, 2, 1), IntVect::new(2, 2, 1)]),
-    ];
-    for (tag, r) in cases {
+    for (tag, r, _) in THREE_LEVEL_CASES {
         let dir = fresh_dir(&format!("vtk-three-{tag}"));
         let ns = three_level_ns(r);
         // Level 0: tags on the cells level 1 covers, plus one more; level 1: one cell.
