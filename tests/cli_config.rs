@@ -208,3 +208,39 @@ fn every_shipped_config_validates() {
     }
     assert!(n >= 11, "expected the shipped configs, found {n}");
 }
+
+/// `bolus check` on the two-level dilation config prints the levels, the finest spacing, the
+/// dt from the finest level and the uniform-at-finest cost (80 x 80 x 50 cells x 500 steps).
+#[test]
+fn check_amr_config_prints_levels_dt_and_the_uniform_cost() {
+    let out = bolus(&["check", "configs/dilation_t02_level2_amr.toml"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    assert!(
+        stdout.contains("amr        2 levels, ratios 2x2x1; finest spacing dx 0.1, dy 0.1, dz 0.2"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(
+            "dt 1e-4 from the finest level (one step for all levels), 500 steps to t_end 0.05"
+        ),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("L0         base, spacing [0.2, 0.2, 0.2]"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("L1         ratio 2x2x1, spacing [0.1, 0.1, 0.2]"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(
+            "uniform grid at the finest spacing: 80 x 80 x 50 = 320000 cells, 160000000 cell-steps"
+        ),
+        "{stdout}"
+    );
+    // A one-level config prints no [amr] section.
+    let one = text(&bolus(&["check", "configs/dilation_t02_level2.toml"]).stdout);
+    assert!(!one.contains("cell-steps"), "{one}");
+}

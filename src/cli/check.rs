@@ -1,5 +1,6 @@
 //! `bolus check CONFIG`: validate a config and print the resolved run.
 
+use super::check_amr::{amr_lines, HierarchyView};
 use crate::ib::DeltaKernel;
 use crate::io::config::{
     estimated_bytes, Config, DtSource, FaceBc, Schedule, StructureSpec, VelocitySpec, FACE_NAMES,
@@ -162,8 +163,15 @@ fn size_text(b: &bolus_amr::IBox) -> String {
     format!("{}x{}x{}", b.len(0), b.len(1), b.len(2))
 }
 
-/// The resolved run as printed by `bolus check` (and by `bolus run` before it starts).
+/// The resolved run as printed by `bolus run` before it starts: [`summary_with`] without the
+/// t = 0 hierarchy.
 pub fn summary(cfg: &Config) -> String {
+    summary_with(cfg, None)
+}
+
+/// The resolved run as printed by `bolus check`; with `[amr]`, also the levels and the
+/// time-step cost (`check_amr::amr_lines`), with the t = 0 hierarchy `view` when given.
+pub fn summary_with(cfg: &Config, view: Option<&HierarchyView>) -> String {
     let sys = cfg.run.units;
     let mut s = String::new();
     let mut line = |label: &str, text: String| {
@@ -353,6 +361,9 @@ pub fn summary(cfg: &Config) -> String {
             format_number(bytes as f64 / level.num_cells() as f64)
         ),
     );
+    for (label, text) in amr_lines(cfg, view) {
+        line(&label, text);
+    }
     for w in &cfg.warnings {
         line("warning", w.clone());
     }

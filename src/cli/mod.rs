@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod check_amr;
 pub mod compare;
 pub mod run;
 pub mod verify;
