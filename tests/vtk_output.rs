@@ -161,18 +161,22 @@ fn python_vtk_reads_two_level_example() {
     assert!(stdout.contains("levels=2 blocks=[2, 1] cells=[64, 64] blanked=8 visible=120"));
 }
 
-// ---- A three-level Navier–Stokes hierarchy through `hierarchy_outputs` ----
+// ---- A three-level Navier–Stokes hierarchy through `HierarchyFields::outputs` ----
 
 use bolus::amr::{PatchHierarchy, TagSet};
 use bolus::fluid::hierarchy::HierarchyNavierStokes;
 use bolus::fluid::{FluidBc, FluidParams};
-use bolus::io::vtk::{hierarchy_outputs, FLUID_VELOCITY, KINEMATIC_PRESSURE, TAGS};
+use bolus::io::vtk::{HierarchyFields, FLUID_VELOCITY, PRESSURE, TAGS};
 use vtkio::model::IOBuffer;
 
 /// The linear pressure-like field of the three-level test.
 fn lin_p(x: [f64; 3]) -> f64 {
     1.0 + 2.0 * x[0] - 3.0 * x[1] + 5.0 * x[2]
 }
+
+/// Density of the three-level test: the written pressure is `RHO pi`, `pi` set to
+/// [`lin_p`] `/ RHO`.
+const RHO: f64 = 4.0;
 
 /// Coarse levels start off by this much, so only cells `average_down` rewrote lose it.
 const STALE: f64 = 1000.0;
@@ -197,12 +201,16 @@ fn three_level_ns(r: [IntVect; 2]) -> HierarchyNavierStokes {
         levels: vec![l0, l1, l2],
         ratios: r.to_vec(),
     };
-    let mut ns = HierarchyNavierStokes::new(hier, FluidBc::all_walls(), FluidParams::default());
+    let params = FluidParams {
+        rho: RHO,
+        ..FluidParams::default()
+    };
+    let mut ns = HierarchyNavierStokes::new(hier, FluidBc::all_walls(), params);
     let n = ns.num_levels();
     for l in 0..n {
         let lev = ns.hier.levels[l].clone();
         let stale = if l + 1 < n { STALE } else { 0.0 };
-        ns.pi[l] = field(&lev, Centring::Cell, |x| lin_p(x) + stale);
+        ns.pi[l] = field(&lev, Centring::Cell, |x| (lin_p(x) + stale) / RHO);
         for d in 0..3 {
             ns.u[l][d] = field(&lev, Centring::Face(d), move |x| {
                 (d + 1) as f64 * x[d] + 0.5 * x[(d + 1) % 3] + stale
@@ -305,7 +313,8 @@ fn python_vtk_reads_three_level_hierarchies() {
     for (tag, r, blanked) in THREE_LEVEL_CASES.into_iter().take(1) {
         let dir = fresh_dir(&format!("vtk-python-three-{tag}"));
         let ns = three_level_ns(r);
-        write_step(&dir, "h", 0, &hierarchy_outputs(&ns, &[]).unwrap()).unwrap();
+        let fields = HierarchyFields::new(&ns);
+        write_step(&dir, "h", 0, &fields.outputs(&ns, &[]).unwrap()).unwrap();
         let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
         let out = Command::new(std::env::var("PYTHON").unwrap_or_else(|_| "python3".into()))
             .arg(&script)
@@ -334,7 +343,8 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
         t0.set(IntVect::new(7, 0, 0));
         let lo1 = ns.hier.levels[1].boxes()[0].lo;
         let t1 = TagSet::from_points(g(1), [lo1]);
-        let outs = hierarchy_outputs(&ns, &[Some(&t0), Some(&t1)]).unwrap();
+        let fields = HierarchyFields::new(&ns);
+        let outs = fields.outputs(&ns, &[Some(&t0), Some(&t1)]).unwrap();
         write_step(&dir, "h", 4, &outs).unwrap();
 
         let vthb = std::fs::read_to_string(dir.join("h_000004.vthb")).unwrap();
@@ -379,7 +389,7 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
                 let n = b.num_pts();
                 assert_eq!(vti.get(LEVEL), &IOBuffer::I32(vec![l as i32; n]));
                 let names: Vec<&str> = vti.cell.iter().map(|a| a.0.as_str()).collect();
-                let mut want_names = vec![KINEMATIC_PRESSURE, FLUID_VELOCITY, PATCH_ID, LEVEL];
+                let mut want_names = vec![PRESSURE, FLUID_VELOCITY, PATCH_ID, LEVEL];
                 if l < 2 {
                     want_names.push(TAGS);
                 }
@@ -409,10 +419,7 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
             let coarse = &ns.hier.levels[l];
             let fine = &ns.hier.levels[l + 1];
             let fbox = fine.boxes()[0];
-            let fp: Vec<f64> = levels[l + 1][0]
-                .get(KINEMATIC_PRESSURE)
-                .cast_into()
-                .unwrap();
+            let fp: Vec<f64> = levels[l + 1][0].get(PRESSURE).cast_into().unwrap();
             let fidx = |q: IntVect| {
                 let s = fbox.size();
                 ((q[0] - fbox.lo[0]) + s[0] * ((q[1] - fbox.lo[1]) + s[1] * (q[2] - fbox.lo[2])))
@@ -421,7 +428,7 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
             let covered = fbox.coarsen(r[l]);
             let (mut n_cov, mut n_free, mut n_exact) = (0, 0, 0);
             for (p, b) in coarse.boxes().iter().enumerate() {
-                let cp: Vec<f64> = levels[l][p].get(KINEMATIC_PRESSURE).cast_into().unwrap();
+                let cp: Vec<f64> = levels[l][p].get(PRESSURE).cast_into().unwrap();
                 for (k, q) in b.iter().enumerate() {
                     let exact = lin_p(coarse.geom.position(q, Centring::Cell));
                     if covered.contains(q) {

@@ -23,7 +23,7 @@ mod vthb;
 mod vti;
 mod vtp;
 
-pub use hierarchy::{hierarchy_outputs, FLUID_VELOCITY, KINEMATIC_PRESSURE};
+pub use hierarchy::{HierarchyFields, FLUID_VELOCITY, PRESSURE};
 pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
 pub use vti::{patch_vti, LEVEL, PATCH_ID, TAGS};
