@@ -166,7 +166,9 @@ fn python_vtk_reads_two_level_example() {
 use bolus::amr::{PatchHierarchy, TagSet};
 use bolus::fluid::hierarchy::HierarchyNavierStokes;
 use bolus::fluid::{FluidBc, FluidParams};
-use bolus::io::vtk::{HierarchyFields, FLUID_VELOCITY, PRESSURE, TAGS};
+use bolus::io::vtk::{
+    HierarchyFields, FLUID_VELOCITY, HIDDEN_CELL, PRESSURE, TAGS, VTK_GHOST_TYPE,
+};
 use vtkio::model::IOBuffer;
 
 /// The linear pressure-like field of the three-level test.
@@ -302,21 +304,54 @@ const THREE_LEVEL_CASES: [(&str, [IntVect; 2], usize); 3] = [
 /// VTK's own AMR reader loads the isotropic ratio-2 three-level case with the expected
 /// levels, blocks and blanked (covered) cells. Needs `python3` with `vtk`.
 ///
-/// The other two cases are not VTK-readable as AMR (docs/output.md, "Refinement ratios VTK
-/// accepts"; checked with VTK 9.7.2): ratios 4 then 2 blank correctly but fail
-/// `vtkOverlappingAMR::CheckValidity` (it compares every level with level 0's ratio), and the
-/// anisotropic 2x2x1 is blanked with an isotropic ratio 2 (32 and 22 cells instead of 64 and
-/// 32) and crashed the reader's process (heap corruption).
+/// Ratios 4 then 2 are not checked here: VTK blanks them correctly but its
+/// `vtkOverlappingAMR::CheckValidity` fails (it compares every level with level 0's ratio;
+/// docs/output.md, "Refinement ratios VTK accepts"; VTK 9.7.2). The anisotropic 2x2x1 case
+/// goes through the `.vtm` fallback, read with vtkXMLMultiBlockDataReader: the visible cells
+/// per level (`vtkImageData::IsCellVisible`, i.e. bolus's `vtkGhostType`) must be 256 - 64,
+/// 256 - 32 and 128, which tile the domain exactly once.
 #[test]
 #[ignore = "needs python3 with the vtk wheel"]
 fn python_vtk_reads_three_level_hierarchies() {
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    {
+        let (_, r, _) = THREE_LEVEL_CASES[2];
+        let dir = fresh_dir("vtk-python-three-vtm");
+        let ns = three_level_ns(r);
+        let fields = HierarchyFields::new(&ns);
+        let vtm = write_step(&dir, "h", 0, &fields.outputs(&ns, &[]).unwrap()).unwrap();
+        let script = r#"
+import sys
+from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataReader
+r = vtkXMLMultiBlockDataReader(); r.SetFileName(sys.argv[1]); r.Update()
+mb = r.GetOutput()
+vis = []
+for l in range(mb.GetNumberOfBlocks()):
+    b = mb.GetBlock(l)
+    vis.append(sum(sum(1 for c in range(b.GetBlock(p).GetNumberOfCells()) if b.GetBlock(p).IsCellVisible(c)) for p in range(b.GetNumberOfBlocks())))
+print("visible", vis)
+"#;
+        let out = Command::new(&python)
+            .args(["-c", script])
+            .arg(dir.join(&vtm))
+            .output()
+            .expect("cannot run python3");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        println!(
+            "r221 .vtm: {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(out.status.success(), "python failed on the .vtm");
+        assert!(stdout.contains("visible [192, 224, 128]"), "{stdout}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
     for (tag, r, blanked) in THREE_LEVEL_CASES.into_iter().take(1) {
         let dir = fresh_dir(&format!("vtk-python-three-{tag}"));
         let ns = three_level_ns(r);
         let fields = HierarchyFields::new(&ns);
         write_step(&dir, "h", 0, &fields.outputs(&ns, &[]).unwrap()).unwrap();
         let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
-        let out = Command::new(std::env::var("PYTHON").unwrap_or_else(|_| "python3".into()))
+        let out = Command::new(&python)
             .arg(&script)
             .arg(dir.join("h_000000.vthb"))
             .args(["--expect-levels", "3", "--expect-blocks", "4"])
@@ -345,7 +380,33 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
         let t1 = TagSet::from_points(g(1), [lo1]);
         let fields = HierarchyFields::new(&ns);
         let outs = fields.outputs(&ns, &[Some(&t0), Some(&t1)]).unwrap();
-        write_step(&dir, "h", 4, &outs).unwrap();
+        let index = write_step(&dir, "h", 4, &outs).unwrap();
+        let anisotropic = tag == "r221";
+        // 2x2x1: the .vthb plus the multiblock fallback the .pvd should list.
+        let want_index = if anisotropic {
+            "h_000004.vtm"
+        } else {
+            "h_000004.vthb"
+        };
+        assert_eq!(index, PathBuf::from(want_index), "{tag}");
+        assert_eq!(dir.join("h_000004.vtm").exists(), anisotropic, "{tag}");
+        if anisotropic {
+            let vtm = std::fs::read_to_string(dir.join("h_000004.vtm")).unwrap();
+            assert!(vtm.contains(r#"<VTKFile type="vtkMultiBlockDataSet""#));
+            assert_eq!(
+                attr_values(&vtm, "Block", "name"),
+                ["level 0", "level 1", "level 2"]
+            );
+            assert_eq!(
+                attr_values(&vtm, "DataSet", "file"),
+                [
+                    "h_000004/L0/b0.vti",
+                    "h_000004/L0/b1.vti",
+                    "h_000004/L1/b0.vti",
+                    "h_000004/L2/b0.vti"
+                ]
+            );
+        }
 
         let vthb = std::fs::read_to_string(dir.join("h_000004.vthb")).unwrap();
         let spacing = attr_values(&vthb, "Block", "spacing");
@@ -393,6 +454,9 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
                 if l < 2 {
                     want_names.push(TAGS);
                 }
+                if anisotropic {
+                    want_names.push(VTK_GHOST_TYPE);
+                }
                 assert_eq!(names, want_names, "{tag} level {l}");
                 patches.push(vti);
             }
@@ -409,6 +473,21 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
         };
         assert_eq!(ones(levels[0][0].get(TAGS)), 32, "{tag}");
         assert_eq!(ones(levels[0][1].get(TAGS)), 33, "{tag}");
+        if anisotropic {
+            // Hidden: level 0 under level 1 (4x4x4 = 64 cells), level 1 under level 2 (8
+            // coarse cells x 2x2x1 = 32), none on level 2.
+            let hidden = |l: usize| -> usize {
+                levels[l]
+                    .iter()
+                    .map(|v| {
+                        let g = v.get(VTK_GHOST_TYPE).cast_into::<u8>().unwrap();
+                        assert!(g.iter().all(|&x| x == 0 || x == HIDDEN_CELL));
+                        g.iter().filter(|&&x| x == HIDDEN_CELL).count()
+                    })
+                    .sum()
+            };
+            assert_eq!([hidden(0), hidden(1), hidden(2)], [64, 32, 0]);
+        }
         let t = levels[1][0].get(TAGS).cast_into::<u8>().unwrap();
         assert_eq!((t[0], ones(levels[1][0].get(TAGS))), (1, 1), "{tag}");
 

@@ -26,7 +26,7 @@ mod vtp;
 pub use hierarchy::{HierarchyFields, FLUID_VELOCITY, PRESSURE};
 pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
-pub use vti::{patch_vti, LEVEL, PATCH_ID, TAGS};
+pub use vti::{patch_vti, HIDDEN_CELL, LEVEL, PATCH_ID, TAGS, VTK_GHOST_TYPE};
 pub use vtp::{
     structure_vtp, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER, LEAK_RISK, STRAIN,
     TENSION, TRANSFER_LEVEL, VELOCITY,
@@ -135,6 +135,13 @@ pub fn step_name(stem: &str, step: u64) -> String {
 /// Write `<dir>/<stem>_<step:06>/L<l>/b<p>.vti` for every patch `p` of every level `l`
 /// (`levels[0]` coarsest) and then `<dir>/<stem>_<step:06>.vthb`; returns the `.vthb` path
 /// relative to `dir`, ready for [`PvdSeries::push`]. zlib-compressed; see [`write_step_with`].
+///
+/// When some refinement ratio differs between directions (e.g. 2x2x1), which VTK's
+/// vtkOverlappingAMR cannot represent (its reader mis-blanks such a `.vthb` and may crash;
+/// docs/output.md), `<stem>_<step:06>.vtm` (a vtkMultiBlockDataSet of one block per level,
+/// same patch files) is written after the `.vthb` and its path returned instead: every patch
+/// of a level under a finer one then carries [`VTK_GHOST_TYPE`] with [`HIDDEN_CELL`] on its
+/// covered cells, so ParaView shows each point of space once.
 pub fn write_step(dir: &Path, stem: &str, step: u64, levels: &[LevelOutput]) -> Result<PathBuf> {
     write_step_with(dir, stem, step, levels, &VtkOptions::default())
 }
@@ -158,6 +165,23 @@ pub fn write_step_with(
     }
     let origin = common_origin(levels)?;
     let name = step_name(stem, step);
+    let ratios = level_ratios(levels)?;
+    // VTK's vtkOverlappingAMR has one ratio per level, equal in x, y, z: anything else
+    // goes to the multiblock fallback with bolus's own hidden-cell array.
+    let amr_ok = ratios.iter().all(|r| r[0] == r[1] && r[1] == r[2]);
+    let hidden: Vec<Option<Vec<bolus_amr::IBox>>> = (0..levels.len())
+        .map(|l| {
+            (!amr_ok).then(|| match levels.get(l + 1) {
+                Some(f) => f
+                    .level
+                    .boxes()
+                    .iter()
+                    .map(|b| b.coarsen(ratios[l]))
+                    .collect(),
+                None => Vec::new(),
+            })
+        })
+        .collect();
 
     let jobs: Vec<(usize, usize)> = levels
         .iter()
@@ -166,8 +190,15 @@ pub fn write_step_with(
         .collect();
     jobs.par_iter()
         .map(|&(l, p)| {
-            let bytes = patch_vti(&levels[l], l, p, origin, opts.compression)
-                .with_context(|| format!("level {l} patch {p}"))?;
+            let bytes = vti::patch_vti_hiding(
+                &levels[l],
+                l,
+                p,
+                origin,
+                opts.compression,
+                hidden[l].as_deref(),
+            )
+            .with_context(|| format!("level {l} patch {p}"))?;
             let path = dir.join(patch_file(&name, l, p));
             write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))
         })
@@ -197,7 +228,37 @@ pub fn write_step_with(
     let path = dir.join(&vthb);
     write_atomic(&path, index.to_xml().as_bytes())
         .with_context(|| format!("writing {}", path.display()))?;
-    Ok(vthb)
+    if amr_ok {
+        return Ok(vthb);
+    }
+    let vtm = PathBuf::from(format!("{name}.vtm"));
+    let path = dir.join(&vtm);
+    write_atomic(&path, index.to_multiblock_xml().as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(vtm)
+}
+
+/// Refinement ratio from each level to the next finer one, per direction, from the spacings
+/// (`dx_l / dx_{l+1}`, which must be a positive integer within 1e-9).
+fn level_ratios(levels: &[LevelOutput]) -> Result<Vec<bolus_amr::IntVect>> {
+    levels
+        .windows(2)
+        .enumerate()
+        .map(|(l, w)| {
+            let (c, f) = (w[0].level.geom.dx, w[1].level.geom.dx);
+            let mut r = [0i64; 3];
+            for d in 0..3 {
+                let q = c[d] / f[d];
+                r[d] = q.round() as i64;
+                ensure!(
+                    r[d] >= 1 && (q - r[d] as f64).abs() < 1e-9 * q,
+                    "level {} spacing {f:?} is not level {l}'s {c:?} over an integer ratio",
+                    l + 1
+                );
+            }
+            Ok(bolus_amr::IntVect(r))
+        })
+        .collect()
 }
 
 /// Write `frame` as `<dir>/<stem>_<step:06>.vtp` (see [`structure_vtp`]); returns the path
@@ -239,7 +300,7 @@ fn check_level<'a>(out: &LevelOutput<'a>) -> Result<()> {
             t.domain()
         );
     }
-    let mut names = HashSet::from([PATCH_ID, LEVEL, TAGS]);
+    let mut names = HashSet::from([PATCH_ID, LEVEL, TAGS, VTK_GHOST_TYPE]);
     let mut check_name = |n: &'a str| {
         ensure!(!n.is_empty(), "empty field name");
         ensure!(names.insert(n), "field name {n:?} used twice or reserved");

@@ -357,6 +357,10 @@ fn invalid_inputs_are_rejected_with_context() {
     );
     assert!(err(&[LevelOutput::new(&lv).scalar("c", &c_other)]).contains("another level layout"));
     assert!(err(&[LevelOutput::new(&lv).scalar(TAGS, &c)]).contains("reserved"));
+    // A level 1.5 times finer is no refinement.
+    let g15 = Geometry::new([12, 12, 6], [0.1, -0.2, 0.0], [1.1, 0.8, 0.5], [false; 3]);
+    let l15 = PatchLevel::new(g15, vec![IBox::from_size([12, 12, 6])]);
+    assert!(err(&[LevelOutput::new(&lv), LevelOutput::new(&l15)]).contains("integer ratio"));
     let wide = bolus_amr::TagSet::new(IBox::from_size([9, 8, 4]));
     assert!(err(&[LevelOutput::new(&lv).tags(&wide)]).contains("leaves the level domain"));
     // An identical layout built separately is accepted.

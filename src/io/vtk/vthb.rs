@@ -71,6 +71,34 @@ impl AmrIndex {
     }
 }
 
+impl AmrIndex {
+    /// The same levels and files as a `vtkMultiBlockDataSet` XML document (`.vtm`): block
+    /// `l` (named `level l`) holds level `l`'s patch files as its datasets (named `patch p`).
+    /// Placement comes from each `.vti`'s own origin and extent; the AMR `origin`, `spacing`
+    /// and `amr_box` are not part of the format.
+    pub fn to_multiblock_xml(&self) -> String {
+        let mut s = String::new();
+        s.push_str("<?xml version=\"1.0\"?>\n");
+        s.push_str(
+            "<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\" byte_order=\"LittleEndian\" \
+             header_type=\"UInt64\">\n  <vtkMultiBlockDataSet>\n",
+        );
+        for (l, level) in self.levels.iter().enumerate() {
+            let _ = writeln!(s, "    <Block index=\"{l}\" name=\"level {l}\">");
+            for (i, b) in level.blocks.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "      <DataSet index=\"{i}\" name=\"patch {i}\" file=\"{}\"/>",
+                    xml_escape(&b.file)
+                );
+            }
+            s.push_str("    </Block>\n");
+        }
+        s.push_str("  </vtkMultiBlockDataSet>\n</VTKFile>\n");
+        s
+    }
+}
+
 /// `s` with the five XML special characters replaced by entities, for attribute values.
 pub(crate) fn xml_escape(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
@@ -119,6 +147,13 @@ mod tests {
         assert!(
             xml.contains(r#"<DataSet index="0" amr_box="2 5 2 5 0 3" file="s_000001/L1/b0.vti"/>"#)
         );
+        let vtm = idx.to_multiblock_xml();
+        assert!(vtm.contains(r#"<VTKFile type="vtkMultiBlockDataSet" version="1.0""#));
+        assert!(vtm.contains(
+            "    <Block index=\"1\" name=\"level 1\">\n      <DataSet index=\"0\" \
+             name=\"patch 0\" file=\"s_000001/L1/b0.vti\"/>\n    </Block>\n"
+        ));
+        assert_eq!(vtm.matches("<DataSet ").count(), 2);
     }
 
     #[test]

@@ -30,6 +30,26 @@ pub fn patch_vti(
     origin: [f64; 3],
     compression: Compression,
 ) -> Result<Vec<u8>> {
+    patch_vti_hiding(out, level_index, p, origin, compression, None)
+}
+
+/// VTK's ghost-cell array (UInt8); bolus writes it only in the multiblock fallback
+/// ([`super::write_step_with`]), where VTK cannot blank covered cells itself.
+pub const VTK_GHOST_TYPE: &str = "vtkGhostType";
+/// `vtkDataSetAttributes::HIDDENCELL`: a cell ParaView does not draw.
+pub const HIDDEN_CELL: u8 = 32;
+
+/// [`patch_vti`], plus, when `hidden` is given, the [`VTK_GHOST_TYPE`] array: [`HIDDEN_CELL`]
+/// on the cells inside any of the boxes `hidden` (this level's cells covered by the next finer
+/// level), 0 elsewhere.
+pub(crate) fn patch_vti_hiding(
+    out: &LevelOutput,
+    level_index: usize,
+    p: usize,
+    origin: [f64; 3],
+    compression: Compression,
+    hidden: Option<&[IBox]>,
+) -> Result<Vec<u8>> {
     let cells = out.level.boxes()[p];
     let n = cells.num_pts();
     let mut arrays = Vec::with_capacity(out.scalars.len() + out.vectors.len() + 3);
@@ -50,6 +70,19 @@ pub fn patch_vti(
     if let Some(t) = out.tags {
         let v: Vec<u8> = cells.iter().map(|c| u8::from(t.get(c))).collect();
         arrays.push(Attribute::generic(TAGS, 1).with_data(v));
+    }
+    if let Some(h) = hidden {
+        let v: Vec<u8> = cells
+            .iter()
+            .map(|c| {
+                if h.iter().any(|b| b.contains(c)) {
+                    HIDDEN_CELL
+                } else {
+                    0
+                }
+            })
+            .collect();
+        arrays.push(Attribute::generic(VTK_GHOST_TYPE, 1).with_data(v));
     }
 
     let extent = point_extent(&cells)?;
