@@ -210,36 +210,54 @@ fn every_shipped_config_validates() {
 }
 
 /// `bolus check` on the two-level dilation config prints the levels, the finest spacing, the
-/// dt from the finest level and the uniform-at-finest cost (80 x 80 x 50 cells x 500 steps).
+/// dt from the finest level, the t = 0 hierarchy (`driver::amr::initial_hierarchy`) and the
+/// cost against the uniform grid at the finest spacing (80 x 80 x 50 cells x 500 steps).
 #[test]
-fn check_amr_config_prints_levels_dt_and_the_uniform_cost() {
+fn check_amr_config_prints_the_t0_hierarchy_dt_and_the_cost() {
     let out = bolus(&["check", "configs/dilation_t02_level2_amr.toml"]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
-    assert!(
-        stdout.contains("amr        2 levels, ratios 2x2x1; finest spacing dx 0.1, dy 0.1, dz 0.2"),
-        "{stdout}"
+    let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
+    has("amr        2 levels, ratios 2x2x1; finest spacing dx 0.1, dy 0.1, dz 0.2\n");
+    has("           dt 1e-4 from the finest level (one step for all levels), 500 steps to t_end 0.05\n");
+    // The axial node spacing 10 / 99 exceeds h0 / 2 = 0.1: every node stays on level 0 at
+    // leak risk, nothing is tagged and level 1 is empty at t = 0.
+    has(
+        "L0         base, spacing [0.2, 0.2, 0.2], 4 boxes, 80000 cells, covering 100% of the \
+         domain; 51200 nodes interact here, 51200 transfer here, 51200 at leak risk\n",
     );
-    assert!(
-        stdout.contains(
-            "dt 1e-4 from the finest level (one step for all levels), 500 steps to t_end 0.05"
-        ),
-        "{stdout}"
+    has("           40000000 cell-steps (100% of the total)\n");
+    has("           level 1 is empty at t = 0 (nothing tagged)\n");
+    has("cost       40000000 cell-steps over all levels, 25% of the uniform grid's\n");
+    has("           uniform grid at the finest spacing: 80 x 80 x 50 = 320000 cells, 160000000 cell-steps\n");
+
+    // A fixed level-1 box over [-2, 2]^2 x [0, 10]: 40 x 40 x 50 fine cells, a quarter of
+    // level 1's domain, where every node transfers.
+    let out = bolus(&[
+        "check",
+        "configs/dilation_t02_level2_amr.toml",
+        "--set",
+        "amr.box=[{level = 1, lo = [-2, -2, 0], hi = [2, 2, 10]}]",
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
+    has(
+        "L0         base, spacing [0.2, 0.2, 0.2], 4 boxes, 80000 cells, covering 100% of the \
+         domain; 51200 nodes interact here, 0 transfer here, 51200 at leak risk\n",
     );
-    assert!(
-        stdout.contains("L0         base, spacing [0.2, 0.2, 0.2]"),
-        "{stdout}"
+    has(
+        "L1         ratio 2x2x1, spacing [0.1, 0.1, 0.2], 8 boxes, 80000 cells, covering 25% \
+         of the domain; 0 nodes interact here, 51200 transfer here, 0 at leak risk\n",
     );
-    assert!(
-        stdout.contains("L1         ratio 2x2x1, spacing [0.1, 0.1, 0.2]"),
-        "{stdout}"
+    assert_eq!(
+        stdout
+            .matches("40000000 cell-steps (50% of the total)")
+            .count(),
+        2
     );
-    assert!(
-        stdout.contains(
-            "uniform grid at the finest spacing: 80 x 80 x 50 = 320000 cells, 160000000 cell-steps"
-        ),
-        "{stdout}"
-    );
+    has("cost       80000000 cell-steps over all levels, 50% of the uniform grid's\n");
+
     // A one-level config prints no [amr] section.
     let one = text(&bolus(&["check", "configs/dilation_t02_level2.toml"]).stdout);
     assert!(!one.contains("cell-steps"), "{one}");

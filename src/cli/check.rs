@@ -28,8 +28,21 @@ pub struct CheckArgs {
 pub fn main(args: CheckArgs) -> i32 {
     match Config::from_file(&args.config, &args.set) {
         Ok(cfg) => {
-            print!("{}", summary(&cfg));
-            0
+            if cfg.amr.max_levels <= 1 {
+                print!("{}", summary(&cfg));
+                return 0;
+            }
+            match super::check_amr::InitialHierarchy::build(&cfg) {
+                Ok(h) => {
+                    print!("{}", summary_with(&cfg, Some(&h.view())));
+                    0
+                }
+                Err(e) => {
+                    print!("{}", summary(&cfg));
+                    eprintln!("error: building the t = 0 hierarchy: {e:#}");
+                    1
+                }
+            }
         }
         Err(e) => {
             super::report_error(&e);

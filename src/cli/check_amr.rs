@@ -1,10 +1,14 @@
 //! The `[amr]` part of `bolus check`: the t = 0 hierarchy and the time-step cost
 //! (docs/running.md, "Checking an AMR config").
 
+use crate::driver::amr::{initial_hierarchy, AmrSetup};
+use crate::driver::bc::fluid_bc;
+use crate::ib::LevelIb;
 use crate::io::config::Config;
 use crate::io::units::{format, format_number, Kind, UnitSystem};
 use bolus_amr::PatchHierarchy;
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 /// One printed line: label (padded to 10 by the caller) and text.
 pub type Line = (String, String);
@@ -19,6 +23,39 @@ pub struct HierarchyView<'a> {
     pub leak: Option<&'a [bool]>,
     /// Transfer level of each node (`Placement::level`).
     pub transfer_level: Option<&'a [u8]>,
+}
+
+/// The t = 0 hierarchy of a config ([`initial_hierarchy`]) with the transfer level of each
+/// node (`LevelIb::place` with the nodes' kernel widths).
+pub struct InitialHierarchy {
+    pub setup: AmrSetup,
+    /// `Placement::level` of each node (`None` without a structure).
+    pub transfer_level: Option<Vec<u8>>,
+}
+
+impl InitialHierarchy {
+    pub fn build(cfg: &Config) -> anyhow::Result<Self> {
+        let setup = initial_hierarchy(cfg)?;
+        let transfer_level = setup.interaction.as_ref().map(|inter| {
+            let bc = fluid_bc(&Arc::new(cfg.clone()));
+            let ib = LevelIb::new(setup.hierarchy.clone(), bc, cfg.ib.kernel);
+            ib.place(&setup.nodes, &inter.width).level
+        });
+        Ok(InitialHierarchy {
+            setup,
+            transfer_level,
+        })
+    }
+
+    pub fn view(&self) -> HierarchyView<'_> {
+        let inter = self.setup.interaction.as_ref();
+        HierarchyView {
+            hier: &self.setup.hierarchy,
+            interaction_level: inter.map(|i| i.level.as_slice()),
+            leak: inter.map(|i| i.leak.as_slice()),
+            transfer_level: self.transfer_level.as_deref(),
+        }
+    }
 }
 
 fn v3(v: [f64; 3], sys: UnitSystem) -> String {
@@ -148,13 +185,18 @@ pub fn amr_lines(cfg: &Config, view: Option<&HierarchyView>) -> Vec<Line> {
                     ),
                 );
             }
-            if hier.num_levels() < a.max_levels {
+            let (built, max) = (hier.num_levels(), a.max_levels);
+            if built + 1 == max {
+                line(
+                    "",
+                    format!("level {built} is empty at t = 0 (nothing tagged)"),
+                );
+            } else if built < max {
                 line(
                     "",
                     format!(
-                        "levels {} to {} are empty at t = 0 (nothing tagged)",
-                        hier.num_levels(),
-                        a.max_levels - 1
+                        "levels {built} to {} are empty at t = 0 (nothing tagged)",
+                        max - 1
                     ),
                 );
             }
@@ -229,6 +271,22 @@ mod tests {
              160000000 cell-steps",
         ];
         assert_eq!(&text[2..], want, "{text:#?}");
+        // Without the hierarchy: the config-derived lines only.
+        let text: Vec<String> = amr_lines(&cfg, None)
+            .iter()
+            .map(|(l, t)| format!("{l:<10} {t}"))
+            .collect();
+        assert_eq!(
+            &text[2..],
+            [
+                "L0         base, spacing [0.2, 0.2, 0.2]",
+                "L1         ratio 2x2x1, spacing [0.1, 0.1, 0.2]",
+                "           (boxes and cells of the finer levels need the t = 0 hierarchy: not \
+                 built here)",
+                "cost       uniform grid at the finest spacing: 80 x 80 x 50 = 320000 cells, \
+                 160000000 cell-steps",
+            ]
+        );
         // One level: nothing.
         let mut one = cfg.clone();
         one.amr = Default::default();
