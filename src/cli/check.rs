@@ -14,7 +14,9 @@ use std::path::PathBuf;
 /// Validate a config and print the resolved run
 ///
 /// Prints the unit system, grid, level-0 patches, boundary conditions, time step, stability
-/// numbers and a memory estimate. Nothing is computed or written. Exits 0 when the config is valid, 2 (with `error: ...` on stderr) when it is not.
+/// numbers and a memory estimate; with `[amr]`, the hierarchy the run would start from and its
+/// cost. Nothing is run or written. Exits 0 when the config is valid, 2 (with `error: ...` on
+/// stderr) when it is not, 1 when the t = 0 hierarchy cannot be built.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// The run config (TOML).
