@@ -8,12 +8,18 @@
 //! dir/run.pvd                      time series of the .vthb files (PvdSeries)
 //! ```
 //!
+//! A hierarchy whose refinement ratio differs between directions (e.g. 2x2x1), which VTK's
+//! vtkOverlappingAMR cannot represent, also gets `dir/run_<s:06>.vtm` (a vtkMultiBlockDataSet of
+//! the same patch files, covered cells hidden by a `vtkGhostType` array), and the `.pvd` lists
+//! that instead ([`write_step_with`]).
+//!
 //! A Lagrangian structure of the same step is `dir/run_<s:06>.vtp` (PolyData: nodes, springs
 //! as lines, [`StructureFrame`]), listed in the same `.pvd` as part 1 ([`write_structure_step`],
 //! [`PvdSeries::push_parts`]).
 //!
 //! Each `.vti` holds the named cell-centred scalars, the named face-centred (MAC) vectors
-//! averaged to cell centres, and the Int32 cell arrays `patch_id` and `level`. Every file is
+//! averaged to cell centres, the Int32 cell arrays `patch_id` and `level`, and optionally the
+//! level's refinement tags (UInt8 `tags`, [`LevelOutput::tags`]). Every file is
 //! written with [`write_atomic`](crate::io::atomic::write_atomic): a reader never sees a
 //! half-written file. See `docs/output.md` for the layout and how to open it in ParaView.
 
