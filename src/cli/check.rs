@@ -1,5 +1,6 @@
 //! `bolus check CONFIG`: validate a config and print the resolved run.
 
+use super::check_amr::{amr_lines, HierarchyView};
 use crate::ib::DeltaKernel;
 use crate::io::config::{
     estimated_bytes, Config, DtSource, FaceBc, Schedule, StructureSpec, VelocitySpec, FACE_NAMES,
@@ -13,7 +14,9 @@ use std::path::PathBuf;
 /// Validate a config and print the resolved run
 ///
 /// Prints the unit system, grid, level-0 patches, boundary conditions, time step, stability
-/// numbers and a memory estimate. Nothing is computed or written. Exits 0 when the config is valid, 2 (with `error: ...` on stderr) when it is not.
+/// numbers and a memory estimate; with `[amr]`, the hierarchy the run would start from and its
+/// cost. Nothing is run or written. Exits 0 when the config is valid, 2 (with `error: ...` on
+/// stderr) when it is not, 1 when the t = 0 hierarchy cannot be built.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// The run config (TOML).
@@ -27,8 +30,21 @@ pub struct CheckArgs {
 pub fn main(args: CheckArgs) -> i32 {
     match Config::from_file(&args.config, &args.set) {
         Ok(cfg) => {
-            print!("{}", summary(&cfg));
-            0
+            if cfg.amr.max_levels <= 1 {
+                print!("{}", summary(&cfg));
+                return 0;
+            }
+            match super::check_amr::InitialHierarchy::build(&cfg) {
+                Ok(h) => {
+                    print!("{}", summary_with(&cfg, Some(&h.view())));
+                    0
+                }
+                Err(e) => {
+                    print!("{}", summary(&cfg));
+                    eprintln!("error: building the t = 0 hierarchy: {e:#}");
+                    1
+                }
+            }
         }
         Err(e) => {
             super::report_error(&e);
@@ -162,8 +178,15 @@ fn size_text(b: &bolus_amr::IBox) -> String {
     format!("{}x{}x{}", b.len(0), b.len(1), b.len(2))
 }
 
-/// The resolved run as printed by `bolus check` (and by `bolus run` before it starts).
+/// The resolved run as printed by `bolus run` before it starts: [`summary_with`] without the
+/// t = 0 hierarchy.
 pub fn summary(cfg: &Config) -> String {
+    summary_with(cfg, None)
+}
+
+/// The resolved run as printed by `bolus check`; with `[amr]`, also the levels and the
+/// time-step cost (`check_amr::amr_lines`), with the t = 0 hierarchy `view` when given.
+pub fn summary_with(cfg: &Config, view: Option<&HierarchyView>) -> String {
     let sys = cfg.run.units;
     let mut s = String::new();
     let mut line = |label: &str, text: String| {
@@ -353,6 +376,9 @@ pub fn summary(cfg: &Config) -> String {
             format_number(bytes as f64 / level.num_cells() as f64)
         ),
     );
+    for (label, text) in amr_lines(cfg, view) {
+        line(&label, text);
+    }
     for w in &cfg.warnings {
         line("warning", w.clone());
     }
