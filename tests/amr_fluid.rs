@@ -70,3 +70,24 @@ fn a_regrid_keeps_the_velocity_divergence_free_and_accurate() {
     // broke the interpolation would show O(1)
     assert!(worst < 0.05, "{worst:e}");
 }
+
+/// The CI twin of `bolus verify amr`'s moving membrane: six regrids in t = 0.1.
+#[test]
+fn a_carried_membrane_is_followed_by_its_boxes_and_keeps_its_volume() {
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let (ad, un) = pool.install(|| {
+        (
+            bolus::verify::amr::moving::run(true, 0.1),
+            bolus::verify::amr::moving::run(false, 0.1),
+        )
+    });
+    println!("{ad:?}\n{un:?}");
+    assert!(ad.regrids >= 5 && ad.boxes_followed, "{ad:?}");
+    assert!((ad.travelled - 0.1).abs() < 1e-3, "{ad:?}");
+    let bound = bolus::verify::amr::MOVING_FACTOR * un.volume_drift;
+    assert!(
+        ad.volume_drift <= bound,
+        "drift {:e} > {bound:e}",
+        ad.volume_drift
+    );
+}

@@ -1,6 +1,7 @@
 //! `bolus verify amr`: the adaptive-mesh checks of docs/amr.md, "Verification".
 pub mod adjoint;
 pub mod es_two_level;
+pub mod moving;
 pub mod ring;
 
 use bolus_amr::composite::checks::{
@@ -13,6 +14,12 @@ use serde_json::{json, Map};
 /// single-level run, so its spurious flow should not exceed the worse of the two by more than
 /// this factor (allowed for the coarse-fine interface the flow crosses).
 pub const RING_FACTOR: f64 = 2.0;
+
+/// The moving-membrane bound: the regrid's face interpolation keeps the velocity discretely
+/// divergence-free and every node transfers on the fine level on both grids, so regridding
+/// adds no volume source; the drift left is the IB's own, the same on both grids, within this
+/// factor.
+pub const MOVING_FACTOR: f64 = 1.25;
 
 fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
@@ -130,6 +137,28 @@ pub fn report(quick: bool) -> super::Report {
         fine.max_velocity,
         reference,
         RING_FACTOR * reference
+    );
+
+    let t_end = if quick { 0.1 } else { 1.6 };
+    let ad = moving::run(true, t_end);
+    let un = moving::run(false, t_end);
+    let min_regrids = if quick { 5 } else { 100 };
+    put("moving_regrids", ad.regrids as f64);
+    put("moving_volume_drift", ad.volume_drift);
+    put("moving_volume_drift_uniform", un.volume_drift);
+    put("moving_drift_bound", MOVING_FACTOR * un.volume_drift);
+    pass &= ad.regrids >= min_regrids
+        && ad.boxes_followed
+        && ad.volume_drift <= MOVING_FACTOR * un.volume_drift;
+    text += &format!(
+        "moving membrane (icosphere, 2562 nodes, u = (1, 0, 0), t = {t_end}, {} steps): {} regrids (>= {min_regrids}), \
+         boxes followed: {}; volume drift two levels {:.4e}, uniform at the fine spacing {:.4e}, bound {MOVING_FACTOR} x = {:.4e}\n",
+        ad.steps,
+        ad.regrids,
+        ad.boxes_followed,
+        ad.volume_drift,
+        un.volume_drift,
+        MOVING_FACTOR * un.volume_drift
     );
 
     super::Report {

@@ -1,0 +1,133 @@
+//! A tensioned closed membrane carried through a periodic box by a uniform flow, the
+//! hierarchy regridding as it goes (docs/amr.md, "Verification"): its boxes must follow it,
+//! and its enclosed volume must drift no more than on the uniform grid at the fine spacing.
+
+use crate::driver::amr::AmrRule;
+use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity};
+use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::{Kernel, LevelIb};
+use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
+use bolus_amr::regrid::HierarchyParams;
+use bolus_amr::{ClusterParams, Geometry, IntVect, PatchHierarchy, PatchLevel};
+
+/// One run of the moving membrane.
+#[derive(Clone, Debug)]
+pub struct MovingRun {
+    pub levels: usize,
+    pub steps: usize,
+    pub regrids: usize,
+    /// `max_t |V(t) - V(0)| / V(0)`.
+    pub volume_drift: f64,
+    /// Distance the membrane's centroid travelled (length).
+    pub travelled: f64,
+    /// Whether at every regrid every node's support lay inside the finest level.
+    pub boxes_followed: bool,
+}
+
+/// An icosphere (radius 0.15, 2562 nodes, tension 0.002, stiffness 1) starting at
+/// (0.3, 0.5, 0.5) in the periodic unit box on a `16^3` base, carried by `u = (1, 0, 0)` for
+/// `t_end`; rho = 1, mu = 0.01, dt = 5e-4. `adaptive`: 2 levels (ratio 2) from the node rule,
+/// regridding at half a fine cell; else one level at the fine spacing `32^3`.
+pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
+    let n = if adaptive { 16 } else { 32 };
+    let geom = Geometry::new([n; 3], [0.0; 3], [1.0; 3], [true; 3]);
+    let base = PatchLevel::chopped(geom.clone(), [16; 3], 4);
+    let m = tensioned_icosphere([0.3, 0.5, 0.5], 0.15, 4, 1.0, 0.002);
+    let mut s = m.structure;
+    s.surface_cells = Some(
+        m.triangles
+            .iter()
+            .map(|t| [t[0], t[1], t[2], t[2]])
+            .collect(),
+    );
+    let max_levels = if adaptive { 2 } else { 1 };
+    let r = IntVect::splat(2);
+    let mut geoms = vec![geom.clone()];
+    if adaptive {
+        geoms.push(geom.refine(r));
+    }
+    let rule = AmrRule {
+        params: HierarchyParams {
+            max_levels,
+            ratios: vec![r; max_levels - 1],
+            cluster: ClusterParams::new(0.7, [4; 3], [32; 3]),
+            nesting_buffer: 1,
+            fixed_boxes: Vec::new(),
+        },
+        geoms,
+        kernel: Kernel::Ib4,
+        tag_nodes: true,
+        regrid_displacement: 0.5,
+    };
+    let inter = rule.interaction(&s, &s.nodes, None);
+    let hier: PatchHierarchy = rule
+        .build(base, &s.nodes, &inter, rule.max_displacement(0.0))
+        .0;
+    let bc = FluidBc {
+        sides: std::array::from_fn(|_| SideBc::Periodic),
+    };
+    let params = FluidParams {
+        rho: 1.0,
+        mu: 0.01,
+        ..FluidParams::default()
+    };
+    let mut fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
+    fluid.set_velocity(
+        &UniformVelocity {
+            value: [1.0, 0.0, 0.0],
+            ramp: 0.0,
+        },
+        0.0,
+    );
+    let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
+    let tris = m.triangles.clone();
+    let period = s.period;
+    let v0 = enclosed_volume(&s.nodes, &tris, &period);
+    let c0 = centroid(&s.nodes);
+    let mut it = HierarchyIbIntegrator::new(fluid, transfer, s, inter, adaptive.then_some(rule))
+        .expect("the membrane is valid");
+    let dt = 5e-4;
+    let steps = (t_end / dt).round() as usize;
+    let (mut drift, mut followed) = (0.0f64, true);
+    for _ in 0..steps {
+        let st = it.step(dt).expect("moving membrane step");
+        drift = drift.max((enclosed_volume(&it.x, &tris, &period) - v0).abs() / v0);
+        if st.regridded {
+            let w = it.interaction.width.clone();
+            let place = it.transfer.place(&it.x, &w);
+            let fine = (it.fluid.num_levels() - 1) as u8;
+            followed &= place.level.iter().all(|&l| l == fine);
+        }
+    }
+    let c1 = centroid(&it.x);
+    MovingRun {
+        levels: it.fluid.num_levels(),
+        steps,
+        regrids: it.regrids,
+        volume_drift: drift,
+        travelled: c1[0] - c0[0],
+        boxes_followed: followed,
+    }
+}
+
+fn centroid(x: &[[f64; 3]]) -> [f64; 3] {
+    let n = x.len() as f64;
+    [0, 1, 2].map(|d| x.iter().map(|p| p[d]).sum::<f64>() / n)
+}
+
+#[cfg(test)]
+mod tests {
+    /// The full-size pair (at least 100 regrids), for
+    /// `cargo test --release --lib moving_full -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn moving_full() {
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        for adaptive in [true, false] {
+            let t = std::time::Instant::now();
+            let r = pool.install(|| super::run(adaptive, 1.6));
+            println!("adaptive {adaptive}: {r:?} in {:?}", t.elapsed());
+        }
+    }
+}
