@@ -23,6 +23,9 @@ pub struct MovingRun {
     pub travelled: f64,
     /// Whether at every regrid every node's support lay inside the finest level.
     pub boxes_followed: bool,
+    /// Time of the first regrid after which some node did not transfer on the finest level,
+    /// and how many nodes.
+    pub first_unfollowed: Option<(f64, usize)>,
 }
 
 /// An icosphere (radius 0.15, 2562 nodes, tension 0.002, stiffness 1) starting at
@@ -90,6 +93,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
     let dt = 5e-4;
     let steps = (t_end / dt).round() as usize;
     let (mut drift, mut followed) = (0.0f64, true);
+    let mut first_unfollowed = None;
     for _ in 0..steps {
         let st = it.step(dt).expect("moving membrane step");
         drift = drift.max((enclosed_volume(&it.x, &tris, &period) - v0).abs() / v0);
@@ -97,7 +101,11 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
             let w = it.interaction.width.clone();
             let place = it.transfer.place(&it.x, &w);
             let fine = (it.fluid.num_levels() - 1) as u8;
-            followed &= place.level.iter().all(|&l| l == fine);
+            let off = place.level.iter().filter(|&&l| l != fine).count();
+            if off > 0 && first_unfollowed.is_none() {
+                first_unfollowed = Some((it.time, off));
+            }
+            followed &= off == 0;
         }
     }
     let c1 = centroid(&it.x);
@@ -108,6 +116,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         volume_drift: drift,
         travelled: c1[0] - c0[0],
         boxes_followed: followed,
+        first_unfollowed,
     }
 }
 
