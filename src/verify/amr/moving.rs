@@ -21,11 +21,15 @@ pub struct MovingRun {
     pub volume_drift: f64,
     /// Distance the membrane's centroid travelled (length).
     pub travelled: f64,
-    /// Whether at every regrid every node's support lay inside the finest level.
+    /// Whether after every regrid every node transferred on its interaction level or finer
+    /// (its whole scaled support inside that level's boxes).
     pub boxes_followed: bool,
-    /// Time of the first regrid after which some node did not transfer on the finest level,
-    /// and how many nodes.
+    /// Time of the first regrid after which some node transferred coarser than its
+    /// interaction level, and how many nodes.
     pub first_unfollowed: Option<(f64, usize)>,
+    /// Nodes whose interaction level dropped below the finest level by the end (spacing grown
+    /// past the hysteresis band).
+    pub coarsened_nodes: usize,
 }
 
 /// An icosphere (radius 0.15, 2562 nodes, tension 0.002, stiffness 1) starting at
@@ -100,8 +104,12 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         if st.regridded {
             let w = it.interaction.width.clone();
             let place = it.transfer.place(&it.x, &w);
-            let fine = (it.fluid.num_levels() - 1) as u8;
-            let off = place.level.iter().filter(|&&l| l != fine).count();
+            let off = place
+                .level
+                .iter()
+                .zip(&it.interaction.level)
+                .filter(|(t, l)| t < l)
+                .count();
             if off > 0 && first_unfollowed.is_none() {
                 first_unfollowed = Some((it.time, off));
             }
@@ -109,6 +117,8 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         }
     }
     let c1 = centroid(&it.x);
+    let finest = (it.fluid.num_levels() - 1) as u8;
+    let coarsened_nodes = it.interaction.level.iter().filter(|&&l| l < finest).count();
     MovingRun {
         levels: it.fluid.num_levels(),
         steps,
@@ -117,6 +127,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         travelled: c1[0] - c0[0],
         boxes_followed: followed,
         first_unfollowed,
+        coarsened_nodes,
     }
 }
 
