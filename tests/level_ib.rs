@@ -643,3 +643,29 @@ fn an_unrefined_direction_does_not_hold_nodes_on_level_0() {
     assert_eq!([w[0], w[1]], [0.1, 0.1]);
     assert!((w[2] - 2.0 * 10.0 / 99.0).abs() < 1e-15, "{w:?}");
 }
+
+/// Node positions are unwrapped: a node any number of periods away tags the same cells as
+/// its image in the domain (a membrane carried twice across the seam).
+#[test]
+fn tags_of_a_node_periods_away_are_those_of_its_image() {
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [true, false, true]);
+    let geoms = vec![g.clone(), g.refine(IntVect::splat(2))];
+    let inter = Interaction {
+        level: vec![1],
+        leak: vec![false],
+        width: vec![[1.0 / 32.0; 3]],
+    };
+    let tags = |x: [f64; 3]| {
+        let t = tag_interaction_levels(&geoms, &[x], &inter, Kernel::Ib4, &[[1, 1, 1]]);
+        t[0].iter().collect::<Vec<_>>()
+    };
+    let home = tags([0.99, 0.5, 0.02]);
+    assert!(!home.is_empty());
+    for shift in [-2.0, 1.0, 2.0, 3.0] {
+        assert_eq!(
+            tags([0.99 + shift, 0.5, 0.02 + shift]),
+            home,
+            "shift {shift}"
+        );
+    }
+}

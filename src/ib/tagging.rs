@@ -25,6 +25,20 @@ pub fn support_cell_box(g: &Geometry, x: [f64; 3], a: [f64; 3]) -> IBox {
     IBox::new(lo, hi)
 }
 
+/// `x` moved into `g`'s domain along its periodic directions (node positions are stored
+/// unwrapped and may lie any number of periods away; [`set_box_periodic`] wraps one period).
+fn wrap_periodic(g: &Geometry, x: [f64; 3]) -> [f64; 3] {
+    let hi = g.prob_hi();
+    std::array::from_fn(|d| {
+        if g.periodic[d] {
+            let len = hi[d] - g.prob_lo[d];
+            g.prob_lo[d] + (x[d] - g.prob_lo[d]).rem_euclid(len)
+        } else {
+            x[d]
+        }
+    })
+}
+
 /// Tags every cell of `b` on `t` (`g`'s domain): periodic directions through their images
 /// (`b` shorter than the period), the others clipped.
 pub fn set_box_periodic(t: &mut TagSet, g: &Geometry, b: &IBox) {
@@ -76,7 +90,7 @@ pub fn tag_interaction_levels(
                 .filter(|((_, &lv), _)| lv as usize > l)
                 .map(|((&x, _), ell)| {
                     let a = ell.map(|e| w * e);
-                    support_cell_box(g, x, a).grow_vec(IntVect(buffer[l]))
+                    support_cell_box(g, wrap_periodic(g, x), a).grow_vec(IntVect(buffer[l]))
                 })
                 .collect();
             let mut t = TagSet::new(g.domain);
