@@ -5,12 +5,12 @@
 use bolus::fiber::Structure;
 use bolus::fluid::{FluidBc, SideBc};
 use bolus::ib::interaction::{interaction_levels, raw_level, Interaction, Layers, LevelRule};
-use bolus::ib::level_aware::{adjoint_check, LevelIb};
+use bolus::ib::level_aware::LevelIb;
 use bolus::ib::spacing::{node_spacing, surface_spacing};
 use bolus::ib::tagging::tag_interaction_levels;
 use bolus::ib::{DeltaKernel, Kernel, Stencil1};
 use bolus::model::tube::{generate_tube, TubeSpec};
-use bolus::verify::amr::adjoint::{adjoint_figures, hash01, hierarchy, Rng};
+use bolus::verify::amr::adjoint::{adjoint_check, adjoint_figures, hash01, hierarchy, Rng};
 use bolus_amr::geom::{IBox, IntVect};
 use bolus_amr::{Geometry, PatchHierarchy, PatchLevel};
 use std::f64::consts::PI;

@@ -581,55 +581,6 @@ impl LevelIb {
     }
 }
 
-/// Adjointness of level-aware spreading and interpolation, `|sum_k U_k . F_k - <u, g>_comp| /
-/// sum_k |U_k| |F_k|`: `u` filled on the composite unknowns by `value(level, d, point)`
-/// (copies made consistent by exchange, the known normal planes zeroed), averaged down,
-/// interpolated; `g` spread from `fs`. For `bolus verify amr`.
-pub fn adjoint_check(
-    ib: &LevelIb,
-    place: &Placement,
-    xs: &[[f64; 3]],
-    fs: &[[f64; 3]],
-    mut value: impl FnMut(usize, usize, IntVect) -> f64,
-) -> f64 {
-    let mut u: Vec<FaceData> = ib
-        .hierarchy
-        .levels
-        .iter()
-        .map(|l| [0, 1, 2].map(|d| LevelData::new(l, Centring::Face(d), 0)))
-        .collect();
-    ib.for_each_unknown(|m, p, d, pt| {
-        let v = value(m, d, pt);
-        let a = u[m][d].patch_mut(p);
-        let i = a.at(pt);
-        a.data_mut()[i] = v;
-    });
-    for um in u.iter_mut() {
-        for (d, ud) in um.iter_mut().enumerate() {
-            ud.exchange();
-            zero_dirichlet_planes(ud, &ib.bc, d);
-        }
-    }
-    ib.average_down(&mut u);
-    let uk = ib.interpolate(place, &u, xs);
-    let g = ib.spread(place, xs, fs);
-    let lhs: f64 = uk
-        .iter()
-        .zip(fs)
-        .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-        .sum();
-    let norm: f64 = uk
-        .iter()
-        .zip(fs)
-        .map(|(a, b)| {
-            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-            na * nb
-        })
-        .sum();
-    (lhs - ib.composite_dot(&u, &g)).abs() / norm
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
