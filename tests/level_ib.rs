@@ -482,9 +482,13 @@ fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
     assert!(err <= 1e-12, "adjoint_rel_err {err:e}");
 }
 
-/// Interpolation from every level, broadened or not, reproduces a linear velocity field at the
-/// node (IB_4's zero first moment; average-down is exact for linear fields): positions,
-/// centrings and scales agree on every level.
+/// Interpolation from every level, broadened or not, reproduces a velocity field linear in
+/// the directions tangential to each component's faces (IB_4's zero first moment; the
+/// restriction onto covered faces averages tangential children symmetrically), and a fully
+/// linear field on the finest level. Where a coarse node reads a covered face on a
+/// coarse-fine interface plane, the restriction folds the missing side's hat weight onto the
+/// plane (`plane_weight`), which moves its centre by `(r - 1)/4` fine cells in the normal
+/// direction: the error of a fully linear field there is at most `h_{m+1} / 4 |du_d/dx_d|`.
 #[test]
 fn level_aware_interpolation_is_exact_for_linear_fields() {
     use bolus::ib::level_aware::FaceData;
@@ -498,28 +502,38 @@ fn level_aware_interpolation_is_exact_for_linear_fields() {
         [-1.2, 0.25, 0.75, -1.5],
         [2.0, -0.5, 1.25, 0.125],
     ];
-    let lin = |d: usize, x: [f64; 3]| {
-        coef[d][0] + coef[d][1] * x[0] + coef[d][2] * x[1] + coef[d][3] * x[2]
+    // `normal`: whether u_d varies along x_d too
+    let lin = |d: usize, x: [f64; 3], normal: bool| {
+        let mut v = coef[d][0];
+        for e in 0..3 {
+            if e != d || normal {
+                v += coef[d][e + 1] * x[e];
+            }
+        }
+        v
     };
-    let mut u: Vec<FaceData> = ib
-        .hierarchy
-        .levels
-        .iter()
-        .map(|l| {
-            [0, 1, 2].map(|d| {
-                let mut ud = LevelData::new(l, Centring::Face(d), 0);
-                for p in 0..l.num_patches() {
-                    let a = ud.patch_mut(p);
-                    for pt in l.valid(p, Centring::Face(d)).iter() {
-                        let x = l.geom.position(pt, Centring::Face(d));
-                        a.set(pt[0], pt[1], pt[2], lin(d, x));
+    let field = |normal: bool| -> Vec<FaceData> {
+        let mut u: Vec<FaceData> = ib
+            .hierarchy
+            .levels
+            .iter()
+            .map(|l| {
+                [0, 1, 2].map(|d| {
+                    let mut ud = LevelData::new(l, Centring::Face(d), 0);
+                    for p in 0..l.num_patches() {
+                        let a = ud.patch_mut(p);
+                        for pt in l.valid(p, Centring::Face(d)).iter() {
+                            let x = l.geom.position(pt, Centring::Face(d));
+                            a.set(pt[0], pt[1], pt[2], lin(d, x, normal));
+                        }
                     }
-                }
-                ud
+                    ud
+                })
             })
-        })
-        .collect();
-    ib.average_down(&mut u);
+            .collect();
+        ib.average_down(&mut u);
+        u
+    };
     let mut rng = Rng(31337);
     // supports clear of the wall, the traction side and the periodic seams
     let xs: Vec<[f64; 3]> = (0..300)
@@ -546,15 +560,41 @@ fn level_aware_interpolation_is_exact_for_linear_fields() {
         seen[0][0] && seen[1][0] && seen[1][1] && seen[2][0] && seen[2][1],
         "levels and scales covered: {seen:?}"
     );
-    let uk = ib.interpolate(&place, &u, &xs);
-    let mut worst = 0.0f64;
-    for (x, v) in xs.iter().zip(&uk) {
-        for (d, vd) in v.iter().enumerate() {
-            worst = worst.max((vd - lin(d, *x)).abs());
+    let finest = (ib.hierarchy.num_levels() - 1) as u8;
+    // worst error of the tangential field (all nodes), the full field on the finest level,
+    // and the full field elsewhere
+    let mut worst = [0.0f64; 3];
+    for normal in [false, true] {
+        let uk = ib.interpolate(&place, &field(normal), &xs);
+        for (k, (x, v)) in xs.iter().zip(&uk).enumerate() {
+            for (d, vd) in v.iter().enumerate() {
+                let e = (vd - lin(d, *x, normal)).abs();
+                let slot = match (normal, place.level[k] == finest) {
+                    (false, _) => 0,
+                    (true, true) => 1,
+                    (true, false) => 2,
+                };
+                worst[slot] = worst[slot].max(e);
+            }
         }
     }
-    println!("linear field: max |U - u(X)| = {worst:e}");
-    assert!(worst <= 1e-13, "max |U - u(X)| = {worst:e}");
+    // the fold on level m's interface with level m + 1 moves by a quarter of a level-(m+1)
+    // cell: level 1's is the widest
+    let fold = (0..3)
+        .map(|d| h[1][d] / 4.0 * coef[d][d + 1].abs())
+        .fold(0.0, f64::max);
+    println!(
+        "tangentially linear field: max |U - u(X)| = {:e}; linear field: finest level {:e}, \
+         coarser levels {:e} (fold bound {fold:e})",
+        worst[0], worst[1], worst[2]
+    );
+    assert!(worst[0] <= 1e-13, "tangentially linear: {:e}", worst[0]);
+    assert!(worst[1] <= 1e-13, "linear, finest level: {:e}", worst[1]);
+    assert!(
+        worst[2] <= fold,
+        "linear, coarser levels: {:e} > {fold:e}",
+        worst[2]
+    );
 }
 
 /// The composite weights of the level-aware transfer against the composite solver's

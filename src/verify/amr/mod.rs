@@ -10,10 +10,15 @@ use bolus_amr::composite::checks::{
 use bolus_amr::composite::layouts::projection_hierarchy;
 use serde_json::{json, Map};
 
-/// The ring bound: the two-level run's nodes talk to the fluid at the widths of either
-/// single-level run, so its spurious flow should not exceed the worse of the two by more than
-/// this factor (allowed for the coarse-fine interface the flow crosses).
-pub const RING_FACTOR: f64 = 2.0;
+/// The ring bound. Where the interaction level changes along the ring, two neighbours spread
+/// their large, cancelling spring forces with kernels of different widths (DESIGN §4.4), and
+/// that leaves a spurious flow which is the kernel rule's, not the hierarchy's: the same ring
+/// on one uniform level at the finest spacing, every node at the width the rule gives it on
+/// the hierarchy ([`ring::Widths::Of`]), shows it. The hierarchy then adds its own lattices
+/// (a node on level 0 beside one on level 1) and the coarse-fine interface the flow crosses;
+/// these may add at most a quarter: the two-level run stays within this factor of the largest
+/// one-level run (uniform coarse, uniform fine, uniform fine with the rule's widths).
+pub const RING_FACTOR: f64 = 1.25;
 
 /// The moving-membrane bound: the regrid's face interpolation keeps the velocity discretely
 /// divergence-free and every node transfers on the fine level on both grids, so regridding
@@ -120,23 +125,33 @@ pub fn report(quick: bool) -> super::Report {
     let two = ring::run(16, 2);
     let coarse = ring::run(16, 1);
     let fine = ring::run(32, 1);
-    let reference = coarse.max_velocity.max(fine.max_velocity);
+    let same = ring::run_with(32, 1, ring::Widths::Of { n: 16, levels: 2 });
+    let level0 = ring::run_with(16, 2, ring::Widths::Level0);
+    let reference = coarse
+        .max_velocity
+        .max(fine.max_velocity)
+        .max(same.max_velocity);
     put("ring_spurious_velocity", two.max_velocity);
     put("ring_uniform_coarse", coarse.max_velocity);
     put("ring_uniform_fine", fine.max_velocity);
+    put("ring_uniform_same_widths", same.max_velocity);
+    put("ring_two_level_level0_widths", level0.max_velocity);
     put("ring_bound", RING_FACTOR * reference);
     pass &= two.max_velocity <= RING_FACTOR * reference;
     text += &format!(
         "tensioned ring at rest, {} steps: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
-         cells {:?}); one level h0 {:.3e}, h0/2 {:.3e}; bound {RING_FACTOR} x {:.3e} = {:.3e}\n",
+         cells {:?}); one level h0 {:.3e}, h0/2 {:.3e}, h0/2 with the rule's widths {:.3e}; \
+         bound {RING_FACTOR} x {:.3e} = {:.3e}; two levels, every node at the level-0 width {:.3e}\n",
         ring::STEPS,
         two.max_velocity,
         two.per_level,
         two.cells,
         coarse.max_velocity,
         fine.max_velocity,
+        same.max_velocity,
         reference,
-        RING_FACTOR * reference
+        RING_FACTOR * reference,
+        level0.max_velocity
     );
 
     let t_end = if quick { 0.1 } else { 1.6 };

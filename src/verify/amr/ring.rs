@@ -35,21 +35,33 @@ pub struct RingRun {
     pub max_at: (usize, usize, [f64; 3]),
 }
 
+/// The kernel widths a ring run's nodes transfer at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Widths {
+    /// The run's own rule (DESIGN §4.4).
+    Rule,
+    /// Every node at the level-0 width of the run's own hierarchy: no kernel-width jump
+    /// along the ring, only the hierarchy's lattices.
+    Level0,
+    /// The widths the rule gives on the hierarchy of base `n x n x 4` with `levels` levels:
+    /// on a uniform grid at that hierarchy's finest spacing, the same kernels with no
+    /// hierarchy.
+    Of { n: i64, levels: usize },
+}
+
 /// The ring in `[0, 1]^2 x [0, 1/4]` (walls in x and y, periodic in z) on a base of
 /// `n x n x 4` cells, refined by 2x2x1 up to `max_levels` by the node-density rule: radius
 /// 1/4, 96 nodes around (spacing `1 + 0.6 cos(phi)` times the mean), 8 rings, tension 1,
 /// stiffness 1000; rho = mu = 1.
 pub fn run(n: i64, max_levels: usize) -> RingRun {
-    run_with(n, max_levels, false)
+    run_with(n, max_levels, Widths::Rule)
 }
 
-/// [`run`]; `coarse_kernels`: after the hierarchy is built from the rule, every node talks to
-/// the fluid at the level-0 kernel width (no kernel-width jump along the ring), to separate
-/// the hierarchy's own spurious flow from that of the jumps.
-pub fn run_with(n: i64, max_levels: usize, coarse_kernels: bool) -> RingRun {
+/// The ring's structure and the node-density rule of the hierarchy over the base `n x n x 4`
+/// with up to `max_levels` levels.
+fn ring_and_rule(n: i64, max_levels: usize) -> (crate::fiber::Structure, AmrRule) {
     let lz = 0.25;
     let geom = Geometry::new([n, n, 4], [0.0; 3], [1.0, 1.0, lz], [false, false, true]);
-    let base = PatchLevel::chopped(geom.clone(), [n / 2, n / 2, 4], 2);
     let m = tensioned_cylinder([0.5, 0.5], 0.25, 96, 8, lz, 0.6, 1000.0, 1.0);
     let ratio = IntVect::new(2, 2, 1);
     let mut geoms = vec![geom];
@@ -70,7 +82,13 @@ pub fn run_with(n: i64, max_levels: usize, coarse_kernels: bool) -> RingRun {
         tag_nodes: true,
         regrid_displacement: 0.5,
     };
-    let s = m.structure;
+    (m.structure, rule)
+}
+
+/// [`run`] with the nodes transferring at `widths`.
+pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
+    let (s, rule) = ring_and_rule(n, max_levels);
+    let base = PatchLevel::chopped(rule.geoms[0].clone(), [n / 2, n / 2, 4], 2);
     let inter = rule.interaction(&s, &s.nodes, None);
     let (hier, _) = rule.build(base, &s.nodes, &inter, rule.max_displacement(0.0));
     let bc = FluidBc {
@@ -88,19 +106,32 @@ pub fn run_with(n: i64, max_levels: usize, coarse_kernels: bool) -> RingRun {
         ..FluidParams::default()
     };
     let mut inter = inter;
-    if coarse_kernels {
-        let h0 = rule.geoms[0].dx;
-        inter.level.iter_mut().for_each(|l| *l = 0);
-        inter.width.iter_mut().for_each(|w| *w = h0);
+    let mut per_level = [0usize; 2];
+    let count = |levels: &[u8], per_level: &mut [usize; 2]| {
+        for &l in levels {
+            per_level[(l as usize).min(1)] += 1;
+        }
+    };
+    match widths {
+        Widths::Rule => count(&inter.level, &mut per_level),
+        Widths::Level0 => {
+            count(&inter.level, &mut per_level);
+            let h0 = rule.geoms[0].dx;
+            inter.level.iter_mut().for_each(|l| *l = 0);
+            inter.width.iter_mut().for_each(|w| *w = h0);
+        }
+        Widths::Of { n: n2, levels } => {
+            let (_, other) = ring_and_rule(n2, levels);
+            let o = other.interaction(&s, &s.nodes, None);
+            count(&o.level, &mut per_level);
+            inter.width = o.width;
+            inter.level.iter_mut().for_each(|l| *l = 0);
+        }
     }
     let cells = hier.levels.iter().map(|l| l.num_cells()).collect();
     let levels = hier.num_levels();
     let fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
     let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
-    let mut per_level = [0usize; 2];
-    for &l in &inter.level {
-        per_level[(l as usize).min(1)] += 1;
-    }
     let mut it = HierarchyIbIntegrator::new(fluid, transfer, s, inter, None)
         .expect("the ring's structure is valid");
     let mut max_node_speed = 0.0;
@@ -130,5 +161,32 @@ pub fn run_with(n: i64, max_levels: usize, coarse_kernels: bool) -> RingRun {
         max_velocity,
         max_node_speed,
         max_at,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The ring runs of `bolus verify amr` and the coarse-kernel split, printed:
+    /// `cargo test --release --lib ring_runs -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn ring_runs() {
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        pool.install(|| {
+            use super::Widths::*;
+            for (n, l, c) in [
+                (16, 2, Rule),
+                (16, 2, Level0),
+                (16, 1, Rule),
+                (32, 1, Rule),
+                (32, 1, Of { n: 16, levels: 2 }),
+            ] {
+                let r = super::run_with(n, l, c);
+                println!(
+                    "n {n} levels {l} widths {c:?}: max |u| {:.4e} at {:?}, nodes {:?}",
+                    r.max_velocity, r.max_at, r.per_level
+                );
+            }
+        });
     }
 }
