@@ -91,3 +91,81 @@ fn a_carried_membrane_is_followed_by_its_boxes_and_keeps_its_volume() {
         ad.volume_drift
     );
 }
+
+/// The Ethier–Steinman velocity with point values at face centres for face averages.
+struct Points(EthierSteinman);
+
+impl bolus::fluid::VelocityProfile for Points {
+    fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
+        self.0.velocity(x, t)
+    }
+    fn face_average(&self, comp: usize, lo: [f64; 3], hi: [f64; 3], t: f64) -> f64 {
+        let c = std::array::from_fn(|d| 0.5 * (lo[d] + hi[d]));
+        self.0.velocity(c, t)[comp]
+    }
+}
+
+/// The truncation error `L_h u - lap u` of the explicit viscous term on the composite faces
+/// of the two-level Ethier–Steinman hierarchy (fine box `[-1/2, 1/2]^3`), point values, ghosts
+/// as a step fills them (`lap u = -d^2 u` for this flow). Returns the max over (uncovered
+/// coarse faces within two coarse cells of the fine box, fine faces within half a fine cell
+/// of its surface), walls excluded.
+fn interface_truncation(n: i64) -> (f64, f64) {
+    use bolus::fluid::viscous::add_laplacian;
+    use bolus::fluid::{FluidBc, SideBc};
+    use bolus_amr::{Centring, LevelData};
+    use std::sync::Arc;
+    let (mut ns, es) = es_fluid(n);
+    ns.bc = FluidBc {
+        sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(Points(es)))),
+    };
+    ns.set_velocity(&Points(es), 0.0);
+    ns.fill_velocity_ghosts(0.0);
+    ns.sharpen_covered(0.0);
+    let mut worst = [0.0f64; 2];
+    for (l, w) in worst.iter_mut().enumerate() {
+        let g = ns.hier.levels[l].geom.clone();
+        let h = g.dx[0];
+        for d in 0..3 {
+            let c = Centring::Face(d);
+            let u = &ns.u[l][d];
+            let mut out = LevelData::new(&u.level, c, 0);
+            add_laplacian(u, &mut out, 1.0, |p| u.level.valid(p, c));
+            for p in 0..u.num_patches() {
+                for q in u.owned_points(p) {
+                    let x = g.position(q, c);
+                    if x.iter().any(|v| (v.abs() - 1.0).abs() < 2.5 * h) {
+                        continue;
+                    }
+                    // signed distance to the fine box surface, in this level's cells
+                    let dist = x.iter().map(|v| v.abs() - 0.5).fold(f64::MIN, f64::max) / h;
+                    let counts = match l {
+                        0 => dist > 1e-9 && dist <= 2.0 + 1e-9,
+                        _ => dist >= -0.5 - 1e-9,
+                    };
+                    if counts {
+                        let lap = -es.d * es.d * es.velocity(x, 0.0)[d];
+                        let tau = (out.patch(p).get(q[0], q[1], q[2]) - lap).abs();
+                        *w = w.max(tau);
+                    }
+                }
+            }
+        }
+    }
+    (worst[0], worst[1])
+}
+
+/// The coarse faces beside a fine box read covered faces in their explicit Laplacian. With
+/// the covered faces at the fine field's point values (`sharpen_covered`) the truncation
+/// error there is second order; with face-area averages it would be `O(1)` (0.12–0.14 at
+/// every n: `O(h^2) / h^2`). The fine faces at the interface read quadratic coarse-fine
+/// ghosts: `O(h^3) / h^2`, first order.
+#[test]
+fn coarse_faces_beside_a_fine_box_see_second_order_covered_values() {
+    let (c16, f16) = interface_truncation(16);
+    let (c32, f32) = interface_truncation(32);
+    let (oc, of) = ((c16 / c32).log2(), (f16 / f32).log2());
+    println!("coarse beside the box {c16:.3e} -> {c32:.3e} (order {oc:.2}); fine at the interface {f16:.3e} -> {f32:.3e} (order {of:.2})");
+    assert!(oc >= 1.8, "coarse-side truncation order {oc}");
+    assert!(of >= 0.9, "fine-side truncation order {of}");
+}

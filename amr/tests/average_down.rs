@@ -6,7 +6,7 @@
 
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::level::{Geometry, PatchLevel};
-use bolus_amr::transfer::average_down;
+use bolus_amr::transfer::{average_down, restrict_to_points};
 use bolus_amr::LevelData;
 
 const CENTRINGS: [Centring; 4] = [
@@ -24,6 +24,21 @@ fn linear(x: [f64; 3]) -> f64 {
 /// Worst error of the averaged coarse values against the linear field, and the number of
 /// coarse points written, on a periodic-in-x 8x8x8 coarse level of four patches.
 fn run(ratio: IntVect, c: Centring) -> (f64, usize) {
+    run_with(ratio, c, linear, average_down)
+}
+
+/// A cubic in each direction (with a mixed term).
+fn cubic(x: [f64; 3]) -> f64 {
+    0.3 + x[0].powi(3) - 0.7 * x[1].powi(3) + 1.1 * x[2].powi(3) + 0.5 * x[0] * x[0] * x[1] * x[2]
+}
+
+/// [`run`] for any field (fine ghosts filled with it too) and transfer.
+fn run_with(
+    ratio: IntVect,
+    c: Centring,
+    field: fn([f64; 3]) -> f64,
+    transfer: fn(&LevelData, &mut LevelData, IntVect),
+) -> (f64, usize) {
     let g0 = Geometry::new([8, 8, 8], [0.0; 3], [1.0, 1.0, 2.0], [true, false, false]);
     let coarse = PatchLevel::chopped(g0.clone(), [4, 4, 8], 2);
     // one fine box on the periodic low side, one interior, touching each other in y
@@ -38,14 +53,14 @@ fn run(ratio: IntVect, c: Centring) -> (f64, usize) {
     let mut f = LevelData::new(&fine, c, 1);
     for p in 0..f.num_patches() {
         let a = f.patch_mut(p);
-        for q in a.valid().iter() {
+        for q in a.gbox().iter() {
             let i = a.at(q);
-            a.data_mut()[i] = linear(fine.geom.position(q, c));
+            a.data_mut()[i] = field(fine.geom.position(q, c));
         }
     }
     let mut cd = LevelData::new(&coarse, c, 1);
     cd.set_val(UNTOUCHED);
-    average_down(&f, &mut cd, ratio);
+    transfer(&f, &mut cd, ratio);
     let n = g0.domain.size();
     let (mut err, mut written) = (0.0f64, 0);
     for p in 0..cd.num_patches() {
@@ -63,7 +78,7 @@ fn run(ratio: IntVect, c: Centring) -> (f64, usize) {
                 if q[0] == n[0] {
                     x[0] -= 1.0;
                 }
-                err = err.max((v - linear(x)).abs());
+                err = err.max((v - field(x)).abs());
                 written += 1;
             } else {
                 assert_eq!(
@@ -88,6 +103,24 @@ fn average_down_is_exact_for_linear_fields() {
             println!("ratio {ratio:?} {c:?}: linear err {err:.2e} over {written} points");
             assert!(written > 0);
             assert!(err <= 1e-13, "ratio {ratio:?} {c:?}: err {err:e}");
+        }
+    }
+}
+
+/// The point-value restriction reproduces fields cubic in each direction at the coarse points
+/// (cubic Lagrange weights on the four nearest fine points; the fine ghosts hold the field).
+#[test]
+fn restrict_to_points_is_exact_for_cubics() {
+    for ratio in [
+        IntVect::new(2, 2, 2),
+        IntVect::new(4, 4, 4),
+        IntVect::new(2, 2, 1),
+    ] {
+        for c in CENTRINGS {
+            let (err, written) = run_with(ratio, c, cubic, restrict_to_points);
+            println!("ratio {ratio:?} {c:?}: cubic err {err:.2e} over {written} points");
+            assert!(written > 0);
+            assert!(err <= 1e-12, "ratio {ratio:?} {c:?}: err {err:e}");
         }
     }
 }

@@ -12,7 +12,7 @@ use bolus_amr::composite::inner::composite_max_abs;
 use bolus_amr::composite::ops::composite_divergence;
 use bolus_amr::composite::{project, CompositeGrid, CompositeMg, CompositeParams};
 use bolus_amr::mg::{BcKind, SolveStats};
-use bolus_amr::transfer::{average_down, CfStencil};
+use bolus_amr::transfer::{average_down, restrict_to_points, CfStencil};
 use bolus_amr::{Centring, IBox, LevelData, PatchHierarchy};
 use std::sync::Arc;
 
@@ -215,11 +215,32 @@ impl HierarchyNavierStokes {
             fill_velocity_boundary(u, &self.bc, nu, t, None);
         }
     }
+    /// Covered coarse faces take the point values of the finer level's field there
+    /// (`restrict_to_points`, fourth order), finest first, and each such level's ghosts are
+    /// refilled (exchange, physical sides). The explicit terms of the uncovered coarse faces
+    /// beside a fine box read these faces as coarse point values: with the face-area averages
+    /// of `average_down` instead, the coarse Laplacian there has an `O(1)` truncation error
+    /// (`O(h^2) / h^2`, `docs/amr.md`). The projection averages down again, so the composite
+    /// divergence is unchanged. Needs the ghosts of every level filled
+    /// ([`fill_velocity_ghosts`](Self::fill_velocity_ghosts)).
+    pub fn sharpen_covered(&mut self, t: f64) {
+        let nu = self.nu();
+        for l in (0..self.num_levels().saturating_sub(1)).rev() {
+            let r = self.hier.ratios[l];
+            let (coarse, fine) = self.u.split_at_mut(l + 1);
+            for d in 0..3 {
+                restrict_to_points(&fine[0][d], &mut coarse[l][d], r);
+                coarse[l][d].exchange();
+            }
+            fill_velocity_boundary(&mut coarse[l], &self.bc, nu, t, None);
+        }
+    }
     /// Advance every level by `dt` with body force `force` (force per volume on each level's
     /// faces, held at `t + dt/2`; coarse faces under finer levels are ignored, the step
     /// averages down).
     ///
-    /// 1. `E^n = -N(u^n) + nu L u^n` per level (coarse-fine ghosts by quadratic interpolation);
+    /// 1. `E^n = -N(u^n) + nu L u^n` per level (coarse-fine ghosts by quadratic interpolation,
+    ///    covered coarse faces at the fine point values: [`sharpen_covered`](Self::sharpen_covered));
     /// 2. `u* = u^n + dt (3/2 E^n - 1/2 E^{n-1} - G pi^{n-1/2} + f / rho)` (forward Euler on the
     ///    first step), boundary planes at `t + dt`;
     /// 3. the composite projection `L_c phi = D_c u* / dt`, `u^{n+1} = u* - dt G_c phi`,
@@ -231,6 +252,7 @@ impl HierarchyNavierStokes {
         let kappa = self.params.kappa;
         let rho = self.params.rho;
         self.fill_velocity_ghosts(t);
+        self.sharpen_covered(t);
         self.fill_pressure_ghosts();
         for l in 0..self.num_levels() {
             for d in 0..3 {

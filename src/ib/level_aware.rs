@@ -12,13 +12,13 @@
 //! spreading:      G_T(f) = sum_{k: T_k = T} F_k delta_k(x_f - X_k) dV_T        (force)
 //! ```
 //!
-//! `u_T` is level `T` after averaging the finer levels down (a covered coarse face holds the
-//! mean of the `n = r_t1 r_t2` fine faces on it; [`LevelIb::average_down`]). Spreading is the
-//! transpose on the composite grid: the force `G(F)` on a covered coarse face `F` goes to
-//! its `n` children, `G(F)/n` each (as force density: `g_f(c) += r_d g_c(F)`, `d` the face
-//! normal), coarse to fine, and covered coarse faces are cleared; the composite density is
-//! `g = G / W_f` with the composite weights `W_f`: `dV_l` for an uncovered face, `0` for a
-//! covered one, `dV_l (1 + r_d)/2` for a fine face on a coarse-fine interface normal to `d`
+//! `u_T` is level `T` with its covered faces at the hat-weighted restriction of the finer
+//! level ([`LevelIb::restrict_covered`]: full weighting across coarse planes, face-area
+//! averaging along them). Spreading is the transpose on the composite grid: the force on a
+//! covered coarse face goes to the finer level as a piecewise-linear density between the
+//! coarse planes ([`LevelIb::spread`]), and covered coarse faces are cleared; the composite
+//! density is `g = G / W_f` with the composite weights `W_f`: `dV_l` for an uncovered face, `0`
+//! for a covered one, `dV_l (1 + r_d)/2` for a fine face on a coarse-fine interface normal to `d`
 //! (half a fine, half a coarse cell). Then `sum_k U_k . F_k = sum_f W_f u_f g_f` exactly.
 
 use super::boundary::{transpose_boundary, zero_dirichlet_planes, IbGhostFill};
@@ -457,9 +457,10 @@ impl LevelIb {
         }
     }
 
-    /// Interpolate the composite velocity `u` (one [`FaceData`] per level, averaged down:
-    /// [`average_down`](Self::average_down)) to the nodes `xs`, each from its placed level:
-    /// `U_k = sum_f u_T(f) delta_k(x_f - X_k) dV_T`.
+    /// Interpolate the composite velocity `u` (one [`FaceData`] per level; its covered faces
+    /// are not read) to the nodes `xs`, each from its placed level:
+    /// `U_k = sum_f u_T(f) delta_k(x_f - X_k) dV_T`, the covered faces of `u_T` at the
+    /// restriction of the finer levels ([`restrict_covered`](Self::restrict_covered)).
     pub fn interpolate(&self, place: &Placement, u: &[FaceData], xs: &[[f64; 3]]) -> Vec<[f64; 3]> {
         assert_eq!(
             u.len(),

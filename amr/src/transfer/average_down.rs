@@ -21,11 +21,31 @@ use rayon::prelude::*;
 pub fn average_down(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
     let c = fine.centring;
     assert_eq!(c, coarse.centring, "average_down: centrings differ");
+    let regions = covered_regions(fine, coarse, ratio);
+    coarse.arrays_mut().par_iter_mut().for_each(|ca| {
+        let cv = *ca.valid();
+        for (reg, s, q) in &regions {
+            let r = cv.intersect(reg);
+            if !r.is_empty() {
+                average_region(fine.patch(*q), ca, &r, *s, c, ratio);
+            }
+        }
+    });
+}
+
+/// The coarse points under each fine patch `q`, in `fine`'s centring, with each periodic
+/// image shift `s` (coarse units): `(region, s, q)`.
+fn covered_regions(
+    fine: &LevelData,
+    coarse: &LevelData,
+    ratio: IntVect,
+) -> Vec<(IBox, IntVect, usize)> {
+    let c = fine.centring;
+    assert_eq!(c, coarse.centring, "centrings differ");
     let cgeom = &coarse.level.geom;
     debug_assert_eq!(fine.level.geom.domain, cgeom.domain.refine(ratio));
     let sh = cgeom.periodic_shifts();
-    let regions: Vec<(IBox, IntVect, usize)> = fine
-        .level
+    fine.level
         .boxes()
         .iter()
         .enumerate()
@@ -37,13 +57,70 @@ pub fn average_down(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
             let cb = b.coarsen(ratio).convert(c);
             sh.iter().map(move |s| (cb.shift(*s), *s, q))
         })
-        .collect();
+        .collect()
+}
+
+/// Overwrite every coarse point under `fine`'s patches with a fourth-order estimate of the
+/// fine field's *point value* there (where [`average_down`] gives its average over the coarse
+/// cell or face, which differs from the point value by `O(h^2)`):
+///
+/// ```text
+/// u_c(I) = sum_k prod_d w_d(k_d) u_f(r I + k)
+/// ```
+///
+/// with, in each cell direction of the centring with `r_d >= 2`, the cubic Lagrange weights
+/// `(-1, 9, 9, -1)/16` on the four fine points nearest the coarse point (`k_d = r_d/2 - 2 ..
+/// r_d/2 + 1`), and `w = 1` on the coinciding fine point otherwise (node directions, `r_d =
+/// 1`). Exact for cubics in each cell direction. For ratio 2 the outer points lie one fine
+/// point beyond the children, so `fine` needs one filled ghost layer there (coarse-fine ghosts
+/// at the edge of a fine box); ratios 2 and 4 only.
+///
+/// A coarse stencil that reads covered points as if they were the coarse grid's own point
+/// values (an explicit Laplacian beside a fine box) has an `O(1)` truncation error with
+/// averages (`O(h^2) / h^2`) and `O(h^2)` with these. Every copy of a coarse point is written.
+pub fn restrict_to_points(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
+    let c = fine.centring;
+    for d in 0..3 {
+        assert!(
+            matches!(ratio[d], 1 | 2 | 4),
+            "restrict_to_points: ratio {ratio:?} (1, 2 or 4 per direction)"
+        );
+    }
+    // per direction: (first offset k, weights)
+    let taps: [(i64, Vec<f64>); 3] = std::array::from_fn(|d| {
+        if c.is_node(d) || ratio[d] == 1 {
+            (0, vec![1.0])
+        } else {
+            (
+                ratio[d] / 2 - 2,
+                vec![-1.0 / 16.0, 9.0 / 16.0, 9.0 / 16.0, -1.0 / 16.0],
+            )
+        }
+    });
+    let regions = covered_regions(fine, coarse, ratio);
     coarse.arrays_mut().par_iter_mut().for_each(|ca| {
         let cv = *ca.valid();
         for (reg, s, q) in &regions {
             let r = cv.intersect(reg);
-            if !r.is_empty() {
-                average_region(fine.patch(*q), ca, &r, *s, c, ratio);
+            let fa = fine.patch(*q);
+            for p in r.iter() {
+                let base = (p - *s).scale(ratio);
+                let mut sum = 0.0;
+                for (kz, wz) in taps[2].1.iter().enumerate() {
+                    for (ky, wy) in taps[1].1.iter().enumerate() {
+                        for (kx, wx) in taps[0].1.iter().enumerate() {
+                            let f = base
+                                + IntVect::new(
+                                    taps[0].0 + kx as i64,
+                                    taps[1].0 + ky as i64,
+                                    taps[2].0 + kz as i64,
+                                );
+                            sum += wx * wy * wz * fa.data()[fa.at(f)];
+                        }
+                    }
+                }
+                let i = ca.at(p);
+                ca.data_mut()[i] = sum;
             }
         }
     });

@@ -6,7 +6,7 @@ pub mod cf_interp;
 pub mod cf_stencil;
 pub mod quad_fit;
 
-pub use average_down::average_down;
+pub use average_down::{average_down, restrict_to_points};
 pub use cf_interp::{fill_fine_ghosts, interpolate_cf_ghosts};
 pub use cf_stencil::CfStencil;
 pub use quad_fit::QuadFit;
