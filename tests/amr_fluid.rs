@@ -169,3 +169,79 @@ fn coarse_faces_beside_a_fine_box_see_second_order_covered_values() {
     assert!(oc >= 1.8, "coarse-side truncation order {oc}");
     assert!(of >= 0.9, "fine-side truncation order {of}");
 }
+
+/// `u_x = (1 + z^2 - z^4/2)(0.7 - 1.3 y + 2.1 y^2)`, `u_y = u_z = 0`: quadratic in the wall
+/// normal `y`, quartic along the wall in `z`.
+struct WallProfile;
+
+impl bolus::fluid::VelocityProfile for WallProfile {
+    fn velocity(&self, x: [f64; 3], _t: f64) -> [f64; 3] {
+        let z = x[2];
+        let y = x[1];
+        [
+            (1.0 + z * z - 0.5 * z.powi(4)) * (0.7 - 1.3 * y + 2.1 * y * y),
+            0.0,
+            0.0,
+        ]
+    }
+}
+
+/// The two tangential ghost layers of `u_x` beside the prescribed-velocity side `y = 0`,
+/// against the exact face averages there, for each wall rule: the worst error.
+fn wall_ghost_error(rule: bolus::fluid::bc::WallGhost) -> f64 {
+    use bolus::fluid::bc::{fill_velocity_boundary, set_face_averages, VelocityProfile};
+    use bolus::fluid::{FluidBc, SideBc};
+    use bolus_amr::{Centring, Geometry, LevelData};
+    use std::sync::Arc;
+    let g = Geometry::new([8, 8, 8], [0.0; 3], [1.0; 3], [false; 3]);
+    let level = PatchLevel::chopped(g.clone(), [4, 4, 4], 2);
+    let bc = FluidBc {
+        sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(WallProfile))),
+    };
+    let mut u = [0, 1, 2].map(|d| LevelData::new(&level, Centring::Face(d), 2));
+    set_face_averages(&mut u, &WallProfile, 0.0);
+    for ud in u.iter_mut() {
+        ud.exchange();
+    }
+    fill_velocity_boundary(&mut u, &bc, 1.0, 0.0, None, rule);
+    let c = Centring::Face(0);
+    let mut worst = 0.0f64;
+    for p in 0..u[0].num_patches() {
+        let a = u[0].patch(p);
+        let v = *a.valid();
+        for j in [-1, -2] {
+            for k in v.lo[2]..=v.hi[2] {
+                for i in v.lo[0]..=v.hi[0] {
+                    if v.lo[1] != 0 {
+                        continue;
+                    }
+                    let x = g.position(IntVect::new(i, j, k), c);
+                    let (mut lo, mut hi) = (x, x);
+                    for e in 1..3 {
+                        lo[e] -= 0.5 * g.dx[e];
+                        hi[e] += 0.5 * g.dx[e];
+                    }
+                    let exact = WallProfile.face_average(0, lo, hi, 0.0);
+                    worst = worst.max((a.get(i, j, k) - exact).abs());
+                }
+            }
+        }
+    }
+    worst
+}
+
+/// The face-average wall rule reproduces the face averages of a profile quadratic across the
+/// wall in both ghost layers (the wall value averaged along it by 3-point Gauss, exact for the
+/// quartic); the point rule, which the implicit single-level solve shares with its multigrid,
+/// is off by `O(h^2)` there.
+#[test]
+fn the_face_average_wall_ghost_is_exact_for_quadratics_across_the_wall() {
+    use bolus::fluid::bc::WallGhost;
+    let (avg, pts) = (
+        wall_ghost_error(WallGhost::Averages),
+        wall_ghost_error(WallGhost::Points),
+    );
+    println!("ghost error: averages {avg:.2e}, points {pts:.2e}");
+    assert!(avg <= 1e-13, "face-average rule: {avg:e}");
+    assert!(pts >= 1e-4, "the point rule should differ: {pts:e}");
+}

@@ -73,6 +73,7 @@ fn ghost_fill_matches_fluid_walls() {
             nu: 1.0,
             others: [None; 3],
             phi_corr: None,
+            wall: bolus::fluid::bc::WallGhost::Points,
         });
         for (pa, pb) in a.arrays().iter().zip(b.arrays()) {
             for (x, y) in pa.data().iter().zip(pb.data()) {

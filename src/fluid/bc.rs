@@ -189,6 +189,26 @@ pub fn set_normal_planes(u: &mut LevelData, comp: usize, bc: &FluidBc, t: f64) {
     }
 }
 
+/// What the tangential velocity faces beside a wall or prescribed-velocity side hold, which
+/// decides their ghost (`docs/amr.md`, "Wall ghosts of the hierarchy fluid").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallGhost {
+    /// Point values at the face centres: the quadratic through the wall value `g` (at the
+    /// face's tangential position) and the first two faces inside, `u(-1) = (8 g - 6 u0 + u1)/3`,
+    /// `u(-2) = 8 g - 9 u0 + 2 u1`. It is the multigrid's homogeneous Dirichlet rule
+    /// (`bolus_amr::mg::bc`), so the single-level fluid's implicit viscous solve uses it.
+    Points,
+    /// Face averages: the quadratic whose averages over the first two faces inside are `u0`,
+    /// `u1` and whose wall value is `g`, averaged over the ghost faces:
+    /// `u(-1) = 3 g - 5/2 u0 + 1/2 u1`, `u(-2) = 9 g - 21/2 u0 + 5/2 u1`, with `g` the wall value
+    /// averaged along the face's other tangential direction (3-point Gauss). For face-averaged
+    /// data the Laplacian's truncation error beside the side is then `O(h)`; the point rule
+    /// leaves `O(1)` there (the averages differ from the point values by `h^2/24 u''`, which
+    /// the rule weighs against `g` and divides by `h^2`). The hierarchy fluid (explicit
+    /// viscosity) uses it.
+    Averages,
+}
+
 /// Physical ghost fill of velocity component `comp` at time `t`; `all` is the whole velocity
 /// (read for the traction conditions, whose ghost data come from the other components), and
 /// `phi_corr = (phi, dt)` adds BCM's `dt d_tau phi` to tangential wall values.
@@ -199,6 +219,8 @@ pub struct VelocityGhosts<'a> {
     pub nu: f64,
     pub others: [Option<&'a LevelData>; 3],
     pub phi_corr: Option<(&'a LevelData, f64)>,
+    /// The tangential ghost rule on wall and prescribed-velocity sides.
+    pub wall: WallGhost,
 }
 
 impl BoundaryFill for VelocityGhosts<'_> {
@@ -230,7 +252,22 @@ impl BoundaryFill for VelocityGhosts<'_> {
                         } else {
                             g.prob_lo[n]
                         };
-                        let mut v = prof.map_or(0.0, |pr| pr.velocity(xb, self.t)[d]);
+                        let mut v = prof.map_or(0.0, |pr| match self.wall {
+                            WallGhost::Points => pr.velocity(xb, self.t)[d],
+                            WallGhost::Averages => {
+                                let e = 3 - n - d;
+                                let a = 0.5 * g.dx[e] * 0.6f64.sqrt();
+                                [(-a, 5.0), (0.0, 8.0), (a, 5.0)]
+                                    .iter()
+                                    .map(|&(o, w)| {
+                                        let mut x = xb;
+                                        x[e] += o;
+                                        w * pr.velocity(x, self.t)[d]
+                                    })
+                                    .sum::<f64>()
+                                    / 18.0
+                            }
+                        });
                         if let Some((phi, dt)) = self.phi_corr {
                             v += dt * tangential_phi_gradient(phi.patch(p), q, d, side, g);
                         }
@@ -239,16 +276,17 @@ impl BoundaryFill for VelocityGhosts<'_> {
                     let val = if node {
                         2.0 * gval - a.get(mq[0], mq[1], mq[2])
                     } else {
-                        // quadratic through the wall value and the first two cells inside
+                        // the quadratic through the wall value and the first two faces inside
                         let (_, m) = mirror(q[n], side, false, &dom);
                         let inward = if side.high { -1 } else { 1 };
                         let f0 = q.with(n, if side.high { dom.hi[n] } else { dom.lo[n] });
                         let f1 = q.with(n, f0[n] + inward);
                         let (u0, u1) = (a.get(f0[0], f0[1], f0[2]), a.get(f1[0], f1[1], f1[2]));
-                        if m == 0 {
-                            (8.0 * gval - 6.0 * u0 + u1) / 3.0
-                        } else {
-                            8.0 * gval - 9.0 * u0 + 2.0 * u1
+                        match (self.wall, m == 0) {
+                            (WallGhost::Points, true) => (8.0 * gval - 6.0 * u0 + u1) / 3.0,
+                            (WallGhost::Points, false) => 8.0 * gval - 9.0 * u0 + 2.0 * u1,
+                            (WallGhost::Averages, true) => 3.0 * gval - 2.5 * u0 + 0.5 * u1,
+                            (WallGhost::Averages, false) => 9.0 * gval - 10.5 * u0 + 2.5 * u1,
                         }
                     };
                     a.set(q[0], q[1], q[2], val);
@@ -382,6 +420,7 @@ impl BoundaryFill for PressureGhosts<'_> {
                     nu: self.nu,
                     others: [Some(&self.u[0]), Some(&self.u[1]), Some(&self.u[2])],
                     phi_corr: None,
+                    wall: WallGhost::Points,
                 };
                 let un = self.u[n].patch(p);
                 for q in r.iter() {
@@ -400,13 +439,15 @@ impl BoundaryFill for PressureGhosts<'_> {
 }
 
 /// Physical ghosts of the three velocity components of one level at time `t` (each component's
-/// traction ghosts read the others); `phi_corr = (phi, dt)` adds the BCM tangential correction.
+/// traction ghosts read the others); `phi_corr = (phi, dt)` adds the BCM tangential correction;
+/// `wall` the tangential rule on wall and prescribed-velocity sides.
 pub fn fill_velocity_boundary(
     u: &mut [LevelData; 3],
     bc: &FluidBc,
     nu: f64,
     t: f64,
     phi_corr: Option<(&LevelData, f64)>,
+    wall: WallGhost,
 ) {
     for d in 0..3 {
         let (before, rest) = u.split_at_mut(d);
@@ -425,6 +466,7 @@ pub fn fill_velocity_boundary(
             nu,
             others,
             phi_corr,
+            wall,
         });
     }
 }

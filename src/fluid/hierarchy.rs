@@ -4,6 +4,7 @@
 use super::advection::convection;
 use super::bc::{
     fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, VelocityProfile,
+    WallGhost,
 };
 use super::mac::add_gradient;
 use super::navier_stokes::FluidParams;
@@ -212,7 +213,7 @@ impl HierarchyNavierStokes {
                     self.cf_u[l - 1][d].apply(ud, Some(&c[d]));
                 }
             }
-            fill_velocity_boundary(u, &self.bc, nu, t, None);
+            fill_velocity_boundary(u, &self.bc, nu, t, None, WallGhost::Averages);
         }
     }
     /// Covered coarse faces take the point values of the finer level's field there
@@ -232,7 +233,7 @@ impl HierarchyNavierStokes {
                 restrict_to_points(&fine[0][d], &mut coarse[l][d], r);
                 coarse[l][d].exchange();
             }
-            fill_velocity_boundary(&mut coarse[l], &self.bc, nu, t, None);
+            fill_velocity_boundary(&mut coarse[l], &self.bc, nu, t, None, WallGhost::Averages);
         }
     }
     /// Advance every level by `dt` with body force `force` (force per volume on each level's

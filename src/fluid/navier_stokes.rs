@@ -3,7 +3,7 @@
 use super::advection::convection;
 use super::bc::{
     fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, PressureGhosts, SideBc,
-    VelocityProfile,
+    VelocityProfile, WallGhost,
 };
 use super::mac::{add_gradient, divergence};
 use bolus_amr::ghost::Side;
@@ -426,5 +426,5 @@ pub fn fill_velocity(
         set_normal_planes(ud, d, bc, t);
         ud.exchange();
     }
-    fill_velocity_boundary(u, bc, nu, t, phi_corr);
+    fill_velocity_boundary(u, bc, nu, t, phi_corr, WallGhost::Points);
 }

@@ -26,6 +26,13 @@ pub const RING_FACTOR: f64 = 1.25;
 /// factor.
 pub const MOVING_FACTOR: f64 = 1.25;
 
+/// The Ethier–Steinman order bound of the full pair (16 -> 32).
+pub const ES_ORDER_MIN: f64 = 1.8;
+/// The bound of the `--quick` pair (8 -> 16), which is pre-asymptotic: the single-level
+/// solver's own 8 -> 16 orders are 1.73 (u L∞) and 1.88 (p L2) (`bolus verify ethier-steinman
+/// --quick`), so the quick twin asks for 1.7 and the full pair for 1.8.
+pub const ES_ORDER_MIN_QUICK: f64 = 1.7;
+
 fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
 }
@@ -92,7 +99,12 @@ pub fn report(quick: bool) -> super::Report {
     put("order_u_l2_2level", order(c.errors.u_l2, f.errors.u_l2));
     let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
     put("max_rel_div_2level", div);
-    pass &= ou >= 1.8 && op >= 1.8 && div <= 1e-10;
+    let omin = if quick {
+        ES_ORDER_MIN_QUICK
+    } else {
+        ES_ORDER_MIN
+    };
+    pass &= ou >= omin && op >= omin && div <= 1e-10;
     text += &format!(
         "Ethier-Steinman, 2 levels (fine box [-1/2,1/2]^3, ratio 2), t = {}, explicit viscosity number {}:\n",
         es_two_level::T_END,
@@ -111,7 +123,9 @@ pub fn report(quick: bool) -> super::Report {
             r.max_rel_div
         );
     }
-    text += &format!("  orders: u_linf {ou:.3} (>= 1.8), p_l2 {op:.3} (>= 1.8), p_linf {opi:.3}\n");
+    text += &format!(
+        "  orders: u_linf {ou:.3} (>= {omin}), p_l2 {op:.3} (>= {omin}), p_linf {opi:.3}\n"
+    );
 
     let a = adjoint::adjoint_figures();
     put("adjoint_rel_err", a.adjoint_rel_err);
