@@ -27,6 +27,51 @@ pub(crate) fn images_in_domain(b: &IBox, domain: &IBox, periodic: [bool; 3]) -> 
     out
 }
 
+/// The cells of `domain` outside `boxes` (level-`l` cells) that sit in a one-cell gap: in
+/// some direction `d`, both neighbours `c - e_d` and `c + e_d` are covered by `boxes` or lie
+/// beyond a non-periodic side of the domain, and at least one of them is covered (periodic
+/// directions wrap). Only cells `mask` allows are returned.
+///
+/// A coarse cell between a fine box and a wall, or between two fine boxes, slows the
+/// composite multigrid (18 cycles instead of 9 for one such side on an 8^3 base) and with
+/// gaps on every side it diverges (`docs/amr.md`, "Known limitations"); the builder closes
+/// them.
+fn thin_gaps(boxes: &[IBox], domain: &IBox, periodic: [bool; 3], mask: &TagSet) -> TagSet {
+    let mut cover = TagSet::new(*domain);
+    for b in boxes {
+        for im in images_in_domain(b, domain, periodic) {
+            cover.set_box(&im);
+        }
+    }
+    let n = domain.size();
+    // Some(true): covered, Some(false): open, None: beyond a physical side
+    let state = |mut c: IntVect| -> Option<bool> {
+        for d in 0..3 {
+            if c[d] < domain.lo[d] || c[d] > domain.hi[d] {
+                if !periodic[d] {
+                    return None;
+                }
+                c[d] = domain.lo[d] + (c[d] - domain.lo[d]).rem_euclid(n[d]);
+            }
+        }
+        Some(cover.get(c))
+    };
+    let mut gaps = TagSet::new(*domain);
+    for c in domain.iter() {
+        if cover.get(c) || !mask.get(c) {
+            continue;
+        }
+        let thin = (0..3).any(|d| {
+            let (a, b) = (state(c - IntVect::unit(d)), state(c + IntVect::unit(d)));
+            a != Some(false) && b != Some(false) && (a == Some(true) || b == Some(true))
+        });
+        if thin {
+            gaps.set(c);
+        }
+    }
+    gaps
+}
+
 /// The hierarchy over `base` (level 0, kept as it is) that refines the tags.
 ///
 /// `tags_per_level[l]` lives on the domain of level `l` (the base's domain refined by
@@ -43,8 +88,10 @@ pub(crate) fn images_in_domain(b: &IBox, domain: &IBox, periodic: [bool; 3]) -> 
 ///    `N = coarsen_{r_{l+1}}(B_{l+2}) grown by the buffer` (periodic images wrapped,
 ///    clipped at physical sides);
 /// 3. the tags are restricted to `A_{l+1}` coarsened by `r_l`;
-/// 4. Berger–Rigoutsos clusters them in cells of level `l` (sizes divided by `r_l`), the boxes
-///    are refined by `r_l` and clipped to `A_{l+1}`.
+/// 4. Berger–Rigoutsos clusters them in cells of level `l` (sizes divided by `r_l`); cells in a
+///    one-cell gap between the boxes and a physical side or another box ([`thin_gaps`]) are
+///    tagged and the clustering repeated (up to three passes); the boxes are refined by `r_l`
+///    and clipped to `A_{l+1}`.
 ///
 /// Since `B_{l+2} ⊆ A_{l+2}`, every parent's buffer box lies in `A_{l+1}`, so step 3 keeps the
 /// nesting tags, the clustering covers them, and the clipping, working on whole blocks that
@@ -116,10 +163,23 @@ pub fn build_hierarchy(
             mask.set_box(&a.coarsen(r));
         }
         tags.retain(&mask);
-        let proposed: Vec<IBox> = berger_rigoutsos(&tags, &params.coarse_cluster(r))
-            .iter()
-            .map(|b| b.refine(r))
-            .collect();
+        let cp = params.coarse_cluster(r);
+        let mut coarse_boxes = berger_rigoutsos(&tags, &cp);
+        // close one-cell gaps (a few passes: a new box may open another)
+        for _ in 0..3 {
+            let gaps = thin_gaps(&coarse_boxes, &dom, geoms[l].periodic, &mask);
+            if gaps.is_empty() {
+                break;
+            }
+            for b in &coarse_boxes {
+                tags.set_box(b);
+            }
+            for c in gaps.iter() {
+                tags.set(c);
+            }
+            coarse_boxes = berger_rigoutsos(&tags, &cp);
+        }
+        let proposed: Vec<IBox> = coarse_boxes.iter().map(|b| b.refine(r)).collect();
         let mut fine = rule(l).clip(&proposed, &allowed[l], bf);
         sort_boxes(&mut fine);
         boxes[l + 1] = fine;
