@@ -8,6 +8,7 @@ pub mod mac;
 pub mod navier_stokes;
 pub mod profile;
 pub mod viscous;
+pub mod vorticity;
 
 pub use bc::{FluidBc, SideBc, UniformVelocity, VelocityProfile};
 pub use navier_stokes::{FluidParams, NavierStokes, StepStats};

@@ -53,6 +53,83 @@ fn flux(p: [f64; 3], q: [f64; 3], r: [f64; 3], c: [f64; 2]) -> f64 {
     0.5 * (gx * ax + gy * ay)
 }
 
+/// Tags from the lumen's narrowest gap (DESIGN.md §4.4, "Refinement"; docs/amr.md, "Flow and
+/// lumen tags"): per cross-section `k` of `mesh` (nodes at `x`, axis through `center`), the
+/// gap is `g_k = 2 min_j rho_j` over its inner-ring nodes (`rho` the distance to the axis).
+/// On each level `l` of `geoms` whose cells are too coarse for it, `g_k < cells max(h_x,
+/// h_y)`, the level-`l` cells inside the lumen there are tagged: cell centres with `rho <
+/// mean_j rho_j` and `z` within half a section spacing of the section's mean `z` (periodic
+/// directions wrapped). So the next level holds at least `cells` cells across the gap.
+pub fn lumen_gap_tags(
+    mesh: &TubeMesh,
+    x: &[[f64; 3]],
+    center: [f64; 2],
+    geoms: &[bolus_amr::Geometry],
+    cells: f64,
+) -> Vec<bolus_amr::TagSet> {
+    use bolus_amr::{Centring, IntVect, TagSet};
+    let nt = mesh.ring_n_theta[0];
+    let off = mesh.ring_offset[0];
+    let dz = mesh.dz;
+    let rho = |p: &[f64; 3]| ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+    // per section: (gap, mean radius, mean z)
+    let sections: Vec<(f64, f64, f64)> = (0..mesh.n_z)
+        .map(|k| {
+            let (mut rmin, mut rsum, mut zsum) = (f64::INFINITY, 0.0, 0.0);
+            for p in (0..nt).map(|j| &x[k * mesh.nodes_per_section + off + j]) {
+                let r = rho(p);
+                rmin = rmin.min(r);
+                rsum += r;
+                zsum += p[2];
+            }
+            (2.0 * rmin, rsum / nt as f64, zsum / nt as f64)
+        })
+        .collect();
+    geoms
+        .iter()
+        .map(|g| {
+            let mut t = TagSet::new(g.domain);
+            let h = g.dx[0].max(g.dx[1]);
+            let index = |v: f64, d: usize| (v - g.prob_lo[d]) / g.dx[d];
+            for &(gap, rmean, zk) in &sections {
+                if gap >= cells * h {
+                    continue;
+                }
+                let lo = IntVect::new(
+                    index(center[0] - rmean, 0).floor() as i64,
+                    index(center[1] - rmean, 1).floor() as i64,
+                    index(zk - 0.5 * dz, 2).floor() as i64,
+                );
+                let hi = IntVect::new(
+                    index(center[0] + rmean, 0).ceil() as i64,
+                    index(center[1] + rmean, 1).ceil() as i64,
+                    index(zk + 0.5 * dz, 2).ceil() as i64,
+                );
+                for q in bolus_amr::IBox::new(lo, hi).iter() {
+                    let c = g.position(q, Centring::Cell);
+                    if (c[2] - zk).abs() > 0.5 * dz || rho(&c) >= rmean {
+                        continue;
+                    }
+                    let mut w = q;
+                    let mut inside = true;
+                    for d in 0..3 {
+                        let (l0, n) = (g.domain.lo[d], g.domain.len(d));
+                        if g.periodic[d] {
+                            w[d] = l0 + (w[d] - l0).rem_euclid(n);
+                        } else if w[d] < l0 || w[d] >= l0 + n {
+                            inside = false;
+                        }
+                    }
+                    if inside {
+                        t.set(w);
+                    }
+                }
+            }
+            t
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,5 +195,53 @@ mod tests {
             .sum();
         let v = lumen_volume(&mesh, &x, [0.0, 0.0]);
         assert!((v - exact).abs() <= 1e-12 * exact, "{v} vs {exact}");
+    }
+
+    /// A tube of inner radius 1 on levels of cell size 0.5 and 0.25: with 5 cells required
+    /// across the gap (2), the 0.5 level (4 cells across) tags the lumen, every tagged centre
+    /// inside it, and the 0.25 level (8 across) tags nothing; narrowing one section's ring to
+    /// radius 0.5 tags that section on the 0.25 level too, and only there.
+    #[test]
+    fn lumen_gap_tags_where_the_cells_are_too_coarse() {
+        let spec = TubeSpec {
+            inner_radius: 1.0,
+            outer_radius: 1.2,
+            length: 4.0,
+            layers: vec![(2, 16)],
+            n_z: 9,
+            modulus: 1.0,
+            periodic_z: false,
+            hold_ends: false,
+            predilate_inner_radius: None,
+        };
+        let mut mesh = generate_tube(&spec).expect("tube");
+        mesh.translate([2.0, 2.0, 0.0]);
+        let g0 = bolus_amr::Geometry::new([8, 8, 8], [0.0; 3], [4.0; 3], [false; 3]);
+        let g1 = g0.refine(bolus_amr::IntVect::splat(2));
+        let x = mesh.nodes.clone();
+        let t = lumen_gap_tags(&mesh, &x, [2.0, 2.0], &[g0.clone(), g1.clone()], 5.0);
+        assert!(
+            t[0].count() > 0 && t[1].count() == 0,
+            "{} {}",
+            t[0].count(),
+            t[1].count()
+        );
+        for q in t[0].iter() {
+            let c = g0.position(q, bolus_amr::Centring::Cell);
+            assert!(((c[0] - 2.0).powi(2) + (c[1] - 2.0).powi(2)).sqrt() < 1.0);
+        }
+        let mut y = x.clone();
+        let k = 4;
+        for j in 0..mesh.ring_n_theta[0] {
+            let p = &mut y[k * mesh.nodes_per_section + mesh.ring_offset[0] + j];
+            p[0] = 2.0 + 0.5 * (p[0] - 2.0);
+            p[1] = 2.0 + 0.5 * (p[1] - 2.0);
+        }
+        let t = lumen_gap_tags(&mesh, &y, [2.0, 2.0], &[g0, g1.clone()], 5.0);
+        assert!(t[1].count() > 0);
+        for q in t[1].iter() {
+            let c = g1.position(q, bolus_amr::Centring::Cell);
+            assert!((c[2] - 2.0).abs() <= 0.25 + 1e-12, "z {}", c[2]);
+        }
     }
 }
