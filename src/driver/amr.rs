@@ -152,12 +152,25 @@ pub struct AmrSetup {
 /// interaction levels (fluid at rest, so the buffer is the regrid displacement alone) and
 /// the fixed boxes.
 pub fn initial_hierarchy(cfg: &Config) -> Result<AmrSetup> {
+    let structure = match &cfg.structure {
+        Some(spec) => Some(
+            super::ib::config_structure(spec)
+                .context("building the structure")?
+                .0,
+        ),
+        None => None,
+    };
+    initial_hierarchy_of(cfg, structure.as_ref())
+}
+
+/// [`initial_hierarchy`] for the already built `structure` of `cfg` (nodes at their t = 0
+/// positions; `None` for a fluid-only run).
+pub fn initial_hierarchy_of(cfg: &Config, structure: Option<&Structure>) -> Result<AmrSetup> {
     let rule = AmrRule::of(cfg)?;
     let base = cfg.level();
-    let (interaction, nodes, tags, hierarchy) = match &cfg.structure {
-        Some(spec) => {
-            let (s, _) = super::ib::config_structure(spec).context("building the structure")?;
-            let inter = rule.interaction(&s, &s.nodes, None);
+    let (interaction, nodes, tags, hierarchy) = match structure {
+        Some(s) => {
+            let inter = rule.interaction(s, &s.nodes, None);
             let delta = rule.max_displacement(0.0);
             let (h, tags) = rule.build(base, &s.nodes, &inter, delta);
             (Some(inter), s.nodes.clone(), tags, h)

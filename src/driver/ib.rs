@@ -3,14 +3,17 @@
 //! and adds the structure's `.vtp` output and IB history columns.
 
 use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
-use super::{run_loop, RunSummary, Simulation, StepFailure, StepReport, StructureSummary};
-use crate::fiber::{image_near, spring_tension, RestLength, Structure};
-use crate::fluid::NavierStokes;
+use super::{
+    run_loop, LoopTotals, RunSummary, Simulation, StepFailure, StepReport, StructureSummary,
+};
+use crate::fiber::{image_near, spring_tension, ForceCore, RestLength, Structure};
+use crate::ib::DeltaKernel;
 use crate::ib::{IbError, IbIntegrator};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
 use crate::io::vtk::StructureFrame;
 use crate::model::{generate_tube, lumen_volume, tube_structure, TubeMesh};
+use crate::verify::dilation::{measure, TubeCase};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -86,13 +89,24 @@ pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
     let xin = it.inside(&x)?;
     let velocity = it.transfer.interpolate(&it.fluid.u, &xin);
     let laws: Vec<&dyn RestLength> = it.laws.iter().map(|l| l.as_ref()).collect();
-    let energy = it
-        .core
-        .compute(&it.structure, &x, Some(&velocity), it.time, &laws)?;
-    let rest = it.core.rest_lengths();
-    let s = &it.structure;
+    frame_of(&it.structure, &mut it.core, x, velocity, it.time, &laws)
+}
+
+/// The frame of [`structure_frame`] for nodes at `x` with velocities `velocity`, at time `t`:
+/// forces recomputed into `core` (target damping sees `velocity`) with the rest-length
+/// `laws`, tension and strain per spring. Returns the frame and the elastic energy.
+pub(crate) fn frame_of(
+    s: &Structure,
+    core: &mut ForceCore,
+    x: Vec<[f64; 3]>,
+    velocity: Vec<[f64; 3]>,
+    t: f64,
+    laws: &[&dyn RestLength],
+) -> Result<(StructureFrame, f64)> {
+    let energy = core.compute(s, &x, Some(&velocity), t, laws)?;
+    let rest = core.rest_lengths();
     let mut frame = StructureFrame {
-        force: it.core.forces().to_vec(),
+        force: core.forces().to_vec(),
         velocity,
         lines: Vec::with_capacity(s.springs.len()),
         tension: Vec::with_capacity(s.springs.len()),
@@ -116,25 +130,66 @@ pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
     Ok((frame, energy))
 }
 
-fn norm(v: [f64; 3]) -> f64 {
+pub(crate) fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 /// The IB [`Simulation`] of the shared loop, and the leakage account of a tube run.
 struct IbSim(IbIntegrator, Option<Lumen>);
 
+/// The initial figures of history row 0 (no steps covered): the node speed, node CFL (at the
+/// run's `dt`, `h_min` the finest spacing) and largest force of `frame`.
+pub(crate) fn initial_columns(
+    frame: &StructureFrame,
+    energy: f64,
+    dt: f64,
+    h_min: f64,
+) -> IbColumns {
+    let speed = frame.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+    IbColumns {
+        elastic_energy: energy,
+        max_node_speed: speed,
+        node_cfl: dt * speed / h_min,
+        max_force: frame.force.iter().map(|f| norm(*f)).fold(0.0, f64::max),
+        lumen: None,
+    }
+}
+
 /// Leakage of a tube run (docs/dilation.md, "Leakage"): the lumen volume from the inner
 /// surface, and the volume injected through prescribed-velocity faces,
 /// `sum (Q^n + Q^{n+1})/2 dt` with `Q` = [`NavierStokes::prescribed_inflow`].
-struct Lumen {
-    mesh: TubeMesh,
-    center: [f64; 2],
-    inflow: f64,
-    q: f64,
+pub(crate) struct Lumen {
+    pub mesh: TubeMesh,
+    pub center: [f64; 2],
+    /// Volume injected since t = 0 (length³).
+    pub inflow: f64,
+    /// Inflow rate of the last step (length³/time).
+    pub q: f64,
+    /// Lumen volume at t = 0 (length³).
+    pub volume0: f64,
 }
 
 impl Lumen {
-    fn columns(&self, x: &[[f64; 3]]) -> LumenColumns {
+    /// The account of a tube run whose config is `cfg`, nodes at `x`, inflow rate `q` at t = 0
+    /// (`None` unless the structure is a generated tube).
+    pub fn of(cfg: &Config, mesh: Option<&TubeMesh>, x: &[[f64; 3]], q: f64) -> Option<Lumen> {
+        match (mesh, &cfg.structure) {
+            (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen {
+                mesh: mesh.clone(),
+                center: t.center,
+                inflow: 0.0,
+                q,
+                volume0: lumen_volume(mesh, x, t.center),
+            }),
+            _ => None,
+        }
+    }
+    /// Adds a step of length `dt` that ended with inflow rate `q` (trapezoidal rule).
+    pub fn advance(&mut self, q: f64, dt: f64) {
+        self.inflow += 0.5 * (self.q + q) * dt;
+        self.q = q;
+    }
+    pub fn columns(&self, x: &[[f64; 3]]) -> LumenColumns {
         let volume = lumen_volume(&self.mesh, x, self.center);
         LumenColumns {
             volume,
@@ -144,18 +199,28 @@ impl Lumen {
 }
 
 impl Simulation for IbSim {
-    fn fluid(&self) -> &NavierStokes {
-        &self.0.fluid
+    fn time(&self) -> f64 {
+        self.0.fluid.time
     }
-    fn fluid_mut(&mut self) -> &mut NavierStokes {
-        &mut self.0.fluid
+    fn cfl(&self, dt: f64) -> f64 {
+        self.0.fluid.cfl(dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        self.0.fluid.max_rel_div()
+    }
+    fn max_velocity(&self) -> f64 {
+        super::max_velocity(&self.0.fluid)
+    }
+    fn is_finite(&self) -> bool {
+        self.0.fluid.is_finite()
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        vec![self.0.fluid.level.geom.domain.num_pts() as u64]
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
         let step = self.0.step(dt);
         if let (Ok(_), Some(l)) = (&step, self.1.as_mut()) {
-            let q = self.0.fluid.prescribed_inflow();
-            l.inflow += 0.5 * (l.q + q) * dt;
-            l.q = q;
+            l.advance(self.0.fluid.prescribed_inflow(), dt);
         }
         match step {
             Ok(st) => Ok(StepReport {
@@ -166,7 +231,8 @@ impl Simulation for IbSim {
                     max_force: st.max_force,
                     lumen: None,
                 }),
-                fluid: st.fluid,
+                fluid: (&st.fluid).into(),
+                regrid: None,
             }),
             Err(e) => match e.downcast_ref::<IbError>() {
                 Some(IbError::NonFinite { .. }) => Err(StepFailure::NonFinite),
@@ -180,16 +246,9 @@ impl Simulation for IbSim {
     fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
         let (frame, energy) = structure_frame(&mut self.0)?;
         let h_min = self.0.fluid.level.geom.h_min();
-        let ib = row.ib.get_or_insert_with(|| {
-            let speed = frame.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max);
-            IbColumns {
-                elastic_energy: energy,
-                max_node_speed: speed,
-                node_cfl: dt * speed / h_min,
-                max_force: frame.force.iter().map(|f| norm(*f)).fold(0.0, f64::max),
-                lumen: None,
-            }
-        });
+        let ib = row
+            .ib
+            .get_or_insert_with(|| initial_columns(&frame, energy, dt, h_min));
         ib.elastic_energy = energy;
         ib.lumen = self.1.as_ref().map(|l| l.columns(&self.0.x));
         output.write(&mut self.0.fluid, row, Some(&frame))?;
@@ -206,25 +265,32 @@ impl Simulation for IbSim {
 pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
-    let lumen = match (&case.tube, &cfg.structure) {
-        (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen {
-            mesh: mesh.clone(),
-            center: t.center,
-            inflow: 0.0,
-            q: case.integrator.fluid.prescribed_inflow(),
-        }),
-        _ => None,
-    };
+    let it = &case.integrator;
+    let lumen = Lumen::of(cfg, case.tube.as_ref(), &it.x, it.fluid.prescribed_inflow());
     let mut sim = IbSim(case.integrator, lumen);
     let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
-    let s = &sim.0.structure;
-    let structure = StructureSummary {
+    let structure = structure_summary(&sim.0.structure, &totals);
+    let tube = match (&sim.1, &cfg.structure) {
+        (Some(l), Some(StructureSpec::Tube(t))) => {
+            let tc = TubeCase::of(t);
+            let hw = sim.0.transfer.kernel.half_width();
+            let state = measure(&sim.0, &l.mesh, &tc.section, hw);
+            let c = l.columns(&sim.0.x);
+            Some(tc.figures(&state, l.volume0, c.volume, c.inflow))
+        }
+        _ => None,
+    };
+    Ok(totals.summary(&sim, start, Some(structure), tube))
+}
+
+/// The structure part of a run's summary.
+pub(crate) fn structure_summary(s: &Structure, totals: &LoopTotals) -> StructureSummary {
+    StructureSummary {
         nodes: s.n_nodes(),
         springs: s.springs.len(),
         beams: s.beams.len(),
         targets: s.targets.len(),
         ns_per_node_step: totals.step_seconds * 1e9 / (totals.steps as f64 * s.n_nodes() as f64),
         max_node_cfl: totals.max_node_cfl,
-    };
-    Ok(totals.summary(&sim.0.fluid, start, Some(structure)))
+    }
 }

@@ -1,8 +1,9 @@
 //! The simulation driver behind `bolus run`: a validated [`Config`] in, a fluid or
 //! immersed-boundary run with its output directory out. See `docs/running.md`.
 //!
-//! [`run`] picks the problem: [`fluid_run`] without a `[structure]`, [`ib::ib_run`] with one.
-//! Both build level 0 from the config, map the faces' conditions onto the solver's
+//! [`run`] picks the problem: [`fluid_run`] without a `[structure]`, [`ib::ib_run`] with one,
+//! and with `[amr]` (more than one level) their hierarchy twins in [`hierarchy`]. All build
+//! level 0 from the config, map the faces' conditions onto the solver's
 //! ([`bc::fluid_bc`]), set the initial velocity ([`bc::Initial`]), and hand a [`Simulation`]
 //! to one shared loop that steps to `time.t_end`, watches every step for instability
 //! ([`monitor::Watch`]), writes VTK steps, a `.pvd` series and `history.csv`
@@ -10,108 +11,26 @@
 
 pub mod amr;
 pub mod bc;
+pub mod hierarchy;
 pub mod ib;
 pub mod monitor;
 pub mod output;
+pub mod peak_memory;
+pub mod summary;
 
 pub use ib::{ib_setup, IbCase};
 
 use crate::fluid::{FluidParams, NavierStokes, StepStats};
 use crate::io::atomic::write_atomic;
 use crate::io::config::Config;
-use crate::io::units::{format, format_number, Kind};
+use crate::io::units::{format, Kind};
 use anyhow::{bail, Context, Result};
 use bolus_amr::mg::MgParams;
 use output::{HistoryRow, IbColumns, RunOutput};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-/// What a completed run did.
-#[derive(Clone, Debug)]
-pub struct RunSummary {
-    pub steps: u64,
-    pub cells: u64,
-    /// Simulated end time (run time units).
-    pub time: f64,
-    /// Wall time of the whole run, output included, seconds.
-    pub wall_seconds: f64,
-    /// Wall time inside the solver's steps, seconds.
-    pub step_seconds: f64,
-    /// Solver time per cell and step, nanoseconds.
-    pub ns_per_cell_step: f64,
-    /// `max |D u| h_min / max |u|` of the final state.
-    pub final_max_rel_div: f64,
-    /// The largest of that over all steps.
-    pub max_rel_div: f64,
-    /// Largest CFL number of any step.
-    pub max_cfl: f64,
-    /// Multigrid solves that stopped at `solver.max_cycles` above the tolerance.
-    pub unconverged_solves: u64,
-    /// Output steps written.
-    pub outputs: usize,
-    /// The `.pvd` series.
-    pub pvd: PathBuf,
-    /// The structure of an IB run.
-    pub structure: Option<StructureSummary>,
-}
-
-/// The structure part of an IB run's [`RunSummary`].
-#[derive(Clone, Debug)]
-pub struct StructureSummary {
-    pub nodes: usize,
-    pub springs: usize,
-    pub beams: usize,
-    pub targets: usize,
-    /// Wall time inside the IB steps (force, spreading, fluid, interpolation) per node and
-    /// step, nanoseconds.
-    pub ns_per_node_step: f64,
-    /// Largest node CFL `dt max|U| / h_min` of any step.
-    pub max_node_cfl: f64,
-}
-
-impl std::fmt::Display for RunSummary {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(
-            f,
-            "done: {} steps on {} cells to t = {} in {:.2} s wall ({:.2} s stepping, {:.0} ns per \
-             cell-step)",
-            self.steps,
-            self.cells,
-            format_number(self.time),
-            self.wall_seconds,
-            self.step_seconds,
-            self.ns_per_cell_step
-        )?;
-        writeln!(
-            f,
-            "final max |div u| h / max |u| = {:.3e} (largest over the run {:.3e}); largest CFL \
-             {:.3}",
-            self.final_max_rel_div, self.max_rel_div, self.max_cfl
-        )?;
-        if let Some(st) = &self.structure {
-            writeln!(
-                f,
-                "structure: {} nodes, {} springs, {} beams, {} targets; {:.0} ns per node-step; \
-                 largest node CFL {:.3}",
-                st.nodes, st.springs, st.beams, st.targets, st.ns_per_node_step, st.max_node_cfl
-            )?;
-        }
-        if self.unconverged_solves > 0 {
-            writeln!(
-                f,
-                "warning: {} multigrid solves stopped at solver.max_cycles above the tolerance",
-                self.unconverged_solves
-            )?;
-        }
-        writeln!(
-            f,
-            "output: {} steps in {}",
-            self.outputs,
-            self.pvd.display()
-        )
-    }
-}
+pub use summary::{RunSummary, StructureSummary};
 
 /// The solver parameters of `cfg`: density, viscosity and the multigrid settings (shared by the
 /// pressure and the three velocity Helmholtz solves); the rest are the solver's defaults.
@@ -211,21 +130,63 @@ fn hms(s: f64) -> String {
 }
 
 /// Runs the validated `cfg` into `out`: an IB run ([`ib::ib_run`]) when it has a
-/// `[structure]`, else a fluid run ([`fluid_run`]).
+/// `[structure]`, else a fluid run ([`fluid_run`]); with `[amr] max_levels > 1` their hierarchy
+/// twins ([`hierarchy::hierarchy_ib_run`], [`hierarchy::hierarchy_fluid_run`]). Writes
+/// `<out>/summary.json` ([`RunSummary::to_json`]) at the end.
 pub fn run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
-    if cfg.structure.is_some() {
-        ib::ib_run(cfg, out, progress)
-    } else {
-        fluid_run(cfg, out, progress)
-    }
+    let summary = match (cfg.amr.max_levels > 1, cfg.structure.is_some()) {
+        (false, true) => ib::ib_run(cfg, out, progress),
+        (false, false) => fluid_run(cfg, out, progress),
+        (true, true) => hierarchy::hierarchy_ib_run(cfg, out, progress),
+        (true, false) => hierarchy::hierarchy_fluid_run(cfg, out, progress),
+    }?;
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary.to_json())? + "\n";
+    write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    Ok(summary)
 }
 
 /// One step's figures for the shared loop.
 pub(crate) struct StepReport {
-    /// The fluid step's statistics.
-    pub fluid: StepStats,
+    /// The fluid step's figures.
+    pub fluid: FluidFigures,
     /// The step's IB figures (IB runs only).
     pub ib: Option<IbColumns>,
+    /// The regrid log line when the step ended with a regrid
+    /// ([`crate::io::regrid_log::regrid_summary`]).
+    pub regrid: Option<String>,
+}
+
+/// What the loop reads of one fluid step, uniform or hierarchy.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct FluidFigures {
+    /// `dt sum_d max |u_d| / h_d` after the step (finest spacing).
+    pub cfl: f64,
+    /// `max |D u| h_min / max |u|` after the projection (composite on a hierarchy).
+    pub max_rel_div: f64,
+    /// Pressure V-cycles.
+    pub pressure_cycles: usize,
+    /// Most V-cycles of one velocity Helmholtz solve (0 with explicit viscosity).
+    pub helmholtz_cycles: usize,
+    /// Solves that stopped above their tolerance.
+    pub unconverged: u64,
+}
+
+impl From<&StepStats> for FluidFigures {
+    fn from(st: &StepStats) -> Self {
+        FluidFigures {
+            cfl: st.cfl,
+            max_rel_div: st.max_rel_div,
+            pressure_cycles: st.poisson.cycles,
+            helmholtz_cycles: st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0),
+            unconverged: st
+                .helmholtz
+                .iter()
+                .chain([&st.poisson])
+                .filter(|s| !s.converged)
+                .count() as u64,
+        }
+    }
 }
 
 /// Why a step was not accepted.
@@ -236,10 +197,25 @@ pub(crate) enum StepFailure {
     Error(anyhow::Error),
 }
 
-/// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure.
+/// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure,
+/// on one level or a hierarchy.
 pub(crate) trait Simulation {
-    fn fluid(&self) -> &NavierStokes;
-    fn fluid_mut(&mut self) -> &mut NavierStokes;
+    /// Simulated time (time units).
+    fn time(&self) -> f64;
+    /// `dt sum_d max |u_d| / h_d` of the current velocity (finest spacing).
+    fn cfl(&self, dt: f64) -> f64;
+    /// `max |D u| h_min / max |u|` of the current velocity.
+    fn max_rel_div(&mut self) -> f64;
+    /// Largest face velocity component (velocity units).
+    fn max_velocity(&self) -> f64;
+    /// Whether velocity and pressure (and the structure) are finite.
+    fn is_finite(&self) -> bool;
+    /// Cells of each level, coarsest first (covered coarse cells included).
+    fn level_cells(&self) -> Vec<u64>;
+    /// The log line of the t = 0 hierarchy (hierarchy runs only).
+    fn initial_regrid(&self) -> Option<String> {
+        None
+    }
     /// Advances by `dt`.
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure>;
     /// Writes the current (finite) state as output step `row.step` with its history row
@@ -251,16 +227,29 @@ pub(crate) trait Simulation {
 struct FluidSim(NavierStokes);
 
 impl Simulation for FluidSim {
-    fn fluid(&self) -> &NavierStokes {
-        &self.0
+    fn time(&self) -> f64 {
+        self.0.time
     }
-    fn fluid_mut(&mut self) -> &mut NavierStokes {
-        &mut self.0
+    fn cfl(&self, dt: f64) -> f64 {
+        self.0.cfl(dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        self.0.max_rel_div()
+    }
+    fn max_velocity(&self) -> f64 {
+        max_velocity(&self.0)
+    }
+    fn is_finite(&self) -> bool {
+        self.0.is_finite()
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        vec![self.0.level.geom.domain.num_pts() as u64]
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
         Ok(StepReport {
-            fluid: self.0.step(dt, None),
+            fluid: (&self.0.step(dt, None)).into(),
             ib: None,
+            regrid: None,
         })
     }
     fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
@@ -282,13 +271,16 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
     let (ns, initial) = setup(cfg);
     let mut sim = FluidSim(ns);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
-    Ok(totals.summary(sim.fluid(), start, None))
+    Ok(totals.summary(&sim, start, None, None))
 }
 
 /// What the shared loop measured.
 pub(crate) struct LoopTotals {
     pub steps: u64,
     pub step_seconds: f64,
+    /// Sum over the steps of the cells of all levels (before each step).
+    pub cell_steps: u64,
+    pub regrids: usize,
     pub max_rel_div: f64,
     pub final_max_rel_div: f64,
     pub max_cfl: f64,
@@ -301,18 +293,24 @@ pub(crate) struct LoopTotals {
 impl LoopTotals {
     pub(crate) fn summary(
         &self,
-        ns: &NavierStokes,
+        sim: &dyn Simulation,
         start: Instant,
         structure: Option<StructureSummary>,
+        tube: Option<crate::verify::dilation::TubeFigures>,
     ) -> RunSummary {
-        let cells = ns.level.geom.domain.num_pts() as u64;
+        let level_cells = sim.level_cells();
         RunSummary {
             steps: self.steps,
-            cells,
-            time: ns.time,
+            cells: level_cells.iter().sum(),
+            level_cells,
+            cell_steps: self.cell_steps,
+            regrids: self.regrids,
+            time: sim.time(),
             wall_seconds: start.elapsed().as_secs_f64(),
             step_seconds: self.step_seconds,
-            ns_per_cell_step: self.step_seconds * 1e9 / (self.steps as f64 * cells as f64),
+            ns_per_cell_step: self.step_seconds * 1e9 / self.cell_steps.max(1) as f64,
+            peak_memory_bytes: peak_memory::peak_resident_bytes(),
+            threads: rayon::current_num_threads(),
             final_max_rel_div: self.final_max_rel_div,
             max_rel_div: self.max_rel_div,
             max_cfl: self.max_cfl,
@@ -320,14 +318,16 @@ impl LoopTotals {
             outputs: self.outputs,
             pvd: self.pvd.clone(),
             structure,
+            tube,
         }
     }
 }
 
-/// The loop shared by fluid and IB runs: writes the effective config, the initial output
-/// (when `output.every > 0`), then `Config::num_steps()` steps of `Config::dt()` (the last
-/// one shortened onto `t_end`), each checked by [`monitor::Watch`], with output, history rows
-/// and progress lines.
+/// The loop shared by fluid and IB runs, uniform or on a hierarchy: writes the effective
+/// config, the initial output (when `output.every > 0`), then `Config::num_steps()` steps of
+/// `Config::dt()` (the last one shortened onto `t_end`), each checked by [`monitor::Watch`],
+/// with output, history rows, progress lines and one log line per regrid (stderr when
+/// `progress`, and `<out>/regrids.log`).
 pub(crate) fn run_loop(
     cfg: &Config,
     out: &Path,
@@ -353,30 +353,38 @@ pub(crate) fn run_loop(
         );
     }
     let mut output = RunOutput::new(out, stem);
+    if let Some(line) = sim.initial_regrid() {
+        output.log_regrid(&line)?;
+        if progress {
+            eprintln!("{line}");
+        }
+    }
     if every > 0 {
         let row = HistoryRow {
-            cfl: sim.fluid().cfl(dt),
-            max_rel_div: sim.fluid_mut().max_rel_div(),
+            cfl: sim.cfl(dt),
+            max_rel_div: sim.max_rel_div(),
             ..HistoryRow::default()
         };
         sim.write(&mut output, row, dt)?;
     }
 
     let mut watch = monitor::Watch::default();
-    let mut progress = Progress::new(progress);
+    let mut progress_line = Progress::new(progress);
     let mut row = HistoryRow::default();
     let (mut step_seconds, mut max_rel_div, mut max_cfl, mut unconverged) = (0.0, 0.0, 0.0, 0);
+    let (mut cell_steps, mut regrids) = (0u64, 0usize);
     let mut max_node_cfl: f64 = 0.0;
-    let mut last_good = (max_velocity(sim.fluid()), sim.fluid().cfl(dt));
+    let mut last_good = (sim.max_velocity(), sim.cfl(dt));
     for k in 1..=n {
-        let h = step_dt(k, n, sim.fluid().time, dt, t_end);
+        let h = step_dt(k, n, sim.time(), dt, t_end);
+        cell_steps += sim.level_cells().iter().sum::<u64>();
         let t0 = Instant::now();
         let report = sim.advance(h);
         step_seconds += t0.elapsed().as_secs_f64();
-        let stop = |what: String, output: &RunOutput, fluid: &NavierStokes| {
+        let stop = |what: String, output: &RunOutput, time: f64| {
             let mut msg = format!(
                 "run stopped at step {k} of {n} (t = {}): {what}",
-                format(fluid.time, Kind::Time, sys)
+                format(time, Kind::Time, sys)
             );
             msg += &match output.last {
                 Some((s, t)) => format!(
@@ -389,15 +397,15 @@ pub(crate) fn run_loop(
             };
             msg
         };
-        let (st, ib) = match report {
-            Ok(r) => (Some(r.fluid), r.ib),
-            Err(StepFailure::NonFinite) => (None, None),
-            Err(StepFailure::Error(e)) => bail!(stop(format!("{e:#}"), &output, sim.fluid())),
+        let (st, ib, regrid) = match report {
+            Ok(r) => (Some(r.fluid), r.ib, r.regrid),
+            Err(StepFailure::NonFinite) => (None, None, None),
+            Err(StepFailure::Error(e)) => bail!(stop(format!("{e:#}"), &output, sim.time())),
         };
         let cfl = st.as_ref().map_or(f64::NAN, |s| s.cfl);
-        let finite = st.is_some() && sim.fluid().is_finite();
+        let finite = st.is_some() && sim.is_finite();
         if let Err(alarm) = watch.check(finite, cfl) {
-            let umax = max_velocity(sim.fluid());
+            let umax = sim.max_velocity();
             let mut what = format!(
                 "{alarm} (max velocity {}, CFL {:.4})",
                 format(umax, Kind::Velocity, sys),
@@ -410,7 +418,7 @@ pub(crate) fn run_loop(
                     last_good.1
                 );
             }
-            let mut msg = stop(what, &output, sim.fluid());
+            let mut msg = stop(what, &output, sim.time());
             let now = format(dt, Kind::Time, sys);
             msg += &match (&cfg.structure, cfg.stiffness_dt()) {
                 (None, _) => format!(". Reduce time.dt (now {now}) or time.cfl"),
@@ -423,16 +431,22 @@ pub(crate) fn run_loop(
             };
             bail!(msg);
         }
-        let st = st.expect("a finite step has statistics");
-        last_good = (max_velocity(sim.fluid()), st.cfl);
-        let helm = st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0);
-        unconverged += st
-            .helmholtz
-            .iter()
-            .chain([&st.poisson])
-            .filter(|s| !s.converged)
-            .count() as u64;
-        row.absorb(st.cfl, st.max_rel_div, st.poisson.cycles, helm);
+        let st = st.expect("a finite step has figures");
+        last_good = (sim.max_velocity(), st.cfl);
+        if let Some(line) = regrid {
+            regrids += 1;
+            output.log_regrid(&line)?;
+            if progress {
+                eprintln!("{line}");
+            }
+        }
+        unconverged += st.unconverged;
+        row.absorb(
+            st.cfl,
+            st.max_rel_div,
+            st.pressure_cycles,
+            st.helmholtz_cycles,
+        );
         if let Some(ib) = ib {
             max_node_cfl = max_node_cfl.max(ib.node_cfl);
             row.absorb_ib(ib);
@@ -441,19 +455,21 @@ pub(crate) fn run_loop(
         max_cfl = f64::max(max_cfl, st.cfl);
         if is_output_step(k, n, every) {
             row.step = k;
-            row.time = sim.fluid().time;
+            row.time = sim.time();
             row.dt = h;
             row.wall_seconds = start.elapsed().as_secs_f64();
             sim.write(&mut output, row, dt)?;
             row = HistoryRow::default();
         }
-        progress.tick(cfg, k, n, sim.fluid().time, st.cfl);
+        progress_line.tick(cfg, k, n, sim.time(), st.cfl);
     }
     Ok(LoopTotals {
         steps: n,
         step_seconds,
+        cell_steps,
+        regrids,
         max_rel_div,
-        final_max_rel_div: sim.fluid_mut().max_rel_div(),
+        final_max_rel_div: sim.max_rel_div(),
         max_cfl,
         max_node_cfl,
         unconverged,

@@ -1,9 +1,12 @@
 //! What a run writes: VTK steps with their `.pvd` series, and `history.csv`.
 
+use crate::fluid::hierarchy::HierarchyNavierStokes;
 use crate::fluid::mac::divergence;
 use crate::fluid::NavierStokes;
 use crate::io::atomic::write_atomic;
-use crate::io::vtk::{write_step, write_structure_step, LevelOutput, PvdSeries, StructureFrame};
+use crate::io::vtk::{
+    write_step, write_structure_step, HierarchyFields, LevelOutput, PvdSeries, StructureFrame,
+};
 use anyhow::{Context, Result};
 use bolus_amr::{Centring, LevelData};
 use std::fmt::Write as _;
@@ -109,12 +112,14 @@ impl HistoryRow {
     }
 }
 
-/// The output directory of one run: `<stem>_<step>.vthb` steps, `<stem>.pvd`, `history.csv`.
+/// The output directory of one run: `<stem>_<step>.vthb` steps, `<stem>.pvd`, `history.csv`
+/// (and `regrids.log` on a hierarchy).
 pub struct RunOutput {
     pub dir: PathBuf,
     pub stem: String,
     series: PvdSeries,
     history: Vec<HistoryRow>,
+    regrid_log: String,
     /// The last step written, if any.
     pub last: Option<(u64, f64)>,
 }
@@ -127,6 +132,7 @@ impl RunOutput {
             stem: stem.to_string(),
             series: PvdSeries::new(dir.join(format!("{stem}.pvd"))),
             history: Vec::new(),
+            regrid_log: String::new(),
             last: None,
         }
     }
@@ -169,9 +175,36 @@ impl RunOutput {
             .vector("velocity", [u0, u1, u2])
             .scalar("pressure", &p)
             .scalar("divergence", &div)];
-        let vthb = write_step(&self.dir, &self.stem, row.step, &fields)
+        self.write_levels(&fields, ns.time, row, frame)
+    }
+
+    /// [`RunOutput::write`] for a hierarchy state: every level of `ns` (velocity and
+    /// pressure, `io::vtk::HierarchyFields`) in one `.vthb` (and the `.vtm` fallback of an
+    /// anisotropic ratio, which the `.pvd` then lists), the structure's `frame` as part 1.
+    /// Returns the grid file's path relative to the directory.
+    pub fn write_hierarchy(
+        &mut self,
+        ns: &HierarchyNavierStokes,
+        row: HistoryRow,
+        frame: Option<&StructureFrame>,
+    ) -> Result<PathBuf> {
+        let fields = HierarchyFields::new(ns);
+        let outs = fields.outputs(ns, &[])?;
+        self.write_levels(&outs, ns.time, row, frame)
+    }
+
+    /// The grid `levels`, the structure `frame`, then the `.pvd` entry at `time` and the
+    /// history row, each replaced atomically in that order.
+    fn write_levels(
+        &mut self,
+        levels: &[LevelOutput],
+        time: f64,
+        row: HistoryRow,
+        frame: Option<&StructureFrame>,
+    ) -> Result<PathBuf> {
+        let grid = write_step(&self.dir, &self.stem, row.step, levels)
             .with_context(|| format!("writing output step {}", row.step))?;
-        let mut parts = vec![vthb.clone()];
+        let mut parts = vec![grid.clone()];
         if let Some(frame) = frame {
             let vtp =
                 write_structure_step(&self.dir, &self.stem, row.step, frame, &Default::default())
@@ -179,14 +212,23 @@ impl RunOutput {
             parts.push(vtp);
         }
         self.series
-            .push_parts(ns.time, &parts)
+            .push_parts(time, &parts)
             .with_context(|| format!("writing {}", self.series.path().display()))?;
         self.history.push(row);
         let path = self.history_path();
         write_atomic(&path, self.history_csv().as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
-        self.last = Some((row.step, ns.time));
-        Ok(vthb)
+        self.last = Some((row.step, time));
+        Ok(grid)
+    }
+
+    /// Appends `line` (a `regrid_summary`) to `regrids.log`, rewritten atomically.
+    pub fn log_regrid(&mut self, line: &str) -> Result<()> {
+        self.regrid_log.push_str(line);
+        self.regrid_log.push('\n');
+        let path = self.dir.join("regrids.log");
+        write_atomic(&path, self.regrid_log.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
     }
 
     /// Output steps written so far.

@@ -171,6 +171,18 @@ impl HierarchyNavierStokes {
         self.hier = new;
         self.fill_velocity_ghosts(self.time);
     }
+    /// The composite grid of the pressure solver (covered masks, coarse-fine stencils).
+    pub fn grid(&self) -> &CompositeGrid {
+        &self.mg.grid
+    }
+    /// Whether the velocity and pressure of every level are finite.
+    pub fn is_finite(&self) -> bool {
+        self.u.iter().flatten().chain(&self.pi).all(|f| {
+            f.arrays()
+                .iter()
+                .all(|a| a.data().iter().all(|v| v.is_finite()))
+        })
+    }
     pub fn nu(&self) -> f64 {
         self.params.mu / self.params.rho
     }

@@ -358,36 +358,7 @@ impl NavierStokes {
     /// area. With the boundary planes holding exact face averages this is the exact inflow
     /// of the prescribed profile at the current time.
     pub fn prescribed_inflow(&self) -> f64 {
-        let g = &self.level.geom;
-        let mut q = 0.0;
-        for side in (0..6).map(|k| Side {
-            dir: k / 2,
-            high: k % 2 == 1,
-        }) {
-            if !matches!(self.bc.side(side), SideBc::Velocity(_)) {
-                continue;
-            }
-            let d = side.dir;
-            let area: f64 = (0..3).filter(|&e| e != d).map(|e| g.dx[e]).product();
-            let dom = self.level.domain(Centring::Face(d));
-            let (plane, inward) = if side.high {
-                (dom.hi[d], -1.0)
-            } else {
-                (dom.lo[d], 1.0)
-            };
-            let u = &self.u[d];
-            for p in 0..u.num_patches() {
-                let a = u.patch(p);
-                for r in u.owned(p) {
-                    if plane < r.lo[d] || plane > r.hi[d] {
-                        continue;
-                    }
-                    let r = r.with_plane(d, plane);
-                    q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
-                }
-            }
-        }
-        q
+        prescribed_inflow(&self.bc, &self.u)
     }
     /// Kinematic pressure with its mean over the domain removed.
     pub fn pressure_mean_free(&self) -> LevelData {
@@ -404,6 +375,44 @@ impl NavierStokes {
                 .all(|a| a.data().iter().all(|v| v.is_finite()))
         })
     }
+}
+
+/// Volume flux into the domain through the prescribed-velocity sides of `bc` (length³/time)
+/// of the face velocity `u` of one level: the sum over those sides' boundary faces of the
+/// inward normal velocity times the face area ([`NavierStokes::prescribed_inflow`]; on a
+/// hierarchy, level 0 holds the averaged-down fine boundary fluxes).
+pub fn prescribed_inflow(bc: &FluidBc, u: &[LevelData; 3]) -> f64 {
+    let level = &u[0].level;
+    let g = &level.geom;
+    let mut q = 0.0;
+    for side in (0..6).map(|k| Side {
+        dir: k / 2,
+        high: k % 2 == 1,
+    }) {
+        if !matches!(bc.side(side), SideBc::Velocity(_)) {
+            continue;
+        }
+        let d = side.dir;
+        let area: f64 = (0..3).filter(|&e| e != d).map(|e| g.dx[e]).product();
+        let dom = level.domain(Centring::Face(d));
+        let (plane, inward) = if side.high {
+            (dom.hi[d], -1.0)
+        } else {
+            (dom.lo[d], 1.0)
+        };
+        let u = &u[d];
+        for p in 0..u.num_patches() {
+            let a = u.patch(p);
+            for r in u.owned(p) {
+                if plane < r.lo[d] || plane > r.hi[d] {
+                    continue;
+                }
+                let r = r.with_plane(d, plane);
+                q += r.iter().map(|f| a.get(f[0], f[1], f[2])).sum::<f64>() * inward * area;
+            }
+        }
+    }
+    q
 }
 
 #[derive(Clone, Copy)]

@@ -42,6 +42,10 @@ pub struct HierarchyIbIntegrator {
 pub struct HierarchyIbStats {
     pub fluid: HierarchyStepStats,
     pub max_node_speed: f64,
+    /// Elastic energy at `X^{n+1/2}` (energy units).
+    pub energy: f64,
+    /// `max_k |F_k^{n+1/2}|` (force units).
+    pub max_force: f64,
     /// Whether the step ended with a regrid.
     pub regridded: bool,
 }
@@ -85,8 +89,15 @@ impl HierarchyIbIntegrator {
         let place_n = self.transfer.place(&self.x, &width);
         let un = self.transfer.interpolate(&place_n, &self.fluid.u, &self.x);
         let xh = axpy(&self.x, 0.5 * dt, &un);
-        self.core
+        let energy = self
+            .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &[])?;
+        let max_force = self
+            .core
+            .forces()
+            .iter()
+            .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
+            .fold(0.0, f64::max);
         let place_h = self.transfer.place(&xh, &width);
         let g = self.transfer.spread(&place_h, &xh, self.core.forces());
         let u_old = self.fluid.u.clone();
@@ -109,6 +120,8 @@ impl HierarchyIbIntegrator {
         Ok(HierarchyIbStats {
             fluid,
             max_node_speed,
+            energy,
+            max_force,
             regridded,
         })
     }

@@ -6,11 +6,7 @@ use bolus_amr::mg::{HelmholtzOp, LevelOp, Multigrid};
 use bolus_amr::{Centring, LevelData};
 use serde_json::{json, Map, Value};
 
-fn status_kib(key: &str) -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let l = s.lines().find(|l| l.starts_with(key))?;
-    l.split_whitespace().nth(1)?.parse().ok()
-}
+use crate::driver::peak_memory::status_kib;
 
 /// Bytes of the arrays of `d` (ghosts included).
 fn bytes_of(d: &LevelData) -> f64 {

@@ -68,28 +68,13 @@ impl ConfigCase {
         let Some(StructureSpec::Tube(tube)) = &config.structure else {
             anyhow::bail!("{origin}: a dilation case needs [structure] kind = \"tube\"");
         };
-        let (spec, center, z0) = (tube.spec.clone(), tube.center, tube.z0);
-        let law = tube.options.law;
+        let tc = super::figures::TubeCase::of(tube);
         let case = ib_setup(&config)?;
         let mesh = case.tube.clone().context("a tube case has a mesh")?;
-        let l = spec.length;
-        let window = if spec.periodic_z {
-            [z0, z0 + l]
-        } else {
-            [z0 + 0.4 * l, z0 + 0.6 * l]
-        };
         Ok(Built {
-            section: Section {
-                center,
-                rest_inner: spec.inner_radius,
-                window,
-            },
-            dilation: TubeDilation {
-                rest_inner: spec.inner_radius,
-                thickness: spec.outer_radius - spec.inner_radius,
-                modulus: spec.modulus,
-            },
-            law,
+            section: tc.section,
+            dilation: tc.dilation,
+            law: tc.law,
             config,
             case,
             mesh,

@@ -1,11 +1,13 @@
 //! Mid-section measurements of a dilated tube (docs/verification.md, "Dilation"): the inner
 //! displacement `U(r_i)`, the inner pressure, and the pressure/fiber force balance across the
-//! plane `y = c_y`.
-use crate::fiber::{image_near, spring_tension};
-use crate::ib::IbIntegrator;
+//! plane `y = c_y`, from the uniform or the hierarchy integrator ([`measure_tube`] over any
+//! [`PressureCells`]).
+use super::pressure_cells::PressureCells;
+use crate::fiber::{image_near, spring_tension, Structure};
+use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::{DeltaKernel, IbIntegrator};
 use crate::model::convert::FAMILY_CIRCUMFERENTIAL;
 use crate::model::TubeMesh;
-use bolus_amr::Centring;
 
 /// Where and how to measure.
 #[derive(Clone, Copy, Debug)]
@@ -39,12 +41,68 @@ pub struct SectionState {
     pub balance_err: f64,
 }
 
-/// Measures `it`'s current state (positions `it.x`, pressure `it.fluid.pi`).
+/// The structure side of a measurement: node positions (unwrapped), the structure and the
+/// rest length of each spring at the measured time.
+#[derive(Clone, Copy)]
+pub struct TubeNodes<'a> {
+    pub x: &'a [[f64; 3]],
+    pub structure: &'a Structure,
+    pub rest: &'a [f64],
+}
+
+/// Measures the single-level `it`'s current state (positions `it.x`, pressure `it.fluid.pi`);
+/// `kernel_half_width` in cells of the grid.
 pub fn measure(
     it: &IbIntegrator,
     mesh: &TubeMesh,
     sec: &Section,
     kernel_half_width: f64,
+) -> SectionState {
+    let nodes = TubeNodes {
+        x: &it.x,
+        structure: &it.structure,
+        rest: it.core.rest_lengths(),
+    };
+    let w = kernel_half_width * it.fluid.level.geom.dx[0];
+    measure_tube(nodes, &it.fluid, mesh, sec, w)
+}
+
+/// Measures the hierarchy `it`'s current state: the composite pressure (each cell from the
+/// finest level covering it); the exclusion width `w` is the widest node kernel's support
+/// half-width in x (`half_width * max_k ell_x,k`).
+pub fn measure_hierarchy(
+    it: &HierarchyIbIntegrator,
+    mesh: &TubeMesh,
+    sec: &Section,
+) -> SectionState {
+    let nodes = TubeNodes {
+        x: &it.x,
+        structure: &it.structure,
+        rest: it.core.rest_lengths(),
+    };
+    let ell = it
+        .interaction
+        .width
+        .iter()
+        .map(|w| w[0])
+        .fold(0.0, f64::max);
+    let w = it.transfer.kernel.half_width() * ell;
+    measure_tube(nodes, &it.fluid, mesh, sec, w)
+}
+
+/// The mid-section figures of `nodes` over the pressure `p` ([`SectionState`]); `w` (length)
+/// is the band beside the wall excluded from the inner and outer pressure means.
+///
+/// The line integral `p_line` sums `(p - p_out) dx dz` over the two cell rows beside
+/// `y = c_y` in the window, divided by twice the window's cell length in z; on a composite grid
+/// each point of the cut is read from the finest level covering it (the cut must lie on a
+/// cell face of every level).
+pub fn measure_tube(
+    nodes: TubeNodes,
+    p: &dyn PressureCells,
+    mesh: &TubeMesh,
+    sec: &Section,
+    w: f64,
 ) -> SectionState {
     let [cx, cy] = sec.center;
     let inside = |z: f64| z >= sec.window[0] && z <= sec.window[1];
@@ -63,80 +121,66 @@ pub fn measure(
         let s: f64 = sections
             .iter()
             .flat_map(|&k| (0..n).map(move |j| k * mesh.nodes_per_section + off + j))
-            .map(|i| rho(&it.x[i]))
+            .map(|i| rho(&nodes.x[i]))
             .sum();
         s / (n * sections.len()) as f64
     };
     let r_i = ring_mean(0);
     let r_o = ring_mean(mesh.ring_n_theta.len() - 1);
     // fiber force across y = c_y: circumferential springs whose nodes lie on both sides
-    let period = it.structure.period;
-    let rest = it.core.rest_lengths();
+    let period = nodes.structure.period;
     let mut hoop = 0.0;
     let in_window: Vec<bool> = (0..mesh.n_z).map(|k| sections.contains(&k)).collect();
-    for (s, sp) in it.structure.springs.iter().enumerate() {
+    for (s, sp) in nodes.structure.springs.iter().enumerate() {
         if sp.family != FAMILY_CIRCUMFERENTIAL || !in_window[sp.i / mesh.nodes_per_section] {
             continue;
         }
-        let a = it.x[sp.i];
-        let b = image_near(a, it.x[sp.j], &period);
+        let a = nodes.x[sp.i];
+        let b = image_near(a, nodes.x[sp.j], &period);
         if (a[1] >= cy) == (b[1] >= cy) {
             continue;
         }
         let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        hoop += spring_tension(sp, rest[s], l) * d[1].abs() / l;
+        hoop += spring_tension(sp, nodes.rest[s], l) * d[1].abs() / l;
     }
     hoop /= sections.len() as f64 * mesh.dz;
-    // fluid: inner and outer mean pressure, and the line integral across y = c_y
-    let g = &it.fluid.level.geom;
-    let faces = (cy - g.prob_lo[1]) / g.dx[1];
-    assert!(
-        (faces - faces.round()).abs() < 1e-9,
-        "the cut y = {cy} must lie on a cell face"
-    );
-    let w = kernel_half_width * g.dx[0];
-    // the solver holds the kinematic pressure pi = p / rho
-    let p = &it.fluid.pi;
-    let rho_f = it.fluid.params.rho;
+    // fluid: inner and outer mean pressure
     let (mut pin, mut nin, mut pout, mut nout) = (0.0, 0usize, 0.0, 0usize);
-    for q in 0..p.num_patches() {
-        for c in p.owned_points(q) {
-            let x = [0, 1, 2].map(|d| g.coord(d, c[d], Centring::Cell));
-            if !inside(x[2]) {
-                continue;
-            }
-            let r = rho(&x);
-            let v = rho_f * p.patch(q).get(c[0], c[1], c[2]);
-            if r < r_i - w {
-                pin += v;
-                nin += 1;
-            } else if r > r_o + w {
-                pout += v;
-                nout += 1;
-            }
+    p.for_each_cell(&mut |x, _, v| {
+        if !inside(x[2]) {
+            return;
         }
-    }
+        let r = rho(&x);
+        if r < r_i - w {
+            pin += v;
+            nin += 1;
+        } else if r > r_o + w {
+            pout += v;
+            nout += 1;
+        }
+    });
     assert!(
         nin > 0 && nout > 0,
         "no cells inside or outside the tube in the window"
     );
     let (pin, pout) = (pin / nin as f64, pout / nout as f64);
-    let mut line = 0.0;
-    for q in 0..p.num_patches() {
-        for c in p.owned_points(q) {
-            let y = g.coord(1, c[1], Centring::Cell);
-            let z = g.coord(2, c[2], Centring::Cell);
-            if inside(z) && (y - cy).abs() < g.dx[1] {
-                line += (rho_f * p.patch(q).get(c[0], c[1], c[2]) - pout) * g.dx[0];
-            }
+    // the line integral across y = c_y over the two cell rows beside it
+    let (mut line, mut area) = (0.0, 0.0);
+    p.for_each_cell(&mut |x, dx, v| {
+        if !inside(x[2]) || (x[1] - cy).abs() >= dx[1] {
+            return;
         }
-    }
-    // each (row, z) line counted once per cell row: two rows times the window's z cells
-    let nz_cells = (0..g.domain.len(2))
-        .filter(|&k| inside(g.coord(2, g.domain.lo[2] + k, Centring::Cell)))
-        .count();
-    let p_line = line / (2 * nz_cells) as f64;
+        let faces = (x[1] - cy) / dx[1] + 0.5;
+        assert!(
+            (faces - faces.round()).abs() < 1e-9,
+            "the cut y = {cy} must lie on a cell face"
+        );
+        line += (v - pout) * dx[0] * dx[2];
+        area += dx[0] * dx[2];
+    });
+    // area = 2 rows x the domain's x extent x the window's cell length in z
+    let p_line = line * p.x_extent() / area;
     SectionState {
         u_ri: r_i - sec.rest_inner,
         r_outer: r_o,

@@ -1,0 +1,236 @@
+//! Runs on a refinement hierarchy (`[amr] max_levels > 1`, docs/amr.md, "Hierarchy of a
+//! run"): the hierarchy twins of [`super::fluid_run`] and [`super::ib::ib_run`], driven by the
+//! same loop ([`super::run_loop`]) with the same contract (progress lines, `history.csv`,
+//! output every `output.every` steps, the stability watch, the summary) plus one log line per
+//! regrid and every level in each output step.
+
+use super::amr::{initial_hierarchy_of, AmrSetup};
+use super::ib::{config_structure, frame_of, initial_columns, structure_summary, Lumen};
+use super::output::{HistoryRow, IbColumns, RunOutput};
+use super::{bc, fluid_params, run_loop, FluidFigures, RunSummary, Simulation};
+use super::{StepFailure, StepReport};
+use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
+use crate::fluid::navier_stokes::prescribed_inflow;
+use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::{IbError, LevelIb};
+use crate::io::config::{Config, StructureSpec};
+use crate::io::regrid_log::regrid_summary;
+use crate::verify::dilation::{measure_hierarchy, TubeCase};
+use anyhow::{Context, Result};
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The hierarchy fluid of `cfg` at t = 0 over the hierarchy of `setup`, with the initial
+/// velocity of `[initial]` (face averages on every level, averaged down), and a description
+/// of that velocity.
+fn hierarchy_fluid(cfg: &Config, setup: &AmrSetup) -> (HierarchyNavierStokes, String) {
+    let shared = Arc::new(cfg.clone());
+    let bc = bc::fluid_bc(&shared);
+    let initial = bc::Initial::of(cfg, &bc);
+    let mut ns = HierarchyNavierStokes::new(setup.hierarchy.clone(), bc, fluid_params(cfg));
+    ns.set_velocity(&initial, 0.0);
+    (ns, initial.describe())
+}
+
+fn figures(st: &HierarchyStepStats) -> FluidFigures {
+    FluidFigures {
+        cfl: st.cfl,
+        max_rel_div: st.max_rel_div,
+        pressure_cycles: st.poisson.cycles,
+        helmholtz_cycles: 0,
+        unconverged: u64::from(!st.poisson.converged),
+    }
+}
+
+fn max_velocity(ns: &HierarchyNavierStokes) -> f64 {
+    ns.u.iter()
+        .flatten()
+        .map(|u| u.max_abs())
+        .fold(0.0, f64::max)
+}
+
+fn level_cells(ns: &HierarchyNavierStokes) -> Vec<u64> {
+    ns.hier
+        .levels
+        .iter()
+        .map(|l| l.num_cells() as u64)
+        .collect()
+}
+
+/// The fluid-only hierarchy [`Simulation`]: the hierarchy stays as built at t = 0 (fixed
+/// `[[amr.box]]` refinement; without a structure nothing else tags).
+struct HierarchyFluidSim(HierarchyNavierStokes);
+
+impl Simulation for HierarchyFluidSim {
+    fn time(&self) -> f64 {
+        self.0.time
+    }
+    fn cfl(&self, dt: f64) -> f64 {
+        self.0.cfl(dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        self.0.max_rel_div()
+    }
+    fn max_velocity(&self) -> f64 {
+        max_velocity(&self.0)
+    }
+    fn is_finite(&self) -> bool {
+        self.0.is_finite()
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        level_cells(&self.0)
+    }
+    fn initial_regrid(&self) -> Option<String> {
+        Some(regrid_summary(&self.0.hier, 0, self.0.time))
+    }
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
+        Ok(StepReport {
+            fluid: figures(&self.0.step(dt, None)),
+            ib: None,
+            regrid: None,
+        })
+    }
+    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
+        output.write_hierarchy(&self.0, row, None).map(|_| ())
+    }
+}
+
+/// The fluid problem of the validated `cfg` on its `[amr]` hierarchy, into `out`: the files
+/// of [`super::fluid_run`] with every level in each output step (docs/output.md). The
+/// hierarchy is built once at t = 0 from the fixed boxes `[[amr.box]]` and not regridded (a
+/// fluid-only run has no other tags); viscosity is explicit.
+pub fn hierarchy_fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    let start = Instant::now();
+    let setup = initial_hierarchy_of(cfg, None)?;
+    let (ns, initial) = hierarchy_fluid(cfg, &setup);
+    let mut sim = HierarchyFluidSim(ns);
+    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
+    Ok(totals.summary(&sim, start, None, None))
+}
+
+/// The IB hierarchy [`Simulation`] and the leakage account of a tube run.
+struct HierarchyIbSim(HierarchyIbIntegrator, Option<Lumen>);
+
+impl HierarchyIbSim {
+    fn h_min(&self) -> f64 {
+        self.0.fluid.hier.finest().geom.h_min()
+    }
+}
+
+impl Simulation for HierarchyIbSim {
+    fn time(&self) -> f64 {
+        self.0.fluid.time
+    }
+    fn cfl(&self, dt: f64) -> f64 {
+        self.0.fluid.cfl(dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        self.0.fluid.max_rel_div()
+    }
+    fn max_velocity(&self) -> f64 {
+        max_velocity(&self.0.fluid)
+    }
+    fn is_finite(&self) -> bool {
+        self.0.fluid.is_finite() && self.0.x.iter().flatten().all(|v| v.is_finite())
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        level_cells(&self.0.fluid)
+    }
+    fn initial_regrid(&self) -> Option<String> {
+        Some(regrid_summary(&self.0.fluid.hier, 0, self.0.time))
+    }
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
+        let st = match self.0.step(dt) {
+            Ok(st) => st,
+            Err(e) => {
+                return Err(match e.downcast_ref::<IbError>() {
+                    Some(IbError::NonFinite { .. }) => StepFailure::NonFinite,
+                    _ => StepFailure::Error(e),
+                })
+            }
+        };
+        if let Some(l) = self.1.as_mut() {
+            l.advance(prescribed_inflow(&self.0.fluid.bc, &self.0.fluid.u[0]), dt);
+        }
+        let regrid = st
+            .regridded
+            .then(|| regrid_summary(&self.0.fluid.hier, self.0.step, self.0.time));
+        Ok(StepReport {
+            fluid: figures(&st.fluid),
+            ib: Some(IbColumns {
+                elastic_energy: st.energy,
+                max_node_speed: st.max_node_speed,
+                node_cfl: dt * st.max_node_speed / self.h_min(),
+                max_force: st.max_force,
+                lumen: None,
+            }),
+            regrid,
+        })
+    }
+    /// Every level of the fluid, and the structure with its interaction level, leak flag and
+    /// transfer level per node; row 0 takes the initial figures as a uniform IB run does.
+    fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
+        let it = &mut self.0;
+        let place = it.transfer.place(&it.x, &it.interaction.width);
+        let velocity = it.transfer.interpolate(&place, &it.fluid.u, &it.x);
+        let (mut frame, energy) = frame_of(
+            &it.structure,
+            &mut it.core,
+            it.x.clone(),
+            velocity,
+            it.time,
+            &[],
+        )?;
+        frame.set_levels(&it.interaction, Some(&place));
+        let h_min = it.fluid.hier.finest().geom.h_min();
+        let ib = row
+            .ib
+            .get_or_insert_with(|| initial_columns(&frame, energy, dt, h_min));
+        ib.elastic_energy = energy;
+        ib.lumen = self.1.as_ref().map(|l| l.columns(&it.x));
+        output.write_hierarchy(&it.fluid, row, Some(&frame))?;
+        Ok(())
+    }
+}
+
+/// The IB problem of the validated `cfg` (with a `[structure]`) on its `[amr]` hierarchy, into
+/// `out`: the files of [`super::ib::ib_run`] with every level in each output step (the
+/// `.vtp` with `interaction_level`, `leak_risk` and `transfer_level`), and `regrids.log`
+/// with one [`regrid_summary`] line for the t = 0 hierarchy and each regrid. The structure
+/// (a generated tube or IBAMR files) starts on the t = 0 hierarchy of `driver::amr`, coupled
+/// through the level-aware transfer (`ib.kernel`); the hierarchy follows the nodes by the
+/// `[amr]` rule. A tube run's summary adds its mid-section figures (`TubeFigures`, the
+/// composite pressure).
+pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    let start = Instant::now();
+    let spec = cfg
+        .structure
+        .as_ref()
+        .context("the config has no [structure]: not an IB run")?;
+    let (structure, mesh) = config_structure(spec)?;
+    let setup = initial_hierarchy_of(cfg, Some(&structure))?;
+    let (fluid, initial) = hierarchy_fluid(cfg, &setup);
+    let inter = setup
+        .interaction
+        .clone()
+        .context("a structure has interaction levels")?;
+    let transfer = LevelIb::new(setup.hierarchy.clone(), fluid.bc.clone(), cfg.ib.kernel);
+    let q0 = prescribed_inflow(&fluid.bc, &fluid.u[0]);
+    let lumen = Lumen::of(cfg, mesh.as_ref(), &structure.nodes, q0);
+    let it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
+        .context("coupling the structure to the hierarchy")?;
+    let mut sim = HierarchyIbSim(it, lumen);
+    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
+    let structure = structure_summary(&sim.0.structure, &totals);
+    let tube = match (&sim.1, &cfg.structure) {
+        (Some(l), Some(StructureSpec::Tube(t))) => {
+            let tc = TubeCase::of(t);
+            let state = measure_hierarchy(&sim.0, &l.mesh, &tc.section);
+            let c = l.columns(&sim.0.x);
+            Some(tc.figures(&state, l.volume0, c.volume, c.inflow))
+        }
+        _ => None,
+    };
+    Ok(totals.summary(&sim, start, Some(structure), tube))
+}

@@ -1,0 +1,137 @@
+//! What a completed run reports: [`RunSummary`], printed at the end of `bolus run` and written
+//! as `<out>/summary.json` (docs/output.md, "Run summary"), which `bolus compare` reads.
+
+use crate::io::units::format_number;
+use crate::verify::dilation::TubeFigures;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// What a completed run did.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub steps: u64,
+    /// Cells of all levels at the end (covered coarse cells included, as stored).
+    pub cells: u64,
+    /// Cells of each level at the end, coarsest first (one entry for a uniform run).
+    pub level_cells: Vec<u64>,
+    /// Sum over the steps of the cells of all levels the step advanced.
+    pub cell_steps: u64,
+    /// Regrids after t = 0 (0 for a uniform run).
+    pub regrids: usize,
+    /// Simulated end time (run time units).
+    pub time: f64,
+    /// Wall time of the whole run, set-up and output included, seconds.
+    pub wall_seconds: f64,
+    /// Wall time inside the solver's steps, seconds.
+    pub step_seconds: f64,
+    /// Solver time per cell-step ([`RunSummary::cell_steps`]), nanoseconds.
+    pub ns_per_cell_step: f64,
+    /// Peak resident memory of the process (`VmHWM` of `/proc/self/status`), bytes; `None`
+    /// where the kernel does not report it.
+    pub peak_memory_bytes: Option<u64>,
+    /// Worker threads of the run (rayon's pool).
+    pub threads: usize,
+    /// `max |D u| h_min / max |u|` of the final state (composite divergence on a hierarchy,
+    /// `h_min` of the finest level).
+    pub final_max_rel_div: f64,
+    /// The largest of that over all steps.
+    pub max_rel_div: f64,
+    /// Largest CFL number of any step (finest spacing).
+    pub max_cfl: f64,
+    /// Multigrid solves that stopped at `solver.max_cycles` above the tolerance.
+    pub unconverged_solves: u64,
+    /// Output steps written.
+    pub outputs: usize,
+    /// The `.pvd` series.
+    pub pvd: PathBuf,
+    /// The structure of an IB run.
+    pub structure: Option<StructureSummary>,
+    /// A tube run's mid-section figures at the end (`verify::dilation::TubeFigures`).
+    pub tube: Option<TubeFigures>,
+}
+
+/// The structure part of an IB run's [`RunSummary`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StructureSummary {
+    pub nodes: usize,
+    pub springs: usize,
+    pub beams: usize,
+    pub targets: usize,
+    /// Wall time inside the IB steps (force, spreading, fluid, interpolation) per node and
+    /// step, nanoseconds.
+    pub ns_per_node_step: f64,
+    /// Largest node CFL `dt max|U| / h_min` of any step.
+    pub max_node_cfl: f64,
+}
+
+impl RunSummary {
+    /// The summary as one JSON object (the fields by name).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a run summary serialises")
+    }
+}
+
+impl std::fmt::Display for RunSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "done: {} steps on {} cells to t = {} in {:.2} s wall ({:.2} s stepping, {:.0} ns per \
+             cell-step, {} threads)",
+            self.steps,
+            self.cells,
+            format_number(self.time),
+            self.wall_seconds,
+            self.step_seconds,
+            self.ns_per_cell_step,
+            self.threads
+        )?;
+        if self.level_cells.len() > 1 {
+            let per: Vec<String> = self
+                .level_cells
+                .iter()
+                .enumerate()
+                .map(|(l, c)| format!("level {l} {c}"))
+                .collect();
+            writeln!(
+                f,
+                "hierarchy: {} cells at the end; {} cell-steps; {} regrids",
+                per.join(", "),
+                self.cell_steps,
+                self.regrids
+            )?;
+        }
+        writeln!(
+            f,
+            "final max |div u| h / max |u| = {:.3e} (largest over the run {:.3e}); largest CFL \
+             {:.3}",
+            self.final_max_rel_div, self.max_rel_div, self.max_cfl
+        )?;
+        if let Some(b) = self.peak_memory_bytes {
+            writeln!(f, "peak memory {:.1} MiB (VmHWM)", b as f64 / 1048576.0)?;
+        }
+        if let Some(st) = &self.structure {
+            writeln!(
+                f,
+                "structure: {} nodes, {} springs, {} beams, {} targets; {:.0} ns per node-step; \
+                 largest node CFL {:.3}",
+                st.nodes, st.springs, st.beams, st.targets, st.ns_per_node_step, st.max_node_cfl
+            )?;
+        }
+        if let Some(t) = &self.tube {
+            writeln!(f, "{t}")?;
+        }
+        if self.unconverged_solves > 0 {
+            writeln!(
+                f,
+                "warning: {} multigrid solves stopped at solver.max_cycles above the tolerance",
+                self.unconverged_solves
+            )?;
+        }
+        writeln!(
+            f,
+            "output: {} steps in {}",
+            self.outputs,
+            self.pvd.display()
+        )
+    }
+}
