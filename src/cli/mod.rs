@@ -7,6 +7,7 @@ pub mod bench;
 pub mod check;
 pub mod check_amr;
 pub mod compare;
+pub mod compare_figures;
 pub mod run;
 pub mod verify;
 

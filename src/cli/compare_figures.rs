@@ -1,0 +1,314 @@
+//! The figures of `bolus compare`: two runs' summaries side by side, their ratios, and the
+//! adaptive-versus-uniform criteria of a tube dilation pair (docs/amr.md, "Adaptive vs
+//! uniform: `bolus compare`").
+
+use crate::driver::RunSummary;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+
+/// Largest `|P_B - P_A| / |P_A|` of a dilation pair that passes.
+pub const MAX_P_INNER_REL_DIFF: f64 = 0.01;
+/// Largest cell-steps ratio `B / A` of a dilation pair that passes.
+pub const MAX_CELL_STEPS_RATIO: f64 = 0.40;
+/// Smallest speedup (wall time `A / B`) of a dilation pair that passes.
+pub const MIN_SPEEDUP: f64 = 1.5;
+
+/// One run of a comparison: its config path and its summary.
+#[derive(Clone, Debug)]
+pub struct Side {
+    pub config: String,
+    pub summary: RunSummary,
+}
+
+/// Two runs, `a` the reference (typically uniform), `b` the one compared with it (typically
+/// adaptive).
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub a: Side,
+    pub b: Side,
+}
+
+/// Ratios of a comparison.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ratios {
+    /// Cell-steps `B / A`.
+    pub cell_steps_ratio: f64,
+    /// Wall time `A / B`.
+    pub speedup: f64,
+    /// `|P_inner,B - P_inner,A| / |P_inner,A|` (tube runs only).
+    pub p_inner_rel_diff: Option<f64>,
+}
+
+impl Comparison {
+    pub fn ratios(&self) -> Ratios {
+        let (a, b) = (&self.a.summary, &self.b.summary);
+        Ratios {
+            cell_steps_ratio: b.cell_steps as f64 / a.cell_steps as f64,
+            speedup: a.wall_seconds / b.wall_seconds,
+            p_inner_rel_diff: match (&a.tube, &b.tube) {
+                (Some(ta), Some(tb)) => Some((tb.p_inner - ta.p_inner).abs() / ta.p_inner.abs()),
+                _ => None,
+            },
+        }
+    }
+
+    /// Whether the dilation criteria apply (both runs are tube runs).
+    pub fn is_dilation_pair(&self) -> bool {
+        self.a.summary.tube.is_some() && self.b.summary.tube.is_some()
+    }
+
+    /// For a dilation pair: P_inner within [`MAX_P_INNER_REL_DIFF`], cell-steps ratio at most
+    /// [`MAX_CELL_STEPS_RATIO`], speedup at least [`MIN_SPEEDUP`]. Any other pair passes
+    /// (both runs completed; no criteria apply).
+    pub fn pass(&self) -> bool {
+        let r = self.ratios();
+        match r.p_inner_rel_diff {
+            Some(dp) => {
+                dp <= MAX_P_INNER_REL_DIFF
+                    && r.cell_steps_ratio <= MAX_CELL_STEPS_RATIO
+                    && r.speedup >= MIN_SPEEDUP
+            }
+            None => true,
+        }
+    }
+
+    /// The JSON object: `name: "compare"`, `pass`, `criteria`, the ratios by name
+    /// (`p_inner_rel_diff`, `cell_steps_ratio`, `speedup`), and `a`, `b` with each run's
+    /// figures (`config`, `level_cells`, `cell_steps`, `wall_seconds`, `peak_memory_bytes`,
+    /// `max_rel_div`, `tube`, ... as in its `summary.json`).
+    pub fn to_json(&self) -> Value {
+        let r = self.ratios();
+        let side = |s: &Side| {
+            let mut v = s.summary.to_json();
+            v["config"] = json!(s.config);
+            v
+        };
+        json!({
+            "name": "compare",
+            "pass": self.pass(),
+            "criteria": if self.is_dilation_pair() {
+                json!({
+                    "p_inner_rel_diff_max": MAX_P_INNER_REL_DIFF,
+                    "cell_steps_ratio_max": MAX_CELL_STEPS_RATIO,
+                    "speedup_min": MIN_SPEEDUP,
+                })
+            } else {
+                Value::Null
+            },
+            "p_inner_rel_diff": r.p_inner_rel_diff,
+            "cell_steps_ratio": r.cell_steps_ratio,
+            "speedup": r.speedup,
+            "a": side(&self.a),
+            "b": side(&self.b),
+        })
+    }
+
+    /// The side-by-side table.
+    pub fn table(&self) -> String {
+        let (a, b) = (&self.a.summary, &self.b.summary);
+        let mut t = String::new();
+        let mut row = |name: &str, x: String, y: String| {
+            let _ = writeln!(t, "{name:<28} {x:>24} {y:>24}");
+        };
+        let mib = |s: &RunSummary| {
+            s.peak_memory_bytes
+                .map_or("n/a".into(), |m| format!("{:.1}", m as f64 / 1048576.0))
+        };
+        let cells = |s: &RunSummary| {
+            s.level_cells
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(" + ")
+        };
+        row("", "A".into(), "B".into());
+        row("config", self.a.config.clone(), self.b.config.clone());
+        row(
+            "levels",
+            a.level_cells.len().to_string(),
+            b.level_cells.len().to_string(),
+        );
+        row("cells per level (end)", cells(a), cells(b));
+        row("steps", a.steps.to_string(), b.steps.to_string());
+        row(
+            "total cell-steps",
+            a.cell_steps.to_string(),
+            b.cell_steps.to_string(),
+        );
+        row("regrids", a.regrids.to_string(), b.regrids.to_string());
+        row(
+            "wall time (s)",
+            format!("{:.2}", a.wall_seconds),
+            format!("{:.2}", b.wall_seconds),
+        );
+        row(
+            "  of it stepping (s)",
+            format!("{:.2}", a.step_seconds),
+            format!("{:.2}", b.step_seconds),
+        );
+        row("peak memory (MiB, VmHWM)", mib(a), mib(b));
+        row("threads", a.threads.to_string(), b.threads.to_string());
+        row(
+            "max composite rel. div.",
+            format!("{:.3e}", a.max_rel_div),
+            format!("{:.3e}", b.max_rel_div),
+        );
+        if let (Some(ta), Some(tb)) = (&a.tube, &b.tube) {
+            row(
+                "U(r_i)",
+                format!("{:.5}", ta.u_ri),
+                format!("{:.5}", tb.u_ri),
+            );
+            row(
+                "P_inner",
+                format!("{:.3}", ta.p_inner),
+                format!("{:.3}", tb.p_inner),
+            );
+            row(
+                "P exact (at measured r_i)",
+                format!("{:.3}", ta.p_exact),
+                format!("{:.3}", tb.p_exact),
+            );
+            row(
+                "P_inner error vs exact",
+                format!("{:.3e}", ta.p_rel_err),
+                format!("{:.3e}", tb.p_rel_err),
+            );
+            row(
+                "force-balance error",
+                format!("{:.3e}", ta.balance_err),
+                format!("{:.3e}", tb.balance_err),
+            );
+            row(
+                "lumen volume change (%)",
+                format!("{:+.4}", ta.lumen_change_pct),
+                format!("{:+.4}", tb.lumen_change_pct),
+            );
+            row(
+                "leaked volume",
+                format!("{:.4e}", ta.leaked),
+                format!("{:.4e}", tb.leaked),
+            );
+        }
+        let r = self.ratios();
+        let _ = writeln!(t, "cell_steps_ratio (B/A)       {:.4}", r.cell_steps_ratio);
+        let _ = writeln!(t, "speedup (wall A/B)           {:.3}", r.speedup);
+        if let Some(dp) = r.p_inner_rel_diff {
+            let _ = writeln!(t, "p_inner_rel_diff |B-A|/|A|   {dp:.3e}");
+            let mark = |ok: bool| if ok { "pass" } else { "FAIL" };
+            let _ = writeln!(
+                t,
+                "dilation criteria: P_inner within {} % ({}), cell-steps <= {} % ({}), speedup >= \
+                 {} ({})",
+                100.0 * MAX_P_INNER_REL_DIFF,
+                mark(dp <= MAX_P_INNER_REL_DIFF),
+                100.0 * MAX_CELL_STEPS_RATIO,
+                mark(r.cell_steps_ratio <= MAX_CELL_STEPS_RATIO),
+                MIN_SPEEDUP,
+                mark(r.speedup >= MIN_SPEEDUP)
+            );
+        } else {
+            let _ = writeln!(t, "no criteria apply (not a pair of tube runs)");
+        }
+        let _ = writeln!(t, "{}", if self.pass() { "PASS" } else { "FAIL" });
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::verify::dilation::TubeFigures;
+
+    fn summary(cell_steps: u64, wall: f64, p: Option<f64>) -> RunSummary {
+        RunSummary {
+            steps: 10,
+            cells: cell_steps / 10,
+            level_cells: vec![cell_steps / 10],
+            cell_steps,
+            regrids: 0,
+            time: 1.0,
+            wall_seconds: wall,
+            step_seconds: wall,
+            ns_per_cell_step: 1.0,
+            peak_memory_bytes: Some(1 << 20),
+            threads: 2,
+            final_max_rel_div: 0.0,
+            max_rel_div: 1e-12,
+            max_cfl: 0.1,
+            unconverged_solves: 0,
+            outputs: 1,
+            pvd: "x.pvd".into(),
+            structure: None,
+            tube: p.map(|p| TubeFigures {
+                u_ri: 0.08,
+                p_inner: p,
+                p_exact: 450.0,
+                p_rel_err: (p - 450.0f64).abs() / 450.0,
+                balance_err: 0.01,
+                lumen0: 1.0,
+                lumen: 1.0,
+                leaked: 0.0,
+                lumen_change_pct: 0.0,
+            }),
+        }
+    }
+
+    fn pair(a: RunSummary, b: RunSummary) -> Comparison {
+        Comparison {
+            a: Side {
+                config: "a.toml".into(),
+                summary: a,
+            },
+            b: Side {
+                config: "b.toml".into(),
+                summary: b,
+            },
+        }
+    }
+
+    #[test]
+    fn dilation_criteria_each_fail_on_their_own() {
+        let ok = pair(
+            summary(1000, 3.0, Some(450.0)),
+            summary(390, 1.9, Some(453.0)),
+        );
+        let r = ok.ratios();
+        assert!((r.cell_steps_ratio - 0.39).abs() < 1e-15);
+        assert!((r.speedup - 3.0 / 1.9).abs() < 1e-15);
+        assert!((r.p_inner_rel_diff.unwrap() - 3.0 / 450.0).abs() < 1e-15);
+        assert!(ok.pass());
+        // P_inner 1.1 % apart
+        assert!(!pair(
+            summary(1000, 3.0, Some(450.0)),
+            summary(390, 1.9, Some(455.0))
+        )
+        .pass());
+        // 41 % of the cell-steps
+        assert!(!pair(
+            summary(1000, 3.0, Some(450.0)),
+            summary(410, 1.9, Some(450.0))
+        )
+        .pass());
+        // 1.4x faster
+        assert!(!pair(
+            summary(1000, 2.8, Some(450.0)),
+            summary(390, 2.0, Some(450.0))
+        )
+        .pass());
+    }
+
+    #[test]
+    fn json_names_the_figures_and_no_criteria_without_tubes() {
+        let c = pair(summary(1000, 3.0, None), summary(2000, 1.0, None));
+        assert!(c.pass());
+        let v = c.to_json();
+        assert_eq!(v["name"], "compare");
+        assert!(v["criteria"].is_null() && v["p_inner_rel_diff"].is_null());
+        assert_eq!(v["cell_steps_ratio"], 2.0);
+        assert_eq!(v["speedup"], 3.0);
+        assert_eq!(v["b"]["cell_steps"], 2000);
+        assert_eq!(v["a"]["config"], "a.toml");
+        assert!(c.table().contains("no criteria apply"));
+    }
+}
