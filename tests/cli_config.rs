@@ -170,11 +170,30 @@ fn verify_all_json_is_one_object() {
     assert_eq!(out.status.code() == Some(0), v["pass"] == true);
 }
 
+/// `bolus compare` validates both configs before it runs anything: a bad second config is
+/// an invalid-input exit naming the file and key, and no run directory appears.
 #[test]
-fn compare_is_not_implemented() {
-    let out = bolus(&["compare", "a", "b"]);
-    assert_ne!(out.status.code(), Some(0));
-    assert!(text(&out.stderr).contains("needs the AMR issue"));
+fn compare_validates_both_configs_first() {
+    let dir = std::env::temp_dir().join(format!("bolus-compare-invalid-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[fluid]\ndensity = -1\n").unwrap();
+    let out_dir = dir.join("out");
+    let out = bolus(&[
+        "compare",
+        "configs/cavity.toml",
+        bad.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("density"), "{err}");
+    assert!(!out_dir.exists(), "compare ran something before validating");
+    let missing = bolus(&["compare", "configs/cavity.toml", "no_such.toml"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(text(&missing.stderr).contains("no_such.toml"));
 }
 
 #[test]

@@ -153,6 +153,47 @@ impl Comparison {
             format!("{:.3e}", a.max_rel_div),
             format!("{:.3e}", b.max_rel_div),
         );
+        if let (Some(pa), Some(pb)) = (&a.phases, &b.phases) {
+            let proj = |p: &crate::driver::PhaseSeconds| {
+                p.projection.map_or("-".into(), |x| format!("{x:.2}"))
+            };
+            row(
+                "IB phases (s): fluid",
+                format!("{:.2}", pa.fluid),
+                format!("{:.2}", pb.fluid),
+            );
+            row("  of it projection", proj(pa), proj(pb));
+            row(
+                "  place/bin",
+                format!("{:.2}", pa.bin),
+                format!("{:.2}", pb.bin),
+            );
+            row(
+                "  interpolation",
+                format!("{:.2}", pa.interp),
+                format!("{:.2}", pb.interp),
+            );
+            row(
+                "  spread",
+                format!("{:.2}", pa.spread),
+                format!("{:.2}", pb.spread),
+            );
+            row(
+                "  force",
+                format!("{:.2}", pa.force),
+                format!("{:.2}", pb.force),
+            );
+            row(
+                "  regrid",
+                format!("{:.2}", pa.regrid),
+                format!("{:.2}", pb.regrid),
+            );
+            row(
+                "  other",
+                format!("{:.2}", pa.other),
+                format!("{:.2}", pb.other),
+            );
+        }
         if let (Some(ta), Some(tb)) = (&a.tube, &b.tube) {
             row(
                 "U(r_i)",
@@ -240,6 +281,7 @@ mod tests {
             outputs: 1,
             pvd: "x.pvd".into(),
             structure: None,
+            phases: None,
             tube: p.map(|p| TubeFigures {
                 u_ri: 0.08,
                 p_inner: p,

@@ -7,7 +7,7 @@
 use super::amr::{initial_hierarchy_of, AmrSetup};
 use super::ib::{config_structure, frame_of, initial_columns, structure_summary, Lumen};
 use super::output::{HistoryRow, IbColumns, RunOutput};
-use super::{bc, fluid_params, run_loop, FluidFigures, RunSummary, Simulation};
+use super::{bc, fluid_params, run_loop, FluidFigures, PhaseSeconds, RunSummary, Simulation};
 use super::{StepFailure, StepReport};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use crate::fluid::navier_stokes::prescribed_inflow;
@@ -106,11 +106,12 @@ pub fn hierarchy_fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<R
     let (ns, initial) = hierarchy_fluid(cfg, &setup);
     let mut sim = HierarchyFluidSim(ns);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
-    Ok(totals.summary(&sim, start, None, None))
+    Ok(totals.summary(&sim, start, None, None, None))
 }
 
-/// The IB hierarchy [`Simulation`] and the leakage account of a tube run.
-struct HierarchyIbSim(HierarchyIbIntegrator, Option<Lumen>);
+/// The IB hierarchy [`Simulation`], the leakage account of a tube run, and the seconds spent
+/// in the composite projection.
+struct HierarchyIbSim(HierarchyIbIntegrator, Option<Lumen>, f64);
 
 impl HierarchyIbSim {
     fn h_min(&self) -> f64 {
@@ -150,6 +151,7 @@ impl Simulation for HierarchyIbSim {
                 })
             }
         };
+        self.2 += st.fluid.project_seconds;
         if let Some(l) = self.1.as_mut() {
             l.advance(prescribed_inflow(&self.0.fluid.bc, &self.0.fluid.u[0]), dt);
         }
@@ -220,7 +222,7 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
     let lumen = Lumen::of(cfg, mesh.as_ref(), &structure.nodes, q0);
     let it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
         .context("coupling the structure to the hierarchy")?;
-    let mut sim = HierarchyIbSim(it, lumen);
+    let mut sim = HierarchyIbSim(it, lumen, 0.0);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
     let structure = structure_summary(&sim.0.structure, &totals);
     let tube = match (&sim.1, &cfg.structure) {
@@ -232,5 +234,6 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
         }
         _ => None,
     };
-    Ok(totals.summary(&sim, start, Some(structure), tube))
+    let phases = PhaseSeconds::of(&sim.0.timers, Some(sim.2));
+    Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
 }

@@ -4,7 +4,8 @@
 
 use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
 use super::{
-    run_loop, LoopTotals, RunSummary, Simulation, StepFailure, StepReport, StructureSummary,
+    run_loop, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure, StepReport,
+    StructureSummary,
 };
 use crate::fiber::{image_near, spring_tension, ForceCore, RestLength, Structure};
 use crate::ib::DeltaKernel;
@@ -280,7 +281,8 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         }
         _ => None,
     };
-    Ok(totals.summary(&sim, start, Some(structure), tube))
+    let phases = PhaseSeconds::of(&sim.0.timers, None);
+    Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
 }
 
 /// The structure part of a run's summary.

@@ -30,7 +30,7 @@ use output::{HistoryRow, IbColumns, RunOutput};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-pub use summary::{RunSummary, StructureSummary};
+pub use summary::{PhaseSeconds, RunSummary, StructureSummary};
 
 /// The solver parameters of `cfg`: density, viscosity and the multigrid settings (shared by the
 /// pressure and the three velocity Helmholtz solves); the rest are the solver's defaults.
@@ -271,7 +271,7 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
     let (ns, initial) = setup(cfg);
     let mut sim = FluidSim(ns);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
-    Ok(totals.summary(&sim, start, None, None))
+    Ok(totals.summary(&sim, start, None, None, None))
 }
 
 /// What the shared loop measured.
@@ -297,6 +297,7 @@ impl LoopTotals {
         start: Instant,
         structure: Option<StructureSummary>,
         tube: Option<crate::verify::dilation::TubeFigures>,
+        phases: Option<PhaseSeconds>,
     ) -> RunSummary {
         let level_cells = sim.level_cells();
         RunSummary {
@@ -319,6 +320,7 @@ impl LoopTotals {
             pvd: self.pvd.clone(),
             structure,
             tube,
+            phases,
         }
     }
 }

@@ -48,6 +48,63 @@ pub struct RunSummary {
     pub structure: Option<StructureSummary>,
     /// A tube run's mid-section figures at the end (`verify::dilation::TubeFigures`).
     pub tube: Option<TubeFigures>,
+    /// Where an IB run's stepping time went.
+    pub phases: Option<PhaseSeconds>,
+}
+
+/// Wall time of an IB run's steps by phase, seconds (`ib::IbTimers`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct PhaseSeconds {
+    /// Force evaluation.
+    pub force: f64,
+    /// Binning (uniform) or placement and binning (`LevelIb::place`, hierarchy), two per step.
+    pub bin: f64,
+    /// Spreading.
+    pub spread: f64,
+    /// The fluid step.
+    pub fluid: f64,
+    /// Of it, the composite projection (hierarchy runs only).
+    pub projection: Option<f64>,
+    /// The three interpolations of a step.
+    pub interp: f64,
+    /// Regrid checks and rebuilds (hierarchy runs).
+    pub regrid: f64,
+    /// The rest of the steps (node updates, copies, statistics).
+    pub other: f64,
+}
+
+impl PhaseSeconds {
+    /// The phases of `t`, with the projection's share of the fluid step when known.
+    pub fn of(t: &crate::ib::IbTimers, projection: Option<f64>) -> PhaseSeconds {
+        PhaseSeconds {
+            force: t.force.as_secs_f64(),
+            bin: t.bin.as_secs_f64(),
+            spread: t.spread.as_secs_f64(),
+            fluid: t.fluid.as_secs_f64(),
+            projection,
+            interp: t.interp.as_secs_f64(),
+            regrid: t.regrid.as_secs_f64(),
+            other: t.other().as_secs_f64(),
+        }
+    }
+}
+
+impl std::fmt::Display for PhaseSeconds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "IB step phases (s): force {:.2}, bin/place {:.2}, spread {:.2}, fluid {:.2}",
+            self.force, self.bin, self.spread, self.fluid
+        )?;
+        if let Some(p) = self.projection {
+            write!(f, " (projection {p:.2})")?;
+        }
+        write!(
+            f,
+            ", interpolation {:.2}, regrid {:.2}, other {:.2}",
+            self.interp, self.regrid, self.other
+        )
+    }
 }
 
 /// The structure part of an IB run's [`RunSummary`].
@@ -116,6 +173,9 @@ impl std::fmt::Display for RunSummary {
                  largest node CFL {:.3}",
                 st.nodes, st.springs, st.beams, st.targets, st.ns_per_node_step, st.max_node_cfl
             )?;
+        }
+        if let Some(p) = &self.phases {
+            writeln!(f, "{p}")?;
         }
         if let Some(t) = &self.tube {
             writeln!(f, "{t}")?;

@@ -56,6 +56,8 @@ pub struct HierarchyStepStats {
     pub max_rel_div: f64,
     /// `dt sum_d max |u_d| / h_d` on the finest level's spacing.
     pub cfl: f64,
+    /// Wall time of the composite projection (step 3), seconds.
+    pub project_seconds: f64,
 }
 
 fn faces(level: &std::sync::Arc<bolus_amr::PatchLevel>, ngrow: i64) -> [LevelData; 3] {
@@ -302,7 +304,9 @@ impl HierarchyNavierStokes {
                 ud.exchange();
             }
         }
+        let t0 = std::time::Instant::now();
         let poisson = self.project(dt);
+        let project_seconds = t0.elapsed().as_secs_f64();
         self.average_down_all();
         self.time = t + dt;
         self.step += 1;
@@ -311,6 +315,7 @@ impl HierarchyNavierStokes {
             poisson,
             max_rel_div: self.max_rel_div(),
             cfl: self.cfl(dt),
+            project_seconds,
         }
     }
     /// Pressure ghosts on every level: exchange, the cached quadratic coarse-fine stencil, and

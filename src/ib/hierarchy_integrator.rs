@@ -11,13 +11,14 @@
 //! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
-use super::integrator::axpy;
+use super::integrator::{axpy, IbTimers};
 use super::{Interaction, LevelIb};
 use crate::driver::amr::AmrRule;
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use anyhow::Context;
 use bolus_amr::regrid::RegridTrigger;
+use std::time::Instant;
 
 /// A hierarchy fluid, a structure and the level-aware transfer, advanced together.
 pub struct HierarchyIbIntegrator {
@@ -35,6 +36,10 @@ pub struct HierarchyIbIntegrator {
     pub regrids: usize,
     pub time: f64,
     pub step: u64,
+    /// Wall time by phase since construction: `bin` is the two `LevelIb::place` calls of a
+    /// step (placement and binning), `interp` the three interpolations, `regrid` the check
+    /// after each step and any rebuild.
+    pub timers: IbTimers,
 }
 
 /// What one hierarchy IB step did.
@@ -78,32 +83,49 @@ impl HierarchyIbIntegrator {
             trigger,
             regrids: 0,
             step: 0,
+            timers: IbTimers::default(),
             structure,
         })
     }
 
     /// One midpoint step of length `dt`, then a regrid when the trigger fires.
     pub fn step(&mut self, dt: f64) -> anyhow::Result<HierarchyIbStats> {
+        let t_step = Instant::now();
+        let mut tm = self.timers;
         let t = self.time;
         let width = self.interaction.width.clone();
+        let t0 = Instant::now();
         let place_n = self.transfer.place(&self.x, &width);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
         let un = self.transfer.interpolate(&place_n, &self.fluid.u, &self.x);
+        tm.interp += t0.elapsed();
         let xh = axpy(&self.x, 0.5 * dt, &un);
+        let t0 = Instant::now();
         let energy = self
             .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &[])?;
+        tm.force += t0.elapsed();
         let max_force = self
             .core
             .forces()
             .iter()
             .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
             .fold(0.0, f64::max);
+        let t0 = Instant::now();
         let place_h = self.transfer.place(&xh, &width);
+        tm.bin += t0.elapsed();
+        let t0 = Instant::now();
         let g = self.transfer.spread(&place_h, &xh, self.core.forces());
+        tm.spread += t0.elapsed();
         let u_old = self.fluid.u.clone();
+        let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&g));
+        tm.fluid += t0.elapsed();
+        let t0 = Instant::now();
         let u0 = self.transfer.interpolate(&place_h, &u_old, &xh);
         let u1 = self.transfer.interpolate(&place_h, &self.fluid.u, &xh);
+        tm.interp += t0.elapsed();
         let ubar: Vec<[f64; 3]> = u0
             .iter()
             .zip(&u1)
@@ -116,7 +138,15 @@ impl HierarchyIbIntegrator {
         self.x = axpy(&self.x, dt, &ubar);
         self.time = t + dt;
         self.step += 1;
+        let t0 = Instant::now();
         let regridded = self.maybe_regrid(max_node_speed * dt);
+        tm.regrid += t0.elapsed();
+        tm.steps += 1;
+        tm.bin_calls += 2;
+        tm.spread_calls += 1;
+        tm.interp_calls += 3;
+        tm.total += t_step.elapsed();
+        self.timers = tm;
         Ok(HierarchyIbStats {
             fluid,
             max_node_speed,

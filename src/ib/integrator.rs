@@ -59,6 +59,9 @@ pub struct IbTimers {
     pub spread_calls: u64,
     /// Interpolate calls timed (`3 steps`).
     pub interp_calls: u64,
+    /// Regrid check and rebuild (hierarchy runs only: the interaction levels, the trigger,
+    /// and when it fires the new hierarchy and the moved fluid state).
+    pub regrid: Duration,
     /// Whole steps.
     pub total: Duration,
 }
@@ -68,10 +71,12 @@ impl IbTimers {
     pub fn reset(&mut self) {
         *self = IbTimers::default();
     }
-    /// `total - force - bin - spread - fluid - interp` (zero if the parts exceed the total).
+    /// `total - force - bin - spread - fluid - interp - regrid` (zero if the parts exceed
+    /// the total).
     pub fn other(&self) -> Duration {
-        self.total
-            .saturating_sub(self.force + self.bin + self.spread + self.fluid + self.interp)
+        self.total.saturating_sub(
+            self.force + self.bin + self.spread + self.fluid + self.interp + self.regrid,
+        )
     }
 }
 

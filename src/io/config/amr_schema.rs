@@ -205,6 +205,29 @@ pub(super) fn amr_section(
         );
         return None;
     }
+    // every finer level's domain must be a union of whole blocks (the nesting and
+    // clustering align boxes to blocks of the level's own cells)
+    if let Some(dom) = domain {
+        let mut r = [1i64; 3];
+        for (l, ratio) in ratios.iter().enumerate() {
+            r = [0, 1, 2].map(|d| r[d] * ratio[d]);
+            if let Some(d) = (0..3).find(|&d| (dom.cells[d] * r[d]) % blocking_factor != 0) {
+                ctx.error(
+                    "amr.blocking_factor",
+                    sec.get("blocking_factor"),
+                    format!(
+                        "{blocking_factor} does not divide level {}'s {} cells along axis {d} \
+                         (domain.cells[{d}] = {} times the ratios {}): use a divisor of it",
+                        l + 1,
+                        dom.cells[d] * r[d],
+                        dom.cells[d],
+                        r[d]
+                    ),
+                );
+                return None;
+            }
+        }
+    }
     Some(AmrSection {
         max_levels,
         ratios,

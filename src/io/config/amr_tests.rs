@@ -110,6 +110,11 @@ fn bad_amr_values_name_key_value_and_range() {
             "multiple",
         ),
         (
+            "max_levels = 2\nratio = [2, 2, 1]\nblocking_factor = 4\nmax_box_size = [32, 32, 52]",
+            "amr.blocking_factor",
+            "level 1's 50 cells along axis 2",
+        ),
+        (
             "regrid_displacement = 1.5",
             "amr.regrid_displacement",
             "1.5",
