@@ -69,6 +69,8 @@ pub struct PhaseSeconds {
     pub interp: f64,
     /// Regrid checks and rebuilds (hierarchy runs).
     pub regrid: f64,
+    /// Of `regrid`, the rebuilds.
+    pub regrid_build: f64,
     /// The rest of the steps (node updates, copies, statistics).
     pub other: f64,
 }
@@ -84,6 +86,7 @@ impl PhaseSeconds {
             projection,
             interp: t.interp.as_secs_f64(),
             regrid: t.regrid.as_secs_f64(),
+            regrid_build: t.regrid_build.as_secs_f64(),
             other: t.other().as_secs_f64(),
         }
     }
@@ -101,8 +104,8 @@ impl std::fmt::Display for PhaseSeconds {
         }
         write!(
             f,
-            ", interpolation {:.2}, regrid {:.2}, other {:.2}",
-            self.interp, self.regrid, self.other
+            ", interpolation {:.2}, regrid {:.2} (rebuilds {:.2}), other {:.2}",
+            self.interp, self.regrid, self.regrid_build, self.other
         )
     }
 }

@@ -138,15 +138,15 @@ impl HierarchyIbIntegrator {
         self.x = axpy(&self.x, dt, &ubar);
         self.time = t + dt;
         self.step += 1;
-        let t0 = Instant::now();
-        let regridded = self.maybe_regrid(max_node_speed * dt);
-        tm.regrid += t0.elapsed();
         tm.steps += 1;
         tm.bin_calls += 2;
         tm.spread_calls += 1;
         tm.interp_calls += 3;
-        tm.total += t_step.elapsed();
         self.timers = tm;
+        let t0 = Instant::now();
+        let regridded = self.maybe_regrid(max_node_speed * dt);
+        self.timers.regrid += t0.elapsed();
+        self.timers.total += t_step.elapsed();
         Ok(HierarchyIbStats {
             fluid,
             max_node_speed,
@@ -172,6 +172,7 @@ impl HierarchyIbIntegrator {
         {
             return false;
         }
+        let t0 = std::time::Instant::now();
         let base = self.fluid.hier.levels[0].clone();
         let delta = rule.max_displacement(step_displacement);
         let (hier, _) = rule.build(base, &self.x, &inter, delta);
@@ -180,6 +181,7 @@ impl HierarchyIbIntegrator {
         self.trigger.mark(&self.x, &levels_usize(&inter.level));
         self.interaction = inter;
         self.regrids += 1;
+        self.timers.regrid_build += t0.elapsed();
         true
     }
 }

@@ -62,6 +62,8 @@ pub struct IbTimers {
     /// Regrid check and rebuild (hierarchy runs only: the interaction levels, the trigger,
     /// and when it fires the new hierarchy and the moved fluid state).
     pub regrid: Duration,
+    /// Of `regrid`, the rebuilds (new hierarchy, state moved onto it, solver rebuilt).
+    pub regrid_build: Duration,
     /// Whole steps.
     pub total: Duration,
 }
