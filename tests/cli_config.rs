@@ -178,7 +178,12 @@ fn compare_validates_both_configs_first() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "[fluid]\ndensity = -1\n").unwrap();
+    let cavity =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/cavity.toml"))
+            .unwrap();
+    let bad_text = cavity.replace("density = \"1 g/cm^3\"", "density = -1");
+    assert_ne!(bad_text, cavity);
+    std::fs::write(&bad, bad_text).unwrap();
     let out_dir = dir.join("out");
     let out = bolus(&[
         "compare",
@@ -189,7 +194,10 @@ fn compare_validates_both_configs_first() {
     ]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     let err = text(&out.stderr);
-    assert!(err.contains("bad.toml") && err.contains("density"), "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("fluid.density = -1") && err.contains("> 0"),
+        "{err}"
+    );
     assert!(!out_dir.exists(), "compare ran something before validating");
     let missing = bolus(&["compare", "configs/cavity.toml", "no_such.toml"]);
     assert_eq!(missing.status.code(), Some(2));
@@ -231,9 +239,17 @@ fn every_shipped_config_validates() {
 /// `bolus check` on the two-level dilation config prints the levels, the finest spacing, the
 /// dt from the finest level, the t = 0 hierarchy (`driver::amr::initial_hierarchy`) and the
 /// cost against the uniform grid at the finest spacing (80 x 80 x 50 cells x 500 steps).
+///
+/// With the paper's Lagrangian mesh (4 x 128 around, `--set structure.layers`) no fine level
+/// is built; the shipped config's 4 x 176 puts every node on level 1.
 #[test]
 fn check_amr_config_prints_the_t0_hierarchy_dt_and_the_cost() {
-    let out = bolus(&["check", "configs/dilation_t02_level2_amr.toml"]);
+    let out = bolus(&[
+        "check",
+        "configs/dilation_t02_level2_amr.toml",
+        "--set",
+        "structure.layers=[[4, 128]]",
+    ]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
     let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
@@ -256,6 +272,8 @@ fn check_amr_config_prints_the_t0_hierarchy_dt_and_the_cost() {
         "check",
         "configs/dilation_t02_level2_amr.toml",
         "--set",
+        "structure.layers=[[4, 128]]",
+        "--set",
         "amr.box=[{level = 1, lo = [-2, -2, 0], hi = [2, 2, 10]}]",
     ]);
     let stdout = text(&out.stdout);
@@ -276,6 +294,23 @@ fn check_amr_config_prints_the_t0_hierarchy_dt_and_the_cost() {
         2
     );
     has("cost       80000000 cell-steps over all levels, 50% of the uniform grid's\n");
+
+    // The shipped mesh, 4 x 176 around: circumferential spacing at most 0.0452 <= h1 / 2.2,
+    // every node on level 1 (the axial 10 / 99 > h_z / 2 keeps the leak flag), the tagged
+    // annulus clustered into 36 x 36 x 50 fine cells.
+    let out = bolus(&["check", "configs/dilation_t02_level2_amr.toml"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
+    has(
+        "L0         base, spacing [0.2, 0.2, 0.2], 4 boxes, 80000 cells, covering 100% of the \
+         domain; 0 nodes interact here, 0 transfer here, 0 at leak risk\n",
+    );
+    has(
+        "L1         ratio 2x2x1, spacing [0.1, 0.1, 0.2], 8 boxes, 64800 cells, covering 20.3% \
+         of the domain; 70400 nodes interact here, 70400 transfer here, 70400 at leak risk\n",
+    );
+    has("cost       72400000 cell-steps over all levels, 45.3% of the uniform grid's\n");
 
     // A one-level config prints no [amr] section.
     let one = text(&bolus(&["check", "configs/dilation_t02_level2.toml"]).stdout);

@@ -189,6 +189,11 @@ impl Comparison {
                 format!("{:.2}", pb.regrid),
             );
             row(
+                "    of it rebuilds",
+                format!("{:.2}", pa.regrid_build),
+                format!("{:.2}", pb.regrid_build),
+            );
+            row(
                 "  other",
                 format!("{:.2}", pa.other),
                 format!("{:.2}", pb.other),

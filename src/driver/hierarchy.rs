@@ -7,7 +7,8 @@
 use super::amr::{initial_hierarchy_of, AmrSetup};
 use super::ib::{config_structure, frame_of, initial_columns, structure_summary, Lumen};
 use super::output::{HistoryRow, IbColumns, RunOutput};
-use super::{bc, fluid_params, run_loop, FluidFigures, PhaseSeconds, RunSummary, Simulation};
+use super::{bc, fluid_params, run_loop, FluidFigures, FluidState, PhaseSeconds};
+use super::{RunSummary, Simulation};
 use super::{StepFailure, StepReport};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use crate::fluid::navier_stokes::prescribed_inflow;
@@ -43,19 +44,33 @@ fn figures(st: &HierarchyStepStats) -> FluidFigures {
     }
 }
 
-fn max_velocity(ns: &HierarchyNavierStokes) -> f64 {
-    ns.u.iter()
-        .flatten()
-        .map(|u| u.max_abs())
-        .fold(0.0, f64::max)
-}
-
-fn level_cells(ns: &HierarchyNavierStokes) -> Vec<u64> {
-    ns.hier
-        .levels
-        .iter()
-        .map(|l| l.num_cells() as u64)
-        .collect()
+impl FluidState for HierarchyNavierStokes {
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn cfl(&self, dt: f64) -> f64 {
+        HierarchyNavierStokes::cfl(self, dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        HierarchyNavierStokes::max_rel_div(self)
+    }
+    fn max_velocity(&self) -> f64 {
+        self.u
+            .iter()
+            .flatten()
+            .map(|u| u.max_abs())
+            .fold(0.0, f64::max)
+    }
+    fn is_finite(&self) -> bool {
+        HierarchyNavierStokes::is_finite(self)
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        self.hier
+            .levels
+            .iter()
+            .map(|l| l.num_cells() as u64)
+            .collect()
+    }
 }
 
 /// The fluid-only hierarchy [`Simulation`]: the hierarchy stays as built at t = 0 (fixed
@@ -63,23 +78,11 @@ fn level_cells(ns: &HierarchyNavierStokes) -> Vec<u64> {
 struct HierarchyFluidSim(HierarchyNavierStokes);
 
 impl Simulation for HierarchyFluidSim {
-    fn time(&self) -> f64 {
-        self.0.time
+    fn fluid(&self) -> &dyn FluidState {
+        &self.0
     }
-    fn cfl(&self, dt: f64) -> f64 {
-        self.0.cfl(dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        self.0.max_rel_div()
-    }
-    fn max_velocity(&self) -> f64 {
-        max_velocity(&self.0)
-    }
-    fn is_finite(&self) -> bool {
-        self.0.is_finite()
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        level_cells(&self.0)
+    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+        &mut self.0
     }
     fn initial_regrid(&self) -> Option<String> {
         Some(regrid_summary(&self.0.hier, 0, self.0.time))
@@ -120,23 +123,11 @@ impl HierarchyIbSim {
 }
 
 impl Simulation for HierarchyIbSim {
-    fn time(&self) -> f64 {
-        self.0.fluid.time
+    fn fluid(&self) -> &dyn FluidState {
+        &self.0.fluid
     }
-    fn cfl(&self, dt: f64) -> f64 {
-        self.0.fluid.cfl(dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        self.0.fluid.max_rel_div()
-    }
-    fn max_velocity(&self) -> f64 {
-        max_velocity(&self.0.fluid)
-    }
-    fn is_finite(&self) -> bool {
-        self.0.fluid.is_finite() && self.0.x.iter().flatten().all(|v| v.is_finite())
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        level_cells(&self.0.fluid)
+    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+        &mut self.0.fluid
     }
     fn initial_regrid(&self) -> Option<String> {
         Some(regrid_summary(&self.0.fluid.hier, 0, self.0.time))
@@ -151,6 +142,9 @@ impl Simulation for HierarchyIbSim {
                 })
             }
         };
+        if !self.0.x.iter().flatten().all(|v| v.is_finite()) {
+            return Err(StepFailure::NonFinite);
+        }
         self.2 += st.fluid.project_seconds;
         if let Some(l) = self.1.as_mut() {
             l.advance(prescribed_inflow(&self.0.fluid.bc, &self.0.fluid.u[0]), dt);

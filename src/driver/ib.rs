@@ -4,8 +4,8 @@
 
 use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
 use super::{
-    run_loop, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure, StepReport,
-    StructureSummary,
+    run_loop, FluidState, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure,
+    StepReport, StructureSummary,
 };
 use crate::fiber::{image_near, spring_tension, ForceCore, RestLength, Structure};
 use crate::ib::DeltaKernel;
@@ -200,23 +200,11 @@ impl Lumen {
 }
 
 impl Simulation for IbSim {
-    fn time(&self) -> f64 {
-        self.0.fluid.time
+    fn fluid(&self) -> &dyn FluidState {
+        &self.0.fluid
     }
-    fn cfl(&self, dt: f64) -> f64 {
-        self.0.fluid.cfl(dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        self.0.fluid.max_rel_div()
-    }
-    fn max_velocity(&self) -> f64 {
-        super::max_velocity(&self.0.fluid)
-    }
-    fn is_finite(&self) -> bool {
-        self.0.fluid.is_finite()
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        vec![self.0.fluid.level.geom.domain.num_pts() as u64]
+    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+        &mut self.0.fluid
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
         let step = self.0.step(dt);

@@ -78,10 +78,6 @@ fn step_dt(k: u64, n: u64, t: f64, dt: f64, t_end: f64) -> f64 {
     }
 }
 
-fn max_velocity(ns: &NavierStokes) -> f64 {
-    ns.u.iter().map(|u| u.max_abs()).fold(0.0, f64::max)
-}
-
 /// Prints a progress line on stderr about every two seconds.
 struct Progress {
     enabled: bool,
@@ -197,21 +193,48 @@ pub(crate) enum StepFailure {
     Error(anyhow::Error),
 }
 
-/// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure,
-/// on one level or a hierarchy.
-pub(crate) trait Simulation {
+/// What the shared loop reads of a fluid state, uniform or on a hierarchy.
+pub(crate) trait FluidState {
     /// Simulated time (time units).
     fn time(&self) -> f64;
     /// `dt sum_d max |u_d| / h_d` of the current velocity (finest spacing).
     fn cfl(&self, dt: f64) -> f64;
-    /// `max |D u| h_min / max |u|` of the current velocity.
+    /// `max |D u| h_min / max |u|` of the current velocity (composite on a hierarchy).
     fn max_rel_div(&mut self) -> f64;
     /// Largest face velocity component (velocity units).
     fn max_velocity(&self) -> f64;
-    /// Whether velocity and pressure (and the structure) are finite.
+    /// Whether velocity and pressure are finite.
     fn is_finite(&self) -> bool;
     /// Cells of each level, coarsest first (covered coarse cells included).
     fn level_cells(&self) -> Vec<u64>;
+}
+
+impl FluidState for NavierStokes {
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn cfl(&self, dt: f64) -> f64 {
+        NavierStokes::cfl(self, dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        NavierStokes::max_rel_div(self)
+    }
+    fn max_velocity(&self) -> f64 {
+        self.u.iter().map(|u| u.max_abs()).fold(0.0, f64::max)
+    }
+    fn is_finite(&self) -> bool {
+        NavierStokes::is_finite(self)
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        vec![self.level.geom.domain.num_pts() as u64]
+    }
+}
+
+/// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure,
+/// on one level or a hierarchy.
+pub(crate) trait Simulation {
+    fn fluid(&self) -> &dyn FluidState;
+    fn fluid_mut(&mut self) -> &mut dyn FluidState;
     /// The log line of the t = 0 hierarchy (hierarchy runs only).
     fn initial_regrid(&self) -> Option<String> {
         None
@@ -227,23 +250,11 @@ pub(crate) trait Simulation {
 struct FluidSim(NavierStokes);
 
 impl Simulation for FluidSim {
-    fn time(&self) -> f64 {
-        self.0.time
+    fn fluid(&self) -> &dyn FluidState {
+        &self.0
     }
-    fn cfl(&self, dt: f64) -> f64 {
-        self.0.cfl(dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        self.0.max_rel_div()
-    }
-    fn max_velocity(&self) -> f64 {
-        max_velocity(&self.0)
-    }
-    fn is_finite(&self) -> bool {
-        self.0.is_finite()
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        vec![self.0.level.geom.domain.num_pts() as u64]
+    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+        &mut self.0
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
         Ok(StepReport {
@@ -299,14 +310,14 @@ impl LoopTotals {
         tube: Option<crate::verify::dilation::TubeFigures>,
         phases: Option<PhaseSeconds>,
     ) -> RunSummary {
-        let level_cells = sim.level_cells();
+        let level_cells = sim.fluid().level_cells();
         RunSummary {
             steps: self.steps,
             cells: level_cells.iter().sum(),
             level_cells,
             cell_steps: self.cell_steps,
             regrids: self.regrids,
-            time: sim.time(),
+            time: sim.fluid().time(),
             wall_seconds: start.elapsed().as_secs_f64(),
             step_seconds: self.step_seconds,
             ns_per_cell_step: self.step_seconds * 1e9 / self.cell_steps.max(1) as f64,
@@ -363,8 +374,8 @@ pub(crate) fn run_loop(
     }
     if every > 0 {
         let row = HistoryRow {
-            cfl: sim.cfl(dt),
-            max_rel_div: sim.max_rel_div(),
+            cfl: sim.fluid().cfl(dt),
+            max_rel_div: sim.fluid_mut().max_rel_div(),
             ..HistoryRow::default()
         };
         sim.write(&mut output, row, dt)?;
@@ -376,10 +387,10 @@ pub(crate) fn run_loop(
     let (mut step_seconds, mut max_rel_div, mut max_cfl, mut unconverged) = (0.0, 0.0, 0.0, 0);
     let (mut cell_steps, mut regrids) = (0u64, 0usize);
     let mut max_node_cfl: f64 = 0.0;
-    let mut last_good = (sim.max_velocity(), sim.cfl(dt));
+    let mut last_good = (sim.fluid().max_velocity(), sim.fluid().cfl(dt));
     for k in 1..=n {
-        let h = step_dt(k, n, sim.time(), dt, t_end);
-        cell_steps += sim.level_cells().iter().sum::<u64>();
+        let h = step_dt(k, n, sim.fluid().time(), dt, t_end);
+        cell_steps += sim.fluid().level_cells().iter().sum::<u64>();
         let t0 = Instant::now();
         let report = sim.advance(h);
         step_seconds += t0.elapsed().as_secs_f64();
@@ -402,12 +413,14 @@ pub(crate) fn run_loop(
         let (st, ib, regrid) = match report {
             Ok(r) => (Some(r.fluid), r.ib, r.regrid),
             Err(StepFailure::NonFinite) => (None, None, None),
-            Err(StepFailure::Error(e)) => bail!(stop(format!("{e:#}"), &output, sim.time())),
+            Err(StepFailure::Error(e)) => {
+                bail!(stop(format!("{e:#}"), &output, sim.fluid().time()))
+            }
         };
         let cfl = st.as_ref().map_or(f64::NAN, |s| s.cfl);
-        let finite = st.is_some() && sim.is_finite();
+        let finite = st.is_some() && sim.fluid().is_finite();
         if let Err(alarm) = watch.check(finite, cfl) {
-            let umax = sim.max_velocity();
+            let umax = sim.fluid().max_velocity();
             let mut what = format!(
                 "{alarm} (max velocity {}, CFL {:.4})",
                 format(umax, Kind::Velocity, sys),
@@ -420,7 +433,7 @@ pub(crate) fn run_loop(
                     last_good.1
                 );
             }
-            let mut msg = stop(what, &output, sim.time());
+            let mut msg = stop(what, &output, sim.fluid().time());
             let now = format(dt, Kind::Time, sys);
             msg += &match (&cfg.structure, cfg.stiffness_dt()) {
                 (None, _) => format!(". Reduce time.dt (now {now}) or time.cfl"),
@@ -434,7 +447,7 @@ pub(crate) fn run_loop(
             bail!(msg);
         }
         let st = st.expect("a finite step has figures");
-        last_good = (sim.max_velocity(), st.cfl);
+        last_good = (sim.fluid().max_velocity(), st.cfl);
         if let Some(line) = regrid {
             regrids += 1;
             output.log_regrid(&line)?;
@@ -457,13 +470,13 @@ pub(crate) fn run_loop(
         max_cfl = f64::max(max_cfl, st.cfl);
         if is_output_step(k, n, every) {
             row.step = k;
-            row.time = sim.time();
+            row.time = sim.fluid().time();
             row.dt = h;
             row.wall_seconds = start.elapsed().as_secs_f64();
             sim.write(&mut output, row, dt)?;
             row = HistoryRow::default();
         }
-        progress_line.tick(cfg, k, n, sim.time(), st.cfl);
+        progress_line.tick(cfg, k, n, sim.fluid().time(), st.cfl);
     }
     Ok(LoopTotals {
         steps: n,
@@ -471,7 +484,7 @@ pub(crate) fn run_loop(
         cell_steps,
         regrids,
         max_rel_div,
-        final_max_rel_div: sim.max_rel_div(),
+        final_max_rel_div: sim.fluid_mut().max_rel_div(),
         max_cfl,
         max_node_cfl,
         unconverged,
