@@ -218,3 +218,57 @@ fn compare_of_a_tiny_tube_pair_is_consistent() {
     // this pair is too small for the adaptive run to save anything: the criteria fail
     assert!(f(&v, "cell_steps_ratio") > 0.4 && !pass, "{v}");
 }
+
+/// A fluid-only `[amr]` run: the lid-driven cavity on a 16^3 base with a fixed level-1 box
+/// under the lid (`[[amr.box]]`, ratio 2: 16^3 fine cells), explicit viscosity at dt = 8e-4
+/// (`nu dt sum 2 / h^2 = 0.049` on the fine cells), 50 steps. The hierarchy of the box is kept
+/// (no regrid), the lid drives the flow, the composite divergence stays at the solver's
+/// tolerance, and each output step's `.vthb` (isotropic ratio) names both levels' patches.
+#[test]
+fn fluid_only_amr_run_keeps_its_fixed_box() {
+    let dir = fresh_dir("amr-fluid-run");
+    let out = dir.join("out");
+    let r = bolus(&[
+        "run",
+        "configs/cavity.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "domain.cells=[16,16,16]",
+        "--set",
+        "domain.blocking_factor=4",
+        "--set",
+        "amr.max_levels=2",
+        "--set",
+        "amr.blocking_factor=4",
+        "--set",
+        "amr.box=[{level = 1, lo = [0.25, 0.25, 0.5], hi = [0.75, 0.75, 1]}]",
+        "--set",
+        "time.dt=8e-4",
+        "--set",
+        "time.t_end=0.04",
+        "--set",
+        "output.every=25",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+    let s = json_file(&out.join("summary.json"));
+    assert_eq!(u64s(&s["level_cells"]), [4096, 4096], "{s}");
+    assert_eq!(s["steps"], 50);
+    assert_eq!(s["cell_steps"], 50 * 8192);
+    assert_eq!(s["regrids"], 0);
+    assert!(
+        s["max_cfl"].as_f64().unwrap() > 1e-3,
+        "the lid drives no flow: {s}"
+    );
+    assert!(s["max_rel_div"].as_f64().unwrap() <= 1e-10, "{s}");
+    assert!(s["structure"].is_null() && s["tube"].is_null());
+    for step in [0, 25, 50] {
+        let vthb = out.join(format!("cavity_{step:06}.vthb"));
+        let xml = std::fs::read_to_string(&vthb).unwrap();
+        assert!(
+            xml.contains("L0/b0.vti") && xml.contains("L1/b0.vti"),
+            "{xml}"
+        );
+    }
+}
