@@ -272,3 +272,45 @@ fn fluid_only_amr_run_keeps_its_fixed_box() {
         );
     }
 }
+
+/// A hierarchy run that diverges (the tube 1000 times stiffer at the same dt, 32 times the
+/// stiffness rule's step) stops like a uniform run: exit 1, the message naming the step,
+/// time, max velocity and CFL, and a `.pvd` of the good steps only.
+#[test]
+fn a_diverging_amr_run_stops_with_step_time_velocity_and_cfl() {
+    let dir = fresh_dir("amr-diverge");
+    let (_, cfg) = write_pair(&dir);
+    let out = dir.join("out");
+    let r = bolus(&[
+        "run",
+        &cfg,
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "structure.modulus=4e7",
+        "--set",
+        "time.dt=2e-4",
+        "--set",
+        "output.every=1",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "{}", text(&r.stderr));
+    let err = text(&r.stderr);
+    let step: u64 = err
+        .split("run stopped at step ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(
+        err.contains("(t = ") && err.contains("max velocity") && err.contains("CFL"),
+        "{err}"
+    );
+    let pvd = std::fs::read_to_string(out.join("tiny_amr.pvd")).unwrap();
+    assert!(
+        pvd.contains(&format!("tiny_amr_{:06}.vtm", step - 1)),
+        "{pvd}"
+    );
+    assert!(!pvd.contains(&format!("tiny_amr_{step:06}")), "{pvd}");
+    assert!(!out.join("summary.json").exists());
+}
