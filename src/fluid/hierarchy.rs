@@ -57,6 +57,8 @@ pub struct HierarchyStepStats {
     pub max_rel_div: f64,
     /// `dt sum_d max |u_d| / h_d` on the finest level's spacing.
     pub cfl: f64,
+    /// Wall time of the composite projection (step 3), seconds.
+    pub project_seconds: f64,
 }
 
 fn faces(level: &std::sync::Arc<bolus_amr::PatchLevel>, ngrow: i64) -> [LevelData; 3] {
@@ -171,6 +173,18 @@ impl HierarchyNavierStokes {
         self.regions = layout.regions;
         self.hier = new;
         self.fill_velocity_ghosts(self.time);
+    }
+    /// The composite grid of the pressure solver (covered masks, coarse-fine stencils).
+    pub fn grid(&self) -> &CompositeGrid {
+        &self.mg.grid
+    }
+    /// Whether the velocity and pressure of every level are finite.
+    pub fn is_finite(&self) -> bool {
+        self.u.iter().flatten().chain(&self.pi).all(|f| {
+            f.arrays()
+                .iter()
+                .all(|a| a.data().iter().all(|v| v.is_finite()))
+        })
     }
     pub fn nu(&self) -> f64 {
         self.params.mu / self.params.rho
@@ -313,7 +327,9 @@ impl HierarchyNavierStokes {
                 ud.exchange();
             }
         }
+        let t0 = std::time::Instant::now();
         let poisson = self.project(dt);
+        let project_seconds = t0.elapsed().as_secs_f64();
         self.average_down_all();
         self.time = t + dt;
         self.step += 1;
@@ -322,6 +338,7 @@ impl HierarchyNavierStokes {
             poisson,
             max_rel_div: self.max_rel_div(),
             cfl: self.cfl(dt),
+            project_seconds,
         }
     }
     /// Pressure ghosts on every level: exchange, the cached quadratic coarse-fine stencil, and
