@@ -32,8 +32,13 @@ pub struct HierarchyIbIntegrator {
     /// How to regrid; `None` keeps the hierarchy fixed.
     pub rule: Option<AmrRule>,
     pub trigger: RegridTrigger,
-    /// Regrids done so far.
+    /// Regrids done so far (trigger fired and the hierarchy rebuilt from the tags).
     pub regrids: usize,
+    /// Of those, the ones whose boxes differed from the old ones (the others keep the state
+    /// where it is: nothing to move).
+    pub layout_changes: usize,
+    /// Node positions when the interaction levels were last evaluated.
+    inter_x: Vec<[f64; 3]>,
     pub time: f64,
     pub step: u64,
     /// Wall time by phase since construction: `bin` is the two `LevelIb::place` calls of a
@@ -41,6 +46,10 @@ pub struct HierarchyIbIntegrator {
     /// after each step and any rebuild.
     pub timers: IbTimers,
 }
+
+/// Re-evaluate the interaction levels once a node has moved this fraction of the finest
+/// level's threshold spacing `min_d h_f[d] / 2` since their last evaluation (`maybe_regrid`).
+pub const INTERACTION_RECHECK: f64 = 0.025;
 
 /// What one hierarchy IB step did.
 #[derive(Clone, Debug, Default)]
@@ -82,6 +91,8 @@ impl HierarchyIbIntegrator {
             rule,
             trigger,
             regrids: 0,
+            layout_changes: 0,
+            inter_x: Vec::new(),
             step: 0,
             timers: IbTimers::default(),
             structure,
@@ -159,27 +170,52 @@ impl HierarchyIbIntegrator {
     /// Regrid when a node has moved `regrid_displacement` of a finest cell or its interaction
     /// level (recomputed with hysteresis) changed; `step_displacement` is the farthest a node
     /// moved in the last step (length), added to the tag buffer.
+    ///
+    /// The interaction levels are re-evaluated only once some node has moved
+    /// [`INTERACTION_RECHECK`] of `s_f = min_d h_f[d] / 2` since their last evaluation
+    /// (`h_f` the finest cells; `s_f` the spacing the finest level asks for, the smallest any
+    /// level does): a spacing then changes by at most twice that, 5 % of the smallest
+    /// threshold spacing, before it is seen, a quarter of the hysteresis band (1.8 to 2.2
+    /// around 2); a structure at rest costs nothing per step. A rebuild that yields the old
+    /// boxes keeps the state where it is.
     fn maybe_regrid(&mut self, step_displacement: f64) -> bool {
         let Some(rule) = &self.rule else {
             return false;
         };
-        let inter = rule.interaction(&self.structure, &self.x, Some(&self.interaction.level));
+        let moved = self
+            .x
+            .iter()
+            .zip(&self.inter_x)
+            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
         let fine_h = rule.geoms.last().expect("levels").dx;
+        let s_fine = 0.5 * fine_h.iter().copied().fold(f64::INFINITY, f64::min);
+        if self.inter_x.len() != self.x.len() || moved >= INTERACTION_RECHECK * s_fine {
+            let inter = rule.interaction(&self.structure, &self.x, Some(&self.interaction.level));
+            self.inter_x.clone_from(&self.x);
+            self.interaction = inter;
+        }
         let h = fine_h.map(|h| h * 2.0 * rule.regrid_displacement);
-        if !self
-            .trigger
-            .needs_regrid(&self.x, &levels_usize(&inter.level), h)
-        {
+        let levels = levels_usize(&self.interaction.level);
+        if !self.trigger.needs_regrid(&self.x, &levels, h) {
             return false;
         }
         let t0 = std::time::Instant::now();
         let base = self.fluid.hier.levels[0].clone();
         let delta = rule.max_displacement(step_displacement);
-        let (hier, _) = rule.build(base, &self.x, &inter, delta);
-        self.fluid.regrid(hier.clone());
-        self.transfer = LevelIb::new(hier, self.transfer.bc.clone(), self.transfer.kernel);
-        self.trigger.mark(&self.x, &levels_usize(&inter.level));
-        self.interaction = inter;
+        let (hier, _) = rule.build(base, &self.x, &self.interaction, delta);
+        let same = hier.num_levels() == self.fluid.hier.num_levels()
+            && hier
+                .levels
+                .iter()
+                .zip(&self.fluid.hier.levels)
+                .all(|(a, b)| a.boxes() == b.boxes());
+        if !same {
+            self.fluid.regrid(hier.clone());
+            self.transfer = LevelIb::new(hier, self.transfer.bc.clone(), self.transfer.kernel);
+            self.layout_changes += 1;
+        }
+        self.trigger.mark(&self.x, &levels);
         self.regrids += 1;
         self.timers.regrid_build += t0.elapsed();
         true

@@ -234,7 +234,13 @@ impl LevelIb {
                     }
                     let (y, _) = Locator::new(g).locate(x);
                     let sup = self.support_cells(m, y, scale);
-                    if sup.iter().all(|b| box_covered(&self.cover[m], g, b)) {
+                    // most supports lie inside one patch: no cell counting
+                    let boxes = self.level(m).boxes();
+                    let inside = |b: &IBox| boxes.iter().any(|p| p.contains_box(b));
+                    if sup
+                        .iter()
+                        .all(|b| inside(b) || box_covered(&self.cover[m], g, b))
+                    {
                         return (m as u8, scale);
                     }
                 }
