@@ -22,6 +22,10 @@ pub struct AmrRule {
     pub tag_nodes: bool,
     /// Regrid when a node moved this fraction of a finest cell (`[amr] regrid_displacement`).
     pub regrid_displacement: f64,
+    /// `[amr] vorticity_tag` (velocity): tag where `|curl u| h >= ` it.
+    pub vorticity_tag: Option<f64>,
+    /// `[amr] lumen_cells`: tag a tube's lumen where its gap spans fewer cells.
+    pub lumen_cells: Option<f64>,
 }
 
 impl AmrRule {
@@ -57,6 +61,8 @@ impl AmrRule {
             kernel: cfg.ib.kernel,
             tag_nodes: a.tag_nodes,
             regrid_displacement: a.regrid_displacement,
+            vorticity_tag: a.vorticity_tag,
+            lumen_cells: a.lumen_cells,
         })
     }
 
@@ -120,9 +126,52 @@ impl AmrRule {
         inter: &Interaction,
         delta: [f64; 3],
     ) -> (PatchHierarchy, Vec<TagSet>) {
-        let tags = self.tags(x, inter, delta);
+        self.build_with(base, x, inter, delta, &FlowTags::default())
+    }
+
+    /// [`build`](Self::build) with the optional tags of `[amr] vorticity_tag` (from `flow.u`,
+    /// the current hierarchy's velocity with its ghosts filled) and `[amr] lumen_cells` (from
+    /// `flow.tube`, a tube's mesh and axis), each grown by the same displacement buffer.
+    pub fn build_with(
+        &self,
+        base: Arc<PatchLevel>,
+        x: &[[f64; 3]],
+        inter: &Interaction,
+        delta: [f64; 3],
+        flow: &FlowTags,
+    ) -> (PatchHierarchy, Vec<TagSet>) {
+        let mut tags = self.tags(x, inter, delta);
+        let nl = self.geoms.len();
+        let coarse = &self.geoms[..nl - 1];
+        let mut extra: Vec<Vec<TagSet>> = Vec::new();
+        if let (Some(v), Some(u)) = (self.vorticity_tag, flow.u) {
+            extra.push(crate::fluid::vorticity::vorticity_tags(u, coarse, v));
+        }
+        if let (Some(k), Some((mesh, center))) = (self.lumen_cells, flow.tube) {
+            extra.push(crate::model::lumen::lumen_gap_tags(
+                mesh, x, center, coarse, k,
+            ));
+        }
+        for set in extra {
+            for (l, e) in set.iter().enumerate() {
+                let b = tag_buffer([0.0; 3], delta, self.geoms[l].dx);
+                let grown = e.grow(b);
+                for p in grown.iter() {
+                    tags[l].set(p);
+                }
+            }
+        }
         (build_hierarchy(base, &tags, &self.params), tags)
     }
+}
+
+/// What the optional flow and lumen tags of a regrid read ([`AmrRule::build_with`]).
+#[derive(Clone, Copy, Default)]
+pub struct FlowTags<'a> {
+    /// The velocity of the current hierarchy, one ghost layer filled.
+    pub u: Option<&'a [[bolus_amr::LevelData; 3]]>,
+    /// A tube's mesh and axis (x, y).
+    pub tube: Option<(&'a crate::model::TubeMesh, [f64; 2])>,
 }
 
 /// The cells of `g` meeting the physical box `[lo, hi]` (clipped to the domain).
@@ -152,27 +201,43 @@ pub struct AmrSetup {
 /// interaction levels (fluid at rest, so the buffer is the regrid displacement alone) and
 /// the fixed boxes.
 pub fn initial_hierarchy(cfg: &Config) -> Result<AmrSetup> {
-    let structure = match &cfg.structure {
-        Some(spec) => Some(
-            super::ib::config_structure(spec)
-                .context("building the structure")?
-                .0,
-        ),
-        None => None,
+    let (structure, mesh) = match &cfg.structure {
+        Some(spec) => {
+            let (s, m) = super::ib::config_structure(spec).context("building the structure")?;
+            (Some(s), m)
+        }
+        None => (None, None),
     };
-    initial_hierarchy_of(cfg, structure.as_ref())
+    initial_hierarchy_of(cfg, structure.as_ref(), mesh.as_ref())
+}
+
+/// The axis (x, y) of the config's tube, if its structure is one.
+pub fn tube_axis(cfg: &Config) -> Option<[f64; 2]> {
+    match &cfg.structure {
+        Some(crate::io::config::StructureSpec::Tube(t)) => Some(t.center),
+        _ => None,
+    }
 }
 
 /// [`initial_hierarchy`] for the already built `structure` of `cfg` (nodes at their t = 0
-/// positions; `None` for a fluid-only run).
-pub fn initial_hierarchy_of(cfg: &Config, structure: Option<&Structure>) -> Result<AmrSetup> {
+/// positions; `None` for a fluid-only run; `mesh` its tube mesh, if any, for
+/// `[amr] lumen_cells`).
+pub fn initial_hierarchy_of(
+    cfg: &Config,
+    structure: Option<&Structure>,
+    mesh: Option<&crate::model::TubeMesh>,
+) -> Result<AmrSetup> {
     let rule = AmrRule::of(cfg)?;
     let base = cfg.level();
     let (interaction, nodes, tags, hierarchy) = match structure {
         Some(s) => {
             let inter = rule.interaction(s, &s.nodes, None);
             let delta = rule.max_displacement(0.0);
-            let (h, tags) = rule.build(base, &s.nodes, &inter, delta);
+            let flow = FlowTags {
+                u: None,
+                tube: mesh.zip(tube_axis(cfg)),
+            };
+            let (h, tags) = rule.build_with(base, &s.nodes, &inter, delta, &flow);
             (Some(inter), s.nodes.clone(), tags, h)
         }
         None => {
@@ -192,4 +257,39 @@ pub fn initial_hierarchy_of(cfg: &Config, structure: Option<&Structure>) -> Resu
         tags,
         nodes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's level-2 tube (4 x 128 nodes) on the h = 0.2 base asks for no fine level by
+    /// the node rule (docs/amr.md, "Directions a hierarchy does not refine"); with
+    /// `lumen_cells = 12` its lumen (gap 2.16, 10.8 cells of 0.2) is refined at t = 0, and the
+    /// fine level holds the axis at mid-length.
+    #[test]
+    fn lumen_cells_refine_a_lumen_the_nodes_do_not_ask_for() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/dilation_t02_level2_amr.toml"
+        );
+        let set = |extra: &[&str]| {
+            let mut o = vec!["structure.layers=[[4, 128]]".to_string()];
+            o.extend(extra.iter().map(|s| s.to_string()));
+            Config::from_file(path, &o).expect("config")
+        };
+        let plain = initial_hierarchy(&set(&[])).expect("hierarchy");
+        assert_eq!(plain.hierarchy.num_levels(), 1);
+        let lumen = initial_hierarchy(&set(&["amr.lumen_cells=12"])).expect("hierarchy");
+        assert_eq!(lumen.hierarchy.num_levels(), 2);
+        let fine = &lumen.hierarchy.levels[1];
+        let g = &fine.geom;
+        let axis = IntVect(std::array::from_fn(|d| {
+            g.domain.lo[d] + (([0.0, 0.0, 5.0][d] - g.prob_lo[d]) / g.dx[d]).floor() as i64
+        }));
+        assert!(
+            fine.boxes().iter().any(|b| b.contains(axis)),
+            "axis not refined"
+        );
+    }
 }

@@ -105,7 +105,7 @@ impl Simulation for HierarchyFluidSim {
 /// fluid-only run has no other tags); viscosity is explicit.
 pub fn hierarchy_fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
-    let setup = initial_hierarchy_of(cfg, None)?;
+    let setup = initial_hierarchy_of(cfg, None, None)?;
     let (ns, initial) = hierarchy_fluid(cfg, &setup);
     let mut sim = HierarchyFluidSim(ns);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
@@ -205,7 +205,7 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
         .as_ref()
         .context("the config has no [structure]: not an IB run")?;
     let (structure, mesh) = config_structure(spec)?;
-    let setup = initial_hierarchy_of(cfg, Some(&structure))?;
+    let setup = initial_hierarchy_of(cfg, Some(&structure), mesh.as_ref())?;
     let (fluid, initial) = hierarchy_fluid(cfg, &setup);
     let inter = setup
         .interaction
@@ -214,8 +214,9 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
     let transfer = LevelIb::new(setup.hierarchy.clone(), fluid.bc.clone(), cfg.ib.kernel);
     let q0 = prescribed_inflow(&fluid.bc, &fluid.u[0]);
     let lumen = Lumen::of(cfg, mesh.as_ref(), &structure.nodes, q0);
-    let it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
+    let mut it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
         .context("coupling the structure to the hierarchy")?;
+    it.tube = mesh.clone().zip(super::amr::tube_axis(cfg));
     let mut sim = HierarchyIbSim(it, lumen, 0.0);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
     let structure = structure_summary(&sim.0.structure, &totals);

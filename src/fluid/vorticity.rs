@@ -38,9 +38,10 @@ pub fn vorticity_magnitude(u: &[LevelData; 3]) -> LevelData {
 }
 
 /// Tags on the levels of `geoms` (each level's whole domain; a run's `AmrRule::geoms` minus
-/// the finest): the valid cells of `u[l]` (one ghost filled) with `|curl u| >= threshold`
-/// (1/time). A level `u` does not have gets no tags.
-pub fn vorticity_tags(u: &[[LevelData; 3]], geoms: &[Geometry], threshold: f64) -> Vec<TagSet> {
+/// the finest): the valid cells of `u[l]` (one ghost filled) with `|curl u| h_l >= velocity`,
+/// `h_l = max_d h_l[d]`: the rotation's velocity difference across a cell reaches
+/// `velocity` (length/time). A level `u` does not have gets no tags.
+pub fn vorticity_tags(u: &[[LevelData; 3]], geoms: &[Geometry], velocity: f64) -> Vec<TagSet> {
     geoms
         .iter()
         .enumerate()
@@ -48,6 +49,7 @@ pub fn vorticity_tags(u: &[[LevelData; 3]], geoms: &[Geometry], threshold: f64) 
             let mut t = TagSet::new(g.domain);
             if let Some(ul) = u.get(l) {
                 assert_eq!(ul[0].level.geom.domain, g.domain, "level {l} geometry");
+                let threshold = velocity / g.dx.iter().copied().fold(0.0, f64::max);
                 let w = vorticity_magnitude(ul);
                 for p in 0..w.num_patches() {
                     let a = w.patch(p);
@@ -132,10 +134,11 @@ mod tests {
         println!("|curl u| error {e16:.3e} -> {e32:.3e}, order {order:.2}");
         assert!(order >= 1.9, "order {order}");
         let geoms = [u[0].level.geom.clone()];
-        let t = vorticity_tags(std::slice::from_ref(&u), &geoms, 2.0 * omega - 1e-9);
+        let h = 1.0 / 8.0;
+        let t = vorticity_tags(std::slice::from_ref(&u), &geoms, (2.0 * omega - 1e-9) * h);
         let interior = (1..7).count().pow(2) * 8;
         assert!(t[0].count() >= interior, "tags {}", t[0].count());
-        let none = vorticity_tags(std::slice::from_ref(&u), &geoms, 2.0 * omega + 1e-6);
+        let none = vorticity_tags(std::slice::from_ref(&u), &geoms, (2.0 * omega + 1e-6) * h);
         let edge_max = none[0].count();
         assert!(edge_max < interior, "tags above the threshold {edge_max}");
     }

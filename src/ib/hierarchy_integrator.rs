@@ -39,6 +39,8 @@ pub struct HierarchyIbIntegrator {
     pub layout_changes: usize,
     /// Node positions when the interaction levels were last evaluated.
     inter_x: Vec<[f64; 3]>,
+    /// A tube's mesh and axis (x, y), for the lumen tags of `[amr] lumen_cells`.
+    pub tube: Option<(crate::model::TubeMesh, [f64; 2])>,
     pub time: f64,
     pub step: u64,
     /// Wall time by phase since construction: `bin` is the two `LevelIb::place` calls of a
@@ -93,6 +95,7 @@ impl HierarchyIbIntegrator {
             regrids: 0,
             layout_changes: 0,
             inter_x: Vec::new(),
+            tube: None,
             step: 0,
             timers: IbTimers::default(),
             structure,
@@ -203,7 +206,11 @@ impl HierarchyIbIntegrator {
         let t0 = std::time::Instant::now();
         let base = self.fluid.hier.levels[0].clone();
         let delta = rule.max_displacement(step_displacement);
-        let (hier, _) = rule.build(base, &self.x, &self.interaction, delta);
+        let flow = crate::driver::amr::FlowTags {
+            u: Some(&self.fluid.u),
+            tube: self.tube.as_ref().map(|(m, c)| (m, *c)),
+        };
+        let (hier, _) = rule.build_with(base, &self.x, &self.interaction, delta, &flow);
         let same = hier.num_levels() == self.fluid.hier.num_levels()
             && hier
                 .levels

@@ -41,6 +41,12 @@ pub struct AmrSection {
     pub tag_nodes: bool,
     /// Regrid when a node has moved this fraction of a finest cell since the last regrid.
     pub regrid_displacement: f64,
+    /// Tag the cells of level `l` where `|curl u| max_d h_l[d]` reaches this velocity (the
+    /// rotation's velocity difference across a cell); `None`: no vorticity tags.
+    pub vorticity_tag: Option<f64>,
+    /// Tag the lumen of a tube where its narrowest gap spans fewer than this many cells of a
+    /// level; `None`: no lumen tags.
+    pub lumen_cells: Option<f64>,
     pub boxes: Vec<FixedBox>,
 }
 
@@ -55,6 +61,8 @@ impl Default for AmrSection {
             nesting_buffer: 1,
             tag_nodes: true,
             regrid_displacement: 0.5,
+            vorticity_tag: None,
+            lumen_cells: None,
             boxes: Vec::new(),
         }
     }
@@ -69,7 +77,7 @@ impl AmrSection {
     }
 }
 
-const KEYS: [&str; 10] = [
+const KEYS: [&str; 12] = [
     "max_levels",
     "ratio",
     "ratios",
@@ -79,6 +87,8 @@ const KEYS: [&str; 10] = [
     "nesting_buffer",
     "tag_nodes",
     "regrid_displacement",
+    "vorticity_tag",
+    "lumen_cells",
     "box",
 ];
 
@@ -162,6 +172,12 @@ pub(super) fn amr_section(
         d.regrid_displacement,
         |ctx, k, v| quantity(ctx, k, v, Kind::Dimensionless, Range::open_closed(0.0, 1.0)),
     );
+    let vorticity_tag = opt(ctx, &sec, "vorticity_tag", None, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Velocity, Range::POSITIVE).map(Some)
+    });
+    let lumen_cells = opt(ctx, &sec, "lumen_cells", None, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Dimensionless, Range::at_least(1.0)).map(Some)
+    });
     let (max_levels, one, many) = (max_levels?, one?, many?);
     let ratios = match (one, many) {
         (Some(_), Some(_)) => {
@@ -237,6 +253,8 @@ pub(super) fn amr_section(
         nesting_buffer: nesting_buffer?,
         tag_nodes: tag_nodes?,
         regrid_displacement: regrid_displacement?,
+        vorticity_tag: vorticity_tag?,
+        lumen_cells: lumen_cells?,
         boxes,
     })
 }

@@ -136,3 +136,15 @@ fn explicit_viscosity_bounds_the_finest_level() {
         "{e}"
     );
 }
+
+#[test]
+fn vorticity_and_lumen_tags_are_read_and_checked() {
+    let c = with_amr("max_levels = 2\nvorticity_tag = 0.05\nlumen_cells = 4").unwrap();
+    assert_eq!(c.amr.vorticity_tag, Some(0.05));
+    assert_eq!(c.amr.lumen_cells, Some(4.0));
+    assert_eq!(with_amr("max_levels = 2").unwrap().amr.vorticity_tag, None);
+    let e = error_of("max_levels = 2\nvorticity_tag = 0");
+    assert!(e.contains("amr.vorticity_tag") && e.contains("> 0"), "{e}");
+    let e = error_of("max_levels = 2\nlumen_cells = 0.5");
+    assert!(e.contains("amr.lumen_cells") && e.contains(">= 1"), "{e}");
+}

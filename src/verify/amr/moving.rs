@@ -66,6 +66,8 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         kernel: Kernel::Ib4,
         tag_nodes: true,
         regrid_displacement: 0.5,
+        vorticity_tag: None,
+        lumen_cells: None,
     };
     let inter = rule.interaction(&s, &s.nodes, None);
     let hier: PatchHierarchy = rule

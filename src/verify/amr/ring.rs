@@ -81,6 +81,8 @@ fn ring_and_rule(n: i64, max_levels: usize) -> (crate::fiber::Structure, AmrRule
         kernel: Kernel::Ib4,
         tag_nodes: true,
         regrid_displacement: 0.5,
+        vorticity_tag: None,
+        lumen_cells: None,
     };
     (m.structure, rule)
 }
