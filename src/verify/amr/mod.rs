@@ -173,6 +173,7 @@ pub fn report(quick: bool) -> super::Report {
     let un = moving::run(false, t_end);
     let min_regrids = if quick { 5 } else { 100 };
     put("moving_regrids", ad.regrids as f64);
+    put("moving_layout_changes", ad.layout_changes as f64);
     put("moving_volume_drift", ad.volume_drift);
     put("moving_volume_drift_uniform", un.volume_drift);
     put("moving_drift_bound", MOVING_FACTOR * un.volume_drift);
@@ -180,10 +181,11 @@ pub fn report(quick: bool) -> super::Report {
         && ad.boxes_followed
         && ad.volume_drift <= MOVING_FACTOR * un.volume_drift;
     text += &format!(
-        "moving membrane (icosphere, 2562 nodes, u = (1, 0, 0), t = {t_end}, {} steps): {} regrids (>= {min_regrids}), \
+        "moving membrane (icosphere, 2562 nodes, u = (1, 0, 0), t = {t_end}, {} steps): {} regrids (>= {min_regrids}; {} changed the boxes), \
          boxes followed: {}; volume drift two levels {:.4e}, uniform at the fine spacing {:.4e}, bound {MOVING_FACTOR} x = {:.4e}\n",
         ad.steps,
         ad.regrids,
+        ad.layout_changes,
         ad.boxes_followed,
         ad.volume_drift,
         un.volume_drift,

@@ -17,6 +17,8 @@ pub struct MovingRun {
     pub levels: usize,
     pub steps: usize,
     pub regrids: usize,
+    /// Regrids whose boxes differed from the old ones (the others keep the state in place).
+    pub layout_changes: usize,
     /// `max_t |V(t) - V(0)| / V(0)`.
     pub volume_drift: f64,
     /// Distance the membrane's centroid travelled (length).
@@ -125,6 +127,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         levels: it.fluid.num_levels(),
         steps,
         regrids: it.regrids,
+        layout_changes: it.layout_changes,
         volume_drift: drift,
         travelled: c1[0] - c0[0],
         boxes_followed: followed,
