@@ -66,6 +66,33 @@ impl AmrRule {
         })
     }
 
+    /// The node-density rule alone (no fixed boxes, flow or lumen tags) over the level
+    /// geometries `geoms` (base first, each refining the previous by `ratio`), clustering
+    /// `cluster`, nesting buffer 1, regridding at half a finest cell, kernel `kernel`.
+    pub fn node_rule(
+        geoms: Vec<Geometry>,
+        ratio: IntVect,
+        cluster: ClusterParams,
+        kernel: Kernel,
+    ) -> AmrRule {
+        let max_levels = geoms.len();
+        AmrRule {
+            params: HierarchyParams {
+                max_levels,
+                ratios: vec![ratio; max_levels.saturating_sub(1)],
+                cluster,
+                nesting_buffer: 1,
+                fixed_boxes: Vec::new(),
+            },
+            geoms,
+            kernel,
+            tag_nodes: true,
+            regrid_displacement: 0.5,
+            vorticity_tag: None,
+            lumen_cells: None,
+        }
+    }
+
     /// Cell sizes of every allowed level.
     pub fn spacings(&self) -> Vec<[f64; 3]> {
         self.geoms.iter().map(|g| g.dx).collect()

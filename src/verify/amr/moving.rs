@@ -8,7 +8,6 @@ use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity};
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use crate::ib::{Kernel, LevelIb};
 use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
-use bolus_amr::regrid::HierarchyParams;
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchHierarchy, PatchLevel};
 
 /// One run of the moving membrane.
@@ -50,27 +49,17 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
             .map(|t| [t[0], t[1], t[2], t[2]])
             .collect(),
     );
-    let max_levels = if adaptive { 2 } else { 1 };
     let r = IntVect::splat(2);
     let mut geoms = vec![geom.clone()];
     if adaptive {
         geoms.push(geom.refine(r));
     }
-    let rule = AmrRule {
-        params: HierarchyParams {
-            max_levels,
-            ratios: vec![r; max_levels - 1],
-            cluster: ClusterParams::new(0.7, [4; 3], [32; 3]),
-            nesting_buffer: 1,
-            fixed_boxes: Vec::new(),
-        },
+    let rule = AmrRule::node_rule(
         geoms,
-        kernel: Kernel::Ib4,
-        tag_nodes: true,
-        regrid_displacement: 0.5,
-        vorticity_tag: None,
-        lumen_cells: None,
-    };
+        r,
+        ClusterParams::new(0.7, [4; 3], [32; 3]),
+        Kernel::Ib4,
+    );
     let inter = rule.interaction(&s, &s.nodes, None);
     let hier: PatchHierarchy = rule
         .build(base, &s.nodes, &inter, rule.max_displacement(0.0))

@@ -10,7 +10,6 @@ use crate::fluid::{FluidBc, FluidParams, SideBc};
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use crate::ib::{Kernel, LevelIb};
 use crate::model::membrane::tensioned_cylinder;
-use bolus_amr::regrid::HierarchyParams;
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchLevel};
 
 /// Steps of every ring run.
@@ -69,21 +68,8 @@ fn ring_and_rule(n: i64, max_levels: usize) -> (crate::fiber::Structure, AmrRule
         let g = geoms.last().expect("base").refine(ratio);
         geoms.push(g);
     }
-    let rule = AmrRule {
-        params: HierarchyParams {
-            max_levels,
-            ratios: vec![ratio; max_levels.saturating_sub(1)],
-            cluster: ClusterParams::new(0.7, [4, 4, 4], [32, 32, 4]),
-            nesting_buffer: 1,
-            fixed_boxes: Vec::new(),
-        },
-        geoms,
-        kernel: Kernel::Ib4,
-        tag_nodes: true,
-        regrid_displacement: 0.5,
-        vorticity_tag: None,
-        lumen_cells: None,
-    };
+    let cluster = ClusterParams::new(0.7, [4, 4, 4], [32, 32, 4]);
+    let rule = AmrRule::node_rule(geoms, ratio, cluster, Kernel::Ib4);
     (m.structure, rule)
 }
 
