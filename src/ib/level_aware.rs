@@ -57,20 +57,6 @@ pub struct LevelIb {
     finer: Vec<Option<TagSet>>,
 }
 
-/// Cell `c` moved into the domain through periodic directions; `None` beyond a non-periodic
-/// side.
-fn wrap_cell(g: &Geometry, mut c: IntVect) -> Option<IntVect> {
-    for d in 0..3 {
-        let (lo, n) = (g.domain.lo[d], g.domain.len(d));
-        if g.periodic[d] {
-            c[d] = lo + (c[d] - lo).rem_euclid(n);
-        } else if c[d] < lo || c[d] >= lo + n {
-            return None;
-        }
-    }
-    Some(c)
-}
-
 /// True when every cell of `b` inside the domain (periodic directions: through the images) is
 /// tagged in `t`.
 fn box_covered(t: &TagSet, g: &Geometry, b: &IBox) -> bool {
@@ -137,14 +123,14 @@ fn plane_weight(rd: i64, held: [bool; 2]) -> f64 {
 /// True when face `pt` of `Face(d)` lies on a coarse-fine interface of its level: exactly one
 /// of its two cells is in the domain (through periodic images) and not covered by the level.
 fn on_cf_interface(g: &Geometry, cover: &TagSet, pt: IntVect, d: usize) -> bool {
-    let out = |c: IntVect| wrap_cell(g, c).is_some_and(|w| !cover.get(w));
+    let out = |c: IntVect| g.wrap_cell(c).is_some_and(|w| !cover.get(w));
     out(pt) != out(pt - IntVect::unit(d))
 }
 
 /// True when face `pt` of `Face(d)` is covered by the finer level (`finer` its cells
 /// covered): one of its two cells is.
 fn covered_face(g: &Geometry, finer: &TagSet, pt: IntVect, d: usize) -> bool {
-    let inn = |c: IntVect| wrap_cell(g, c).is_some_and(|w| finer.get(w));
+    let inn = |c: IntVect| g.wrap_cell(c).is_some_and(|w| finer.get(w));
     inn(pt) || inn(pt - IntVect::unit(d))
 }
 
@@ -620,7 +606,7 @@ impl LevelIb {
     fn fine_holds(&self, m: usize, cell: IntVect) -> bool {
         let g = &self.level(m).geom;
         let finer = self.finer[m].as_ref().expect("level m has a finer level");
-        wrap_cell(g, cell).is_some_and(|w| finer.get(w))
+        g.wrap_cell(cell).is_some_and(|w| finer.get(w))
     }
 
     /// The composite weight `W_f` (volume units) of face `pt` of `Face(d)` on level `m`, a

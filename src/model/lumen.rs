@@ -110,17 +110,7 @@ pub fn lumen_gap_tags(
                     if (c[2] - zk).abs() > 0.5 * dz || rho(&c) >= rmean {
                         continue;
                     }
-                    let mut w = q;
-                    let mut inside = true;
-                    for d in 0..3 {
-                        let (l0, n) = (g.domain.lo[d], g.domain.len(d));
-                        if g.periodic[d] {
-                            w[d] = l0 + (w[d] - l0).rem_euclid(n);
-                        } else if w[d] < l0 || w[d] >= l0 + n {
-                            inside = false;
-                        }
-                    }
-                    if inside {
+                    if let Some(w) = g.wrap_cell(q) {
                         t.set(w);
                     }
                 }

@@ -75,6 +75,19 @@ impl Geometry {
         }
         s
     }
+    /// Cell `c` moved into the domain through the periodic directions; `None` when it lies
+    /// beyond a non-periodic side.
+    pub fn wrap_cell(&self, mut c: IntVect) -> Option<IntVect> {
+        for d in 0..3 {
+            let (lo, n) = (self.domain.lo[d], self.domain.len(d));
+            if self.periodic[d] {
+                c[d] = lo + (c[d] - lo).rem_euclid(n);
+            } else if c[d] < lo || c[d] >= lo + n {
+                return None;
+            }
+        }
+        Some(c)
+    }
     /// Period of the domain in index units of the given centring (cells and nodes alike).
     pub fn period(&self, d: usize) -> i64 {
         self.domain.len(d)
