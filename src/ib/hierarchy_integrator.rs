@@ -136,15 +136,16 @@ impl HierarchyIbIntegrator {
         let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&g));
         tm.fluid += t0.elapsed();
+        // X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2, one interpolation of the mean
         let t0 = Instant::now();
-        let u0 = self.transfer.interpolate(&place_h, &u_old, &xh);
-        let u1 = self.transfer.interpolate(&place_h, &self.fluid.u, &xh);
+        let mut u_mid = u_old;
+        for (m, u) in u_mid.iter_mut().zip(&self.fluid.u) {
+            for (a, b) in m.iter_mut().zip(u) {
+                a.axpby(0.5, 0.5, b);
+            }
+        }
+        let ubar = self.transfer.interpolate(&place_h, &u_mid, &xh);
         tm.interp += t0.elapsed();
-        let ubar: Vec<[f64; 3]> = u0
-            .iter()
-            .zip(&u1)
-            .map(|(a, b)| std::array::from_fn(|d| 0.5 * (a[d] + b[d])))
-            .collect();
         let max_node_speed = ubar
             .iter()
             .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
@@ -155,7 +156,7 @@ impl HierarchyIbIntegrator {
         tm.steps += 1;
         tm.bin_calls += 2;
         tm.spread_calls += 1;
-        tm.interp_calls += 3;
+        tm.interp_calls += 2;
         self.timers = tm;
         let t0 = Instant::now();
         let regridded = self.maybe_regrid(max_node_speed * dt);

@@ -51,13 +51,13 @@ pub struct IbTimers {
     pub spread: Duration,
     /// `NavierStokes::step`.
     pub fluid: Duration,
-    /// The three `IbTransfer::interpolate_binned` calls of a step.
+    /// The two `IbTransfer::interpolate_binned` calls of a step.
     pub interp: Duration,
     /// Binnings timed (`2 steps`).
     pub bin_calls: u64,
     /// Spread calls timed (`steps`).
     pub spread_calls: u64,
-    /// Interpolate calls timed (`3 steps`).
+    /// Interpolate calls timed (`2 steps`).
     pub interp_calls: u64,
     /// Regrid check and rebuild (hierarchy runs only: the interaction levels, the trigger,
     /// and when it fires the new hierarchy and the moved fluid state).
@@ -221,15 +221,18 @@ impl IbIntegrator {
         let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&self.g));
         tm.fluid += t0.elapsed();
-        // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
+        // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2: J is linear, so one
+        // interpolation of the mean field
         let t0 = Instant::now();
-        let u0 = self.transfer.interpolate_binned(&u_old, &bins_h);
-        let u1 = self.transfer.interpolate_binned(&self.fluid.u, &bins_h);
+        let mut u_mid = u_old;
+        for (m, u) in u_mid.iter_mut().zip(&self.fluid.u) {
+            m.axpby(0.5, 0.5, u);
+        }
+        let ubar = self.transfer.interpolate_binned(&u_mid, &bins_h);
         tm.interp += t0.elapsed();
         tm.bin_calls += 2;
         tm.spread_calls += 1;
-        tm.interp_calls += 3;
-        let ubar: Vec<[f64; 3]> = u0.iter().zip(&u1).map(|(a, b)| avg(a, b)).collect();
+        tm.interp_calls += 2;
         let xnew = axpy(xn, dt, &ubar);
 
         let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
@@ -327,10 +330,6 @@ pub(crate) fn axpy(x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
         .zip(v)
         .map(|(x, v)| std::array::from_fn(|d| x[d] + a * v[d]))
         .collect()
-}
-
-fn avg(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|d| 0.5 * (a[d] + b[d]))
 }
 
 fn norm(v: &[f64; 3]) -> f64 {

@@ -54,7 +54,7 @@ impl IbTransfer {
             .zip(runs)
             .for_each(|((((a0, a1), a2), (_, pos)), out)| {
                 let arrays = [a0, a1, a2];
-                with_rule!(self, rule => self.interp_patch(rule, &arrays, pos, out));
+                with_rule!(self.kernel, self.scale, rule => self.interp_patch(rule, &arrays, pos, out));
             });
         let mut out = vec![[0.0; 3]; bins.nodes.len()];
         for (&k, v) in bins.nodes.iter().zip(&sorted) {

@@ -162,13 +162,18 @@ pub struct Stencil1 {
 }
 
 impl Stencil1 {
-    /// The lattice points with `|i - t| < w s` and their weights.
+    /// The first point `i0` and the count `n` of the lattice points with `|i - t| < w s`.
     #[inline]
-    pub fn new(k: &impl DeltaKernel, t: f64, s: f64) -> Stencil1 {
+    pub fn span(k: &impl DeltaKernel, t: f64, s: f64) -> (i64, usize) {
         let reach = k.half_width() * s;
         let i0 = (t - reach).floor() as i64 + 1;
         let last = (t + reach).ceil() as i64 - 1;
-        let n = (last - i0 + 1).max(0) as usize;
+        (i0, (last - i0 + 1).max(0) as usize)
+    }
+    /// The lattice points with `|i - t| < w s` and their weights.
+    #[inline]
+    pub fn new(k: &impl DeltaKernel, t: f64, s: f64) -> Stencil1 {
+        let (i0, n) = Stencil1::span(k, t, s);
         assert!(
             n <= MAX_STENCIL,
             "kernel stencil {n} > {MAX_STENCIL} points"

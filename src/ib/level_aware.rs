@@ -25,7 +25,7 @@ use super::boundary::{transpose_boundary, zero_dirichlet_planes, IbGhostFill};
 use super::interp::sum_stencil;
 use super::kernel::{ghost_width, Kernel};
 use super::spread::add_stencil;
-use super::{node_stencils, Locator, ScaledRule};
+use super::{node_stencils, with_rule, Locator, StencilRule};
 use crate::fluid::FluidBc;
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::transfer::average_down;
@@ -184,17 +184,20 @@ impl LevelIb {
     /// `scale`, one box per component `d`: the cells on either side of its `Face(d)` stencil
     /// points.
     fn support_cells(&self, m: usize, y: [f64; 3], scale: [f64; 3]) -> [IBox; 3] {
-        let rule = ScaledRule {
-            kernel: self.kernel,
-            scale,
-        };
-        let st = node_stencils(&rule, &self.level(m).geom, y);
+        let g = &self.level(m).geom;
+        // the index spans of node_stencils' stencils, without their weights
+        let st: [[(i64, usize); 2]; 3] = with_rule!(self.kernel, scale, rule => {
+            std::array::from_fn(|e| {
+                let u = (y[e] - g.prob_lo[e]) / g.dx[e] + g.domain.lo[e] as f64;
+                [rule.span(u, e), rule.span(u - 0.5, e)]
+            })
+        });
         std::array::from_fn(|d| {
             let mut b = IBox::new(IntVect::ZERO, IntVect::ZERO);
             for e in 0..3 {
-                let (i0, s) = &st[e][usize::from(e != d)];
-                b.lo[e] = *i0 - i64::from(e == d);
-                b.hi[e] = *i0 + s.n as i64 - 1;
+                let (i0, n) = st[e][usize::from(e != d)];
+                b.lo[e] = i0 - i64::from(e == d);
+                b.hi[e] = i0 + n as i64 - 1;
             }
             b
         })
@@ -280,14 +283,27 @@ impl LevelIb {
     pub fn spread(&self, place: &Placement, xs: &[[f64; 3]], fs: &[[f64; 3]]) -> Vec<FaceData> {
         assert_eq!(xs.len(), fs.len(), "one force per node");
         let nl = self.hierarchy.num_levels();
-        let mut g: Vec<FaceData> = (0..nl)
-            .map(|m| self.spread_level(m, place, xs, fs))
+        // level m holds force once a node is placed on it or on a coarser level
+        let held: Vec<bool> = (0..nl)
+            .scan(false, |any, m| {
+                *any |= place.level.iter().any(|&l| usize::from(l) == m);
+                Some(*any)
+            })
             .collect();
-        for m in 0..nl.saturating_sub(1) {
+        let mut g: Vec<FaceData> = (0..nl)
+            .map(|m| {
+                if place.level.iter().any(|&l| usize::from(l) == m) {
+                    self.spread_level(m, place, xs, fs)
+                } else {
+                    [0, 1, 2].map(|d| LevelData::new(self.level(m), Centring::Face(d), 1))
+                }
+            })
+            .collect();
+        for m in (0..nl.saturating_sub(1)).filter(|&m| held[m]) {
             let (c, f) = g.split_at_mut(m + 1);
             self.push_to_finer(m, &mut c[m], &mut f[0]);
         }
-        for (m, gm) in g.iter_mut().enumerate().skip(1) {
+        for (m, gm) in g.iter_mut().enumerate().skip(1).filter(|&(m, _)| held[m]) {
             let r = self.hierarchy.ratios[m - 1];
             self.scale_cf_faces(m, gm, r);
         }
@@ -317,15 +333,13 @@ impl LevelIb {
             .zip(&bins)
             .for_each(|(((a0, a1), a2), nodes)| {
                 for &(k, y) in nodes {
-                    let rule = ScaledRule {
-                        kernel: self.kernel,
-                        scale: place.scale[k],
-                    };
-                    let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(&rule, geom, y);
                     let f = fs[k];
-                    add_stencil(a0, f[0] * inv_vol, &nx, &cy, &cz);
-                    add_stencil(a1, f[1] * inv_vol, &cx, &ny, &cz);
-                    add_stencil(a2, f[2] * inv_vol, &cx, &cy, &nz);
+                    with_rule!(self.kernel, place.scale[k], rule => {
+                        let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(rule, geom, y);
+                        add_stencil(a0, f[0] * inv_vol, &nx, &cy, &cz);
+                        add_stencil(a1, f[1] * inv_vol, &cx, &ny, &cz);
+                        add_stencil(a2, f[2] * inv_vol, &cx, &cy, &nz);
+                    });
                 }
                 for (comp, a) in [a0, a1, a2].into_iter().enumerate() {
                     transpose_boundary(a, &self.bc, comp, geom);
@@ -513,16 +527,15 @@ impl LevelIb {
                     nodes
                         .iter()
                         .map(|&(k, y)| {
-                            let rule = ScaledRule {
-                                kernel: self.kernel,
-                                scale: place.scale[k],
-                            };
-                            let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(&rule, geom, y);
-                            [
-                                sum_stencil(a0, &nx, &cy, &cz),
-                                sum_stencil(a1, &cx, &ny, &cz),
-                                sum_stencil(a2, &cx, &cy, &nz),
-                            ]
+                            with_rule!(self.kernel, place.scale[k], rule => {
+                                let [[nx, cx], [ny, cy], [nz, cz]] =
+                                    node_stencils(rule, geom, y);
+                                [
+                                    sum_stencil(a0, &nx, &cy, &cz),
+                                    sum_stencil(a1, &cx, &ny, &cz),
+                                    sum_stencil(a2, &cx, &cy, &nz),
+                                ]
+                            })
                         })
                         .collect()
                 })

@@ -70,6 +70,9 @@ impl NodeBins {
 pub(crate) trait StencilRule: Sync {
     type W: AsRef<[f64]> + Copy;
     fn stencil(&self, t: f64, e: usize) -> (i64, Self::W);
+    /// The first lattice point and the number of points of [`stencil`](Self::stencil)`(t, e)`,
+    /// without the weights.
+    fn span(&self, t: f64, e: usize) -> (i64, usize);
 }
 
 /// `IB_4` at scale 1, closed form ([`kernel::ib4_weights`]).
@@ -80,6 +83,10 @@ impl StencilRule for Ib4Rule {
     #[inline(always)]
     fn stencil(&self, t: f64, _e: usize) -> (i64, [f64; 4]) {
         kernel::ib4_weights(t)
+    }
+    #[inline(always)]
+    fn span(&self, t: f64, _e: usize) -> (i64, usize) {
+        (floor_i64(t) - 1, 4)
     }
 }
 
@@ -96,6 +103,10 @@ impl<const N: usize> StencilRule for FixedRule<N> {
             i0,
             std::array::from_fn(|m| self.0.phi((i0 + m as i64) as f64 - t)),
         )
+    }
+    #[inline(always)]
+    fn span(&self, t: f64, _e: usize) -> (i64, usize) {
+        (floor_i64(t - self.0.half_width()) + 1, N)
     }
 }
 
@@ -118,6 +129,10 @@ impl StencilRule for ScaledRule {
     fn stencil(&self, t: f64, e: usize) -> (i64, Stencil1) {
         let st = Stencil1::new(&self.kernel, t, self.scale[e]);
         (st.i0, st)
+    }
+    #[inline]
+    fn span(&self, t: f64, e: usize) -> (i64, usize) {
+        Stencil1::span(&self.kernel, t, self.scale[e])
     }
 }
 
@@ -149,40 +164,37 @@ pub(crate) fn floor_i64(t: f64) -> i64 {
     i - i64::from((i as f64) > t)
 }
 
-/// Runs `$body` with `$r` bound to the [`StencilRule`] of `$t` (an `IbTransfer`): the
-/// closed-form `IB_4` at scale 1, [`FixedRule`] for the other kernels at scale 1, else
-/// [`ScaledRule`].
+/// Runs `$body` with `$r` bound to the [`StencilRule`] of kernel `$kernel` at scale `$scale`
+/// (`[f64; 3]`): the closed-form `IB_4` at scale 1, [`FixedRule`] for the other kernels at
+/// scale 1, else [`ScaledRule`].
 macro_rules! with_rule {
-    ($t:expr, $r:ident => $body:expr) => {{
-        let t: &$crate::ib::IbTransfer = $t;
-        if t.scale == [1.0; 3] {
-            match t.kernel {
+    ($kernel:expr, $scale:expr, $r:ident => $body:expr) => {{
+        let (kernel, scale): ($crate::ib::Kernel, [f64; 3]) = ($kernel, $scale);
+        if scale == [1.0; 3] {
+            match kernel {
                 $crate::ib::Kernel::Ib4 => {
                     let $r = &$crate::ib::Ib4Rule;
                     $body
                 }
                 $crate::ib::Kernel::Bspline3 => {
-                    let $r = &$crate::ib::FixedRule::<4>(t.kernel);
+                    let $r = &$crate::ib::FixedRule::<4>(kernel);
                     $body
                 }
                 $crate::ib::Kernel::Ib3 => {
-                    let $r = &$crate::ib::FixedRule::<3>(t.kernel);
+                    let $r = &$crate::ib::FixedRule::<3>(kernel);
                     $body
                 }
                 $crate::ib::Kernel::Ib6 => {
-                    let $r = &$crate::ib::FixedRule::<6>(t.kernel);
+                    let $r = &$crate::ib::FixedRule::<6>(kernel);
                     $body
                 }
                 $crate::ib::Kernel::PiecewiseLinear => {
-                    let $r = &$crate::ib::FixedRule::<2>(t.kernel);
+                    let $r = &$crate::ib::FixedRule::<2>(kernel);
                     $body
                 }
             }
         } else {
-            let $r = &$crate::ib::ScaledRule {
-                kernel: t.kernel,
-                scale: t.scale,
-            };
+            let $r = &$crate::ib::ScaledRule { kernel, scale };
             $body
         }
     }};
@@ -372,5 +384,44 @@ impl Locator {
             c[d] = self.dom_lo[d] + i.clamp(0, self.n[d] - 1);
         }
         (y, c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::kernel::ALL_KERNELS;
+    use super::*;
+
+    /// `span` is the first point and the length of `stencil` for every rule `with_rule!`
+    /// picks (every kernel, scale 1 and broadened), so a support box from spans alone
+    /// (`LevelIb::place`) is the box the transfers touch.
+    #[test]
+    fn every_rule_spans_its_stencil() {
+        let mut st = 0x9e3779b97f4a7c15u64;
+        for k in ALL_KERNELS {
+            for scale in [[1.0; 3], [1.5, 2.0, 1.0]] {
+                for n in 0..2000 {
+                    let t = if n < 4 {
+                        [0.0, -3.0, 7.5, 1e-17][n]
+                    } else {
+                        st ^= st << 13;
+                        st ^= st >> 7;
+                        st ^= st << 17;
+                        (st >> 11) as f64 / (1u64 << 53) as f64 * 100.0 - 50.0
+                    };
+                    with_rule!(k, scale, rule => {
+                        for e in 0..3 {
+                            let (i0, w) = rule.stencil(t, e);
+                            assert_eq!(
+                                rule.span(t, e),
+                                (i0, w.as_ref().len()),
+                                "{} scale {scale:?} t {t} e {e}",
+                                k.name()
+                            );
+                        }
+                    });
+                }
+            }
+        }
     }
 }

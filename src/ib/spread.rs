@@ -50,7 +50,7 @@ impl IbTransfer {
             .zip(&patches)
             .for_each(|(((a0, a1), a2), &(nodes, pos))| {
                 let mut arrays = [a0, a1, a2];
-                with_rule!(self, rule => self.spread_patch(rule, &mut arrays, nodes, pos, fs));
+                with_rule!(self.kernel, self.scale, rule => self.spread_patch(rule, &mut arrays, nodes, pos, fs));
                 for (comp, a) in arrays.into_iter().enumerate() {
                     transpose_boundary(a, &self.bc, comp, geom);
                 }
