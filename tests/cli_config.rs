@@ -316,3 +316,40 @@ fn check_amr_config_prints_the_t0_hierarchy_dt_and_the_cost() {
     let one = text(&bolus(&["check", "configs/dilation_t02_level2.toml"]).stdout);
     assert!(!one.contains("cell-steps"), "{one}");
 }
+
+/// The adaptive-vs-uniform pair (`configs/dilation_t02_level2_amr_cubic.toml`, cubic
+/// fine cells h = 0.1 over an h = 0.2 base, 4 x 176 x 224 nodes): at t = 0 every node asks for
+/// level 1 and none is at leak risk (axial spacing 10 / 223 <= h / 2.2), and the hierarchy's
+/// cell-steps are within the 40 % of the uniform twin's (80 x 80 x 100 cells, the
+/// same 625 steps of the configs' common dt = 8e-5).
+#[test]
+fn check_of_the_cubic_pair_predicts_its_cell_steps() {
+    let out = bolus(&["check", "configs/dilation_t02_level2_amr_cubic.toml"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
+    has("amr        2 levels, ratios 2x2x2; finest spacing dx 0.1, dy 0.1, dz 0.1\n");
+    has("           dt 8e-5 from the finest level (one step for all levels), 625 steps to t_end 0.05\n");
+    has("157696 nodes interact here, 157696 transfer here, 0 at leak risk\n");
+    has("           uniform grid at the finest spacing: 80 x 80 x 100 = 640000 cells, 400000000 cell-steps\n");
+    let pct: f64 = stdout
+        .lines()
+        .find_map(|l| {
+            let rest = l.strip_prefix("cost ")?;
+            let (_, tail) = rest.split_once(" over all levels, ")?;
+            tail.split('%').next()?.trim().parse().ok()
+        })
+        .unwrap_or_else(|| panic!("no cost line in\n{stdout}"));
+    assert!(
+        pct <= 40.0,
+        "t = 0 hierarchy at {pct} % of the uniform cell-steps"
+    );
+    // the uniform twin: the same grid and steps the cost line compares against
+    let uniform = text(&bolus(&["check", "configs/dilation_t02_level2_uniform_cubic.toml"]).stdout);
+    for s in [
+        "cells      80 x 80 x 100 = 640000\n",
+        "           t_end 0.05, 625 steps\n",
+    ] {
+        assert!(uniform.contains(s), "{s:?} not in\n{uniform}");
+    }
+}

@@ -29,9 +29,12 @@ use super::{node_stencils, with_rule, Locator, StencilRule};
 use crate::fluid::FluidBc;
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::transfer::average_down;
-use bolus_amr::{FArray, Geometry, LevelData, PatchHierarchy, PatchLevel, TagSet};
+use bolus_amr::{Geometry, LevelData, PatchHierarchy, PatchLevel, TagSet};
 use rayon::prelude::*;
 use std::sync::Arc;
+
+mod cf_pair;
+mod weights;
 
 /// MAC data of one level: component `d` on `Face(d)`.
 pub type FaceData = [LevelData; 3];
@@ -108,30 +111,6 @@ fn for_each_held(level: &PatchLevel, p: usize, d: usize, mut f: impl FnMut(IntVe
             f(pt);
         }
     }
-}
-
-/// The hat weight `w_0` of the fine faces on the plane of a covered coarse face whose two
-/// cells the finer level holds as `held` (ratio `rd` across the face): `1 + (rd - 1)/2` per
-/// side it does not hold (a coarse-fine interface or a physical side), so that the weights of
-/// each tangential child line, `w_0` plus `1 - j/rd` on the held planes `j = 1..rd-1` away,
-/// sum to `rd` (`LevelIb::restrict_covered`).
-fn plane_weight(rd: i64, held: [bool; 2]) -> f64 {
-    let missing = held.iter().filter(|&&h| !h).count();
-    1.0 + 0.5 * (rd - 1) as f64 * missing as f64
-}
-
-/// True when face `pt` of `Face(d)` lies on a coarse-fine interface of its level: exactly one
-/// of its two cells is in the domain (through periodic images) and not covered by the level.
-fn on_cf_interface(g: &Geometry, cover: &TagSet, pt: IntVect, d: usize) -> bool {
-    let out = |c: IntVect| g.wrap_cell(c).is_some_and(|w| !cover.get(w));
-    out(pt) != out(pt - IntVect::unit(d))
-}
-
-/// True when face `pt` of `Face(d)` is covered by the finer level (`finer` its cells
-/// covered): one of its two cells is.
-fn covered_face(g: &Geometry, finer: &TagSet, pt: IntVect, d: usize) -> bool {
-    let inn = |c: IntVect| g.wrap_cell(c).is_some_and(|w| finer.get(w));
-    inn(pt) || inn(pt - IntVect::unit(d))
 }
 
 impl LevelIb {
@@ -353,103 +332,6 @@ impl LevelIb {
         w
     }
 
-    /// Which cells of covered coarse face `pt` (`Face(d)` of level `m`), low `pt - e_d` and
-    /// high `pt`, level `m + 1` holds.
-    fn sides_held(&self, m: usize, pt: IntVect, d: usize) -> [bool; 2] {
-        [pt - IntVect::unit(d), pt].map(|c| self.fine_holds(m, c))
-    }
-
-    /// The transpose of [`restrict_covered`](Self::restrict_covered), coarse to fine, as force
-    /// density: a held fine face `c` of `Face(d)` with `j = c_d mod r_d` and parent `I`
-    /// (`I_e = floor(c_e / r_e)`) gets `w_0 g_c(I)` when `j = 0`
-    /// ([`plane_weight`]), else the hat interpolation
-    /// `(1 - j/r_d) g_c(I) + (j/r_d) g_c(I + e_d)` between the two coarse planes around it;
-    /// then the covered coarse faces are cleared. The total force `sum W g` is kept, and the
-    /// fine force density is piecewise linear across coarse planes instead of living on every
-    /// `r_d`-th fine plane alone (which drives a grid-scale spurious flow).
-    fn push_to_finer(&self, m: usize, gc: &mut FaceData, gf: &mut FaceData) {
-        let r = self.hierarchy.ratios[m];
-        let (cl, fl) = (self.level(m), self.level(m + 1));
-        let cgeom = &cl.geom;
-        let sh = cgeom.periodic_shifts();
-        let coarsened: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r)).collect();
-        for d in 0..3 {
-            let c = Centring::Face(d);
-            // coarse values on the coarsened fine boxes, read from the coarse owners
-            let parents: Vec<FArray> = coarsened
-                .par_iter()
-                .map(|cb| {
-                    let v = cb.convert(c);
-                    let mut a = FArray::new(v, 0);
-                    for (q, own) in cl.ownership(c).iter().enumerate() {
-                        for (ob, s) in own.iter().flat_map(|b| sh.iter().map(move |s| (b, s))) {
-                            let reg = v.intersect(&ob.shift(*s));
-                            if !reg.is_empty() {
-                                a.copy_shifted(gc[d].patch(q), &reg.shift(-*s), *s);
-                            }
-                        }
-                    }
-                    a
-                })
-                .collect();
-            let rd = r[d] as f64;
-            let ed = IntVect::unit(d);
-            gf[d]
-                .arrays_mut()
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(p, a)| {
-                    let pa = &parents[p];
-                    for_each_held(fl, p, d, |pt| {
-                        let j = pt[d].rem_euclid(r[d]);
-                        let parent = pt.floor_div(r);
-                        let v = if j == 0 {
-                            plane_weight(r[d], self.sides_held(m, parent, d))
-                                * pa.data()[pa.at(parent)]
-                        } else {
-                            let w = j as f64 / rd;
-                            (1.0 - w) * pa.data()[pa.at(parent)] + w * pa.data()[pa.at(parent + ed)]
-                        };
-                        let i = a.at(pt);
-                        a.data_mut()[i] += v;
-                    });
-                });
-            gf[d].exchange();
-            gc[d].par_for_each(|_, _, a| {
-                let v = *a.valid();
-                for cb in &coarsened {
-                    for s in &sh {
-                        let reg = v.intersect(&cb.convert(c).shift(*s));
-                        if !reg.is_empty() {
-                            a.fill_region(&reg, 0.0);
-                        }
-                    }
-                }
-            });
-        }
-    }
-
-    /// `g *= 2/(1 + r_d)` on the faces of level `m` normal to `d` on its coarse-fine
-    /// interface (`G / W` with `W = dV (1 + r_d)/2`).
-    fn scale_cf_faces(&self, m: usize, g: &mut FaceData, r: IntVect) {
-        let level = self.level(m).clone();
-        let cover = &self.cover[m];
-        for (d, gd) in g.iter_mut().enumerate() {
-            let f = 2.0 / (1.0 + r[d] as f64);
-            gd.arrays_mut()
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(p, a)| {
-                    for_each_held(&level, p, d, |pt| {
-                        if on_cf_interface(&level.geom, cover, pt, d) {
-                            let i = a.at(pt);
-                            a.data_mut()[i] *= f;
-                        }
-                    });
-                });
-        }
-    }
-
     /// Average every level down onto the next coarser one, finest first
     /// (`bolus_amr::transfer::average_down`): afterwards each covered coarse face holds the
     /// mean of the fine faces on it. The valid points of every level must agree between copies
@@ -548,170 +430,11 @@ impl LevelIb {
         }
         out
     }
-
-    /// The velocity the nodes of level `m` read on its covered faces: each covered coarse face
-    /// `I` of `Face(d)` (valid points, every copy) gets the hat-weighted mean of the faces of
-    /// level `m + 1` around it,
-    ///
-    /// ```text
-    /// u_c(I) = 1/(r_d n_t) sum_{tangential children t} [ w_0 u_f(c_t)
-    ///          + sum_{j=1}^{r_d-1} (1 - j/r_d) (u_f(c_t - j e_d) + u_f(c_t + j e_d)) ]
-    /// ```
-    ///
-    /// `c_t = r I + t` on the coarse plane, `n_t` the tangential children, the planes beyond a
-    /// side the fine level does not hold left out and folded into `w_0`
-    /// ([`plane_weight`]). It is the transpose of the coarse-to-fine
-    /// force transfer of [`spread`](Self::spread) under the composite weights, so spreading
-    /// and interpolation stay adjoint. `fine` must have `r_d - 1` valid ghost layers within
-    /// the fine level (exchanged).
-    fn restrict_covered(&self, m: usize, coarse: &mut FaceData, fine: &FaceData) {
-        let r = self.hierarchy.ratios[m];
-        let (cl, fl) = (self.level(m), self.level(m + 1));
-        let sh = cl.geom.periodic_shifts();
-        let coarsened: Vec<IBox> = fl.boxes().iter().map(|b| b.coarsen(r)).collect();
-        for d in 0..3 {
-            let c = Centring::Face(d);
-            let ed = IntVect::unit(d);
-            let (rd, nt) = (r[d], (r[0] * r[1] * r[2] / r[d]) as f64);
-            let tang: Vec<IntVect> = IBox::new(IntVect::ZERO, r.with(d, 1) - IntVect::splat(1))
-                .iter()
-                .collect();
-            let fd = &fine[d];
-            coarse[d].par_for_each(|_, _, a| {
-                let v = *a.valid();
-                for (p, cb) in coarsened.iter().enumerate() {
-                    let fa = fd.patch(p);
-                    for s in &sh {
-                        let reg = v.intersect(&cb.convert(c).shift(*s));
-                        for pt in reg.iter() {
-                            let held = self.sides_held(m, pt - *s, d);
-                            let w0 = plane_weight(rd, held);
-                            let c0 = IntVect::new(
-                                (pt[0] - s[0]) * r[0],
-                                (pt[1] - s[1]) * r[1],
-                                (pt[2] - s[2]) * r[2],
-                            );
-                            let mut sum = 0.0;
-                            for &t in &tang {
-                                let ct = c0 + t;
-                                sum += w0 * fa.data()[fa.at(ct)];
-                                for j in 1..rd {
-                                    let w = 1.0 - j as f64 / rd as f64;
-                                    if held[0] {
-                                        sum += w * fa.data()[fa.at(ct - ed * j)];
-                                    }
-                                    if held[1] {
-                                        sum += w * fa.data()[fa.at(ct + ed * j)];
-                                    }
-                                }
-                            }
-                            let i = a.at(pt);
-                            a.data_mut()[i] = sum / (rd as f64 * nt);
-                        }
-                    }
-                }
-            });
-        }
-    }
-
-    /// True when level `m + 1` covers coarse cell `cell` of level `m` (through periodic
-    /// images; false beyond a non-periodic side).
-    fn fine_holds(&self, m: usize, cell: IntVect) -> bool {
-        let g = &self.level(m).geom;
-        let finer = self.finer[m].as_ref().expect("level m has a finer level");
-        g.wrap_cell(cell).is_some_and(|w| finer.get(w))
-    }
-
-    /// The composite weight `W_f` (volume units) of face `pt` of `Face(d)` on level `m`, a
-    /// face that level holds: 0 when a finer level covers it (one of its cells is under
-    /// level `m + 1`), `dV_m (1 + r_d)/2` on a coarse-fine interface of level `m >= 1`, else
-    /// `dV_m` (physical sides included, as in the single-level transfer).
-    fn weight(&self, m: usize, d: usize, pt: IntVect) -> f64 {
-        let geom = &self.level(m).geom;
-        if let Some(f) = &self.finer[m] {
-            if covered_face(geom, f, pt, d) {
-                return 0.0;
-            }
-        }
-        let dv = geom.cell_volume();
-        if m > 0 && on_cf_interface(geom, &self.cover[m], pt, d) {
-            dv * 0.5 * (1.0 + self.hierarchy.ratios[m - 1][d] as f64)
-        } else {
-            dv
-        }
-    }
-
-    /// The composite weights as face data (no ghosts): `W_f` ([`weight`](Self::weight)) on
-    /// the face's owner, 0 on its other copies.
-    pub fn face_weights(&self) -> Vec<FaceData> {
-        (0..self.hierarchy.num_levels())
-            .map(|m| {
-                let level = self.level(m);
-                [0, 1, 2].map(|d| {
-                    let mut w = LevelData::new(level, Centring::Face(d), 0);
-                    w.arrays_mut()
-                        .par_iter_mut()
-                        .enumerate()
-                        .for_each(|(p, a)| {
-                            for_each_held(level, p, d, |pt| {
-                                let i = a.at(pt);
-                                a.data_mut()[i] = self.weight(m, d, pt);
-                            });
-                        });
-                    w
-                })
-            })
-            .collect()
-    }
-
-    /// The composite inner product `sum_f W_f u_f g_f` (module docs), each face once.
-    pub fn composite_dot(&self, u: &[FaceData], g: &[FaceData]) -> f64 {
-        let mut total = 0.0;
-        for m in 0..self.hierarchy.num_levels() {
-            let level = self.level(m);
-            for d in 0..3 {
-                let part: f64 = (0..level.num_patches())
-                    .into_par_iter()
-                    .map(|p| {
-                        let (a, b) = (u[m][d].patch(p), g[m][d].patch(p));
-                        let mut s = 0.0;
-                        for_each_held(level, p, d, |pt| {
-                            s += self.weight(m, d, pt) * a.data()[a.at(pt)] * b.data()[b.at(pt)];
-                        });
-                        s
-                    })
-                    .collect::<Vec<f64>>()
-                    .iter()
-                    .sum();
-                total += part;
-            }
-        }
-        total
-    }
-
-    /// Calls `f(level, patch, d, point)` for every composite unknown: each face held by a
-    /// patch and not covered by a finer level.
-    pub fn for_each_unknown(&self, mut f: impl FnMut(usize, usize, usize, IntVect)) {
-        for m in 0..self.hierarchy.num_levels() {
-            let level = self.level(m);
-            for p in 0..level.num_patches() {
-                for d in 0..3 {
-                    for_each_held(level, p, d, |pt| {
-                        let covered = self.finer[m]
-                            .as_ref()
-                            .is_some_and(|t| covered_face(&level.geom, t, pt, d));
-                        if !covered {
-                            f(m, p, d, pt);
-                        }
-                    });
-                }
-            }
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::weights::on_cf_interface;
     use super::*;
     use std::collections::HashSet;
 
