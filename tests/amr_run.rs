@@ -147,7 +147,36 @@ fn amr_run_steps_two_levels_and_writes_each() {
         assert!(out.join(&stem).join("L1/b0.vti").is_file());
         let vtp = std::fs::read_to_string(out.join(format!("{stem}.vtp"))).unwrap();
         assert!(vtp.contains("\"interaction_level\"") && vtp.contains("\"transfer_level\""));
+        // level 0 carries the tags level 1 was clustered from; every tagged coarse cell is
+        // refined, so its 2 x 2 x 1 children are at most the fine level's cells
+        let tags = cell_array(&out.join(&stem).join("L0/b0.vti"), "tags").expect("L0 tags");
+        let tagged = tags.iter().filter(|&&t| t == 1.0).count() as u64;
+        assert!(tags.iter().all(|&t| t == 0.0 || t == 1.0), "{tags:?}");
+        assert!(
+            tagged > 0 && 4 * tagged <= cells[1],
+            "{tagged} tagged, {cells:?}"
+        );
+        assert!(cell_array(&out.join(&stem).join("L1/b0.vti"), "tags").is_none());
     }
+}
+
+/// The cell array `name` of the `.vti` at `path` (`None` when the file has none).
+fn cell_array(path: &Path, name: &str) -> Option<Vec<f64>> {
+    use vtkio::model::{Attribute, DataSet};
+    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let DataSet::ImageData { pieces, .. } = vtk.data else {
+        panic!("{}: not ImageData", path.display())
+    };
+    let piece = pieces
+        .into_iter()
+        .next()
+        .unwrap()
+        .into_loaded_piece_data(None)
+        .unwrap();
+    piece.data.cell.into_iter().find_map(|a| match a {
+        Attribute::DataArray(d) if d.name == name => Some(d.data.cast_into().unwrap()),
+        _ => None,
+    })
 }
 
 /// The comparison's figures are the runs' own: cell-steps are steps times cells (no regrid),

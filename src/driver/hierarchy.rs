@@ -18,6 +18,7 @@ use crate::io::config::{Config, StructureSpec};
 use crate::io::regrid_log::regrid_summary;
 use crate::verify::dilation::{measure_hierarchy, TubeCase};
 use anyhow::{Context, Result};
+use bolus_amr::TagSet;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -75,7 +76,7 @@ impl FluidState for HierarchyNavierStokes {
 
 /// The fluid-only hierarchy [`Simulation`]: the hierarchy stays as built at t = 0 (fixed
 /// `[[amr.box]]` refinement; without a structure nothing else tags).
-struct HierarchyFluidSim(HierarchyNavierStokes);
+struct HierarchyFluidSim(HierarchyNavierStokes, Vec<TagSet>);
 
 impl Simulation for HierarchyFluidSim {
     fn fluid(&self) -> &dyn FluidState {
@@ -95,7 +96,9 @@ impl Simulation for HierarchyFluidSim {
         })
     }
     fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
-        output.write_hierarchy(&self.0, row, None).map(|_| ())
+        output
+            .write_hierarchy(&self.0, &self.1, row, None)
+            .map(|_| ())
     }
 }
 
@@ -107,7 +110,7 @@ pub fn hierarchy_fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<R
     let start = Instant::now();
     let setup = initial_hierarchy_of(cfg, None, None)?;
     let (ns, initial) = hierarchy_fluid(cfg, &setup);
-    let mut sim = HierarchyFluidSim(ns);
+    let mut sim = HierarchyFluidSim(ns, setup.tags.clone());
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
     Ok(totals.summary(&sim, start, None, None, None))
 }
@@ -185,7 +188,7 @@ impl Simulation for HierarchyIbSim {
             .get_or_insert_with(|| initial_columns(&frame, energy, dt, h_min));
         ib.elastic_energy = energy;
         ib.lumen = self.1.as_ref().map(|l| l.columns(&it.x));
-        output.write_hierarchy(&it.fluid, row, Some(&frame))?;
+        output.write_hierarchy(&it.fluid, &it.tags, row, Some(&frame))?;
         Ok(())
     }
 }
@@ -217,6 +220,7 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
     let mut it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
         .context("coupling the structure to the hierarchy")?;
     it.tube = mesh.clone().zip(super::amr::tube_axis(cfg));
+    it.tags = setup.tags.clone();
     let mut sim = HierarchyIbSim(it, lumen, 0.0);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
     let structure = structure_summary(&sim.0.structure, &totals);

@@ -8,7 +8,7 @@ use crate::io::vtk::{
     write_step, write_structure_step, HierarchyFields, LevelOutput, PvdSeries, StructureFrame,
 };
 use anyhow::{Context, Result};
-use bolus_amr::{Centring, LevelData};
+use bolus_amr::{Centring, LevelData, TagSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -180,16 +180,20 @@ impl RunOutput {
 
     /// [`RunOutput::write`] for a hierarchy state: every level of `ns` (velocity and
     /// pressure, `io::vtk::HierarchyFields`) in one `.vthb` (and the `.vtm` fallback of an
-    /// anisotropic ratio, which the `.pvd` then lists), the structure's `frame` as part 1.
+    /// anisotropic ratio, which the `.pvd` then lists), the structure's `frame` as part 1;
+    /// `tags[l]` (levels below the finest, cells of level `l`) as level `l`'s `tags` array.
     /// Returns the grid file's path relative to the directory.
     pub fn write_hierarchy(
         &mut self,
         ns: &HierarchyNavierStokes,
+        tags: &[TagSet],
         row: HistoryRow,
         frame: Option<&StructureFrame>,
     ) -> Result<PathBuf> {
         let fields = HierarchyFields::new(ns);
-        let outs = fields.outputs(ns, &[])?;
+        let n = ns.hier.num_levels();
+        let tags: Vec<Option<&TagSet>> = tags.iter().take(n).map(Some).collect();
+        let outs = fields.outputs(ns, &tags)?;
         self.write_levels(&outs, ns.time, row, frame)
     }
 

@@ -18,6 +18,7 @@ use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use anyhow::Context;
 use bolus_amr::regrid::RegridTrigger;
+use bolus_amr::TagSet;
 use std::time::Instant;
 
 /// A hierarchy fluid, a structure and the level-aware transfer, advanced together.
@@ -41,10 +42,14 @@ pub struct HierarchyIbIntegrator {
     inter_x: Vec<[f64; 3]>,
     /// A tube's mesh and axis (x, y), for the lumen tags of `[amr] lumen_cells`.
     pub tube: Option<(crate::model::TubeMesh, [f64; 2])>,
+    /// The refinement tags the current hierarchy was built from, one set per level below the
+    /// finest allowed (cells of that level): the t = 0 tags as the caller sets them, then
+    /// those of each regrid. Written as the `tags` cell array of the output.
+    pub tags: Vec<TagSet>,
     pub time: f64,
     pub step: u64,
     /// Wall time by phase since construction: `bin` is the two `LevelIb::place` calls of a
-    /// step (placement and binning), `interp` the three interpolations, `regrid` the check
+    /// step (placement and binning), `interp` the two interpolations, `regrid` the check
     /// after each step and any rebuild.
     pub timers: IbTimers,
 }
@@ -96,6 +101,7 @@ impl HierarchyIbIntegrator {
             layout_changes: 0,
             inter_x: Vec::new(),
             tube: None,
+            tags: Vec::new(),
             step: 0,
             timers: IbTimers::default(),
             structure,
@@ -211,7 +217,8 @@ impl HierarchyIbIntegrator {
             u: Some(&self.fluid.u),
             tube: self.tube.as_ref().map(|(m, c)| (m, *c)),
         };
-        let (hier, _) = rule.build_with(base, &self.x, &self.interaction, delta, &flow);
+        let (hier, tags) = rule.build_with(base, &self.x, &self.interaction, delta, &flow);
+        self.tags = tags;
         let same = hier.num_levels() == self.fluid.hier.num_levels()
             && hier
                 .levels
