@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{bolus, fresh_dir, history, text};
+use common::{bolus, fresh_dir, history, text, vti_cell_arrays};
 use serde_json::Value;
 use std::path::Path;
 
@@ -162,21 +162,9 @@ fn amr_run_steps_two_levels_and_writes_each() {
 
 /// The cell array `name` of the `.vti` at `path` (`None` when the file has none).
 fn cell_array(path: &Path, name: &str) -> Option<Vec<f64>> {
-    use vtkio::model::{Attribute, DataSet};
-    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let DataSet::ImageData { pieces, .. } = vtk.data else {
-        panic!("{}: not ImageData", path.display())
-    };
-    let piece = pieces
+    vti_cell_arrays(path)
         .into_iter()
-        .next()
-        .unwrap()
-        .into_loaded_piece_data(None)
-        .unwrap();
-    piece.data.cell.into_iter().find_map(|a| match a {
-        Attribute::DataArray(d) if d.name == name => Some(d.data.cast_into().unwrap()),
-        _ => None,
-    })
+        .find_map(|(n, v)| (n == name).then_some(v))
 }
 
 /// The comparison's figures are the runs' own: cell-steps are steps times cells (no regrid),

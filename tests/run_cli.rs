@@ -6,9 +6,8 @@ use bolus::io::config::Config;
 use std::path::{Path, PathBuf};
 mod common;
 
-use common::{bolus, fresh_dir, history, text};
+use common::{bolus, fresh_dir, history, text, vti_cell_arrays};
 use std::process::Command;
-use vtkio::model::{DataSet, Vtk};
 
 /// `(timestep, file)` of every `<DataSet>` of a `.pvd`.
 fn pvd_entries(pvd: &Path) -> Vec<(f64, String)> {
@@ -65,28 +64,10 @@ fn check_series(pvd: &Path) -> Vec<(f64, String)> {
 
 /// The cell arrays of one `.vti` (names and cell count), read with vtkio.
 fn vti_arrays(path: &Path) -> (Vec<String>, usize) {
-    let vtk = Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let DataSet::ImageData { pieces, .. } = vtk.data else {
-        panic!("not ImageData")
-    };
-    let piece = pieces
-        .into_iter()
-        .next()
-        .unwrap()
-        .into_loaded_piece_data(None)
-        .unwrap();
-    let names = piece
-        .data
-        .cell
-        .iter()
-        .map(|a| a.name().to_string())
-        .collect();
+    let arrays = vti_cell_arrays(path);
     // the first array is a scalar (pressure)
-    let n = match &piece.data.cell[0] {
-        vtkio::model::Attribute::DataArray(a) => a.data.len(),
-        _ => panic!("not a data array"),
-    };
-    (names, n)
+    let n = arrays[0].1.len();
+    (arrays.into_iter().map(|(name, _)| name).collect(), n)
 }
 
 #[test]

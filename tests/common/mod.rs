@@ -38,3 +38,29 @@ pub fn history(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// The cell arrays of the first piece of the `.vti` at `path`, read with vtkio: `(name,
+/// values)` in file order, every component as `f64` (not every test binary uses it).
+#[allow(dead_code)]
+pub fn vti_cell_arrays(path: &Path) -> Vec<(String, Vec<f64>)> {
+    use vtkio::model::{Attribute, DataSet};
+    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let DataSet::ImageData { pieces, .. } = vtk.data else {
+        panic!("{}: not ImageData", path.display())
+    };
+    let piece = pieces
+        .into_iter()
+        .next()
+        .unwrap()
+        .into_loaded_piece_data(None)
+        .unwrap();
+    piece
+        .data
+        .cell
+        .into_iter()
+        .map(|a| match a {
+            Attribute::DataArray(d) => (d.name, d.data.cast_into().unwrap()),
+            Attribute::Field { name, .. } => panic!("{}: field data {name}", path.display()),
+        })
+        .collect()
+}
