@@ -243,3 +243,68 @@ fn cf_stencil_cost() {
         );
     }
 }
+
+/// `CfStencil::apply_faces` fills exactly the coarse-fine ghosts one point across a face of
+/// the valid box, with the values `apply` gives them, and leaves every other ghost alone
+/// (edges, corners and the second layer, which no 7-point stencil reads).
+#[test]
+fn cf_stencil_face_ghosts_are_those_of_the_full_fill() {
+    use bolus_amr::geom::{Centring, IBox, IntVect};
+    use bolus_amr::level::{Geometry, PatchLevel};
+    use bolus_amr::transfer::CfStencil;
+    use bolus_amr::LevelData;
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [8; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(
+        cl.geom.refine(r),
+        vec![
+            IBox::new(IntVect::new(4, 4, 4), IntVect::new(7, 11, 11)).refine(r),
+            IBox::new(IntVect::new(8, 4, 4), IntVect::new(11, 9, 11)).refine(r),
+        ],
+    );
+    let quad = |x: [f64; 3]| 1.0 + 0.3 * x[0] + x[0] * x[1] - 0.5 * x[2] * x[2];
+    let fill = |lev: &std::sync::Arc<PatchLevel>, ngrow: i64, ghosts: f64| {
+        let mut u = LevelData::new(lev, Centring::Cell, ngrow);
+        u.set_val(ghosts);
+        let dx = lev.geom.dx;
+        u.par_for_each(|_, _, a| {
+            for pt in a.valid().iter() {
+                let x = [0, 1, 2].map(|d| (pt[d] as f64 + 0.5) * dx[d]);
+                a.set(pt[0], pt[1], pt[2], quad(x));
+            }
+        });
+        u
+    };
+    let coarse = fill(&cl, 1, 0.0);
+    let fine = fill(&fl, 2, f64::NAN);
+    let st = CfStencil::build(&fl, 2, &cl, 1, r, Centring::Cell);
+    let (mut full, mut faces) = (fine.clone(), fine.clone());
+    st.apply(&mut full, Some(&coarse));
+    st.apply_faces(&mut faces, Some(&coarse));
+    let (mut face_filled, mut skipped) = (0, 0);
+    for p in 0..fl.num_patches() {
+        let (a, b) = (full.patch(p), faces.patch(p));
+        let v = *a.valid();
+        for pt in a.gbox().iter() {
+            let (x, y) = (a.get(pt[0], pt[1], pt[2]), b.get(pt[0], pt[1], pt[2]));
+            let out: Vec<i64> = (0..3)
+                .map(|d| (v.lo[d] - pt[d]).max(pt[d] - v.hi[d]).max(0))
+                .collect();
+            let face = out.iter().sum::<i64>() == 1;
+            if x.is_nan() {
+                assert!(y.is_nan(), "{pt:?}: apply left it, apply_faces set it");
+            } else if face {
+                assert_eq!(x.to_bits(), y.to_bits(), "{pt:?}");
+                face_filled += usize::from(!v.contains(pt));
+            } else {
+                assert!(
+                    y.is_nan() || v.contains(pt),
+                    "{pt:?}: a non-face ghost was set"
+                );
+                skipped += usize::from(!v.contains(pt));
+            }
+        }
+    }
+    assert!(face_filled > 0 && skipped > 0, "{face_filled} / {skipped}");
+}

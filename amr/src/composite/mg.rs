@@ -72,10 +72,12 @@ struct Relax<'a> {
 }
 
 impl Relax<'_> {
+    /// The ghosts the 7-point sweeps and residuals read: exchange, the coarse-fine face
+    /// ghosts ([`CfStencil::apply_faces`]), the physical sides.
     fn fill_ghosts(&self, u: &mut LevelData, coarse: Option<&LevelData>) {
         u.exchange();
         if let Some(cf) = self.cf {
-            cf.apply(u, coarse);
+            cf.apply_faces(u, coarse);
         }
         u.fill_boundary(self.fill);
     }

@@ -33,6 +33,31 @@ struct PatchStencil {
     /// (coarse patch, offset in its array, weight).
     coarse_start: Vec<usize>,
     coarse: Vec<(u32, usize, f64)>,
+    /// The first `n_face` ghosts are the face ghosts (outside the valid box in one direction,
+    /// by one point): all a 7-point stencil reads ([`CfStencil::apply_faces`]).
+    n_face: usize,
+}
+
+impl PatchStencil {
+    /// The same stencil with the ghosts listed by `order` (a permutation of `0..ghosts`).
+    fn permuted(&self, order: &[usize], n_face: usize) -> PatchStencil {
+        let mut st = PatchStencil {
+            n_face,
+            ..Default::default()
+        };
+        st.fine_start.push(0);
+        st.coarse_start.push(0);
+        for &n in order {
+            st.ghosts.push(self.ghosts[n]);
+            st.fine
+                .extend_from_slice(&self.fine[self.fine_start[n]..self.fine_start[n + 1]]);
+            st.coarse
+                .extend_from_slice(&self.coarse[self.coarse_start[n]..self.coarse_start[n + 1]]);
+            st.fine_start.push(st.fine.len());
+            st.coarse_start.push(st.coarse.len());
+        }
+        st
+    }
 }
 
 /// The coarse-fine ghost values of a fine layout as fixed weights:
@@ -114,6 +139,20 @@ impl CfStencil {
     /// holding them) as [`super::interpolate_cf_ghosts`] does; `coarse = None` is the
     /// homogeneous case (coarse data zero).
     pub fn apply(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
+        self.apply_first(fine, coarse, |s| s.ghosts.len());
+    }
+    /// [`apply`](Self::apply) on the face ghosts alone: the ghosts one point outside the
+    /// valid box across one of its faces, every ghost a 7-point stencil (Laplacian, face
+    /// gradient) reads. Edge, corner and deeper ghosts keep their values.
+    pub fn apply_faces(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
+        self.apply_first(fine, coarse, |s| s.n_face);
+    }
+    fn apply_first(
+        &self,
+        fine: &mut LevelData,
+        coarse: Option<&LevelData>,
+        count: impl Fn(&PatchStencil) -> usize + Sync,
+    ) {
         assert_eq!(fine.centring, self.centring);
         assert_eq!(fine.ngrow(), self.fine_ngrow);
         if let Some(c) = coarse {
@@ -129,7 +168,7 @@ impl CfStencil {
             .zip(&self.patches)
             .for_each(|(a, s)| {
                 let d = a.data_mut();
-                for (n, &g) in s.ghosts.iter().enumerate() {
+                for (n, &g) in s.ghosts[..count(s)].iter().enumerate() {
                     let mut v = 0.0;
                     for &(f, w) in &s.fine[s.fine_start[n]..s.fine_start[n + 1]] {
                         v += w * d[f];
@@ -239,6 +278,7 @@ fn build_patch(
     let mut fit = QuadFit::new();
     let mut samples: Vec<([f64; 3], f64, Src)> = Vec::with_capacity(256);
     let mut alpha: Vec<f64> = Vec::with_capacity(256);
+    let mut is_face: Vec<bool> = Vec::new();
     for pt in gbox.iter() {
         if todo.get(pt[0], pt[1], pt[2]) == 0.0 {
             continue;
@@ -308,6 +348,20 @@ fn build_patch(
         }
         st.fine_start.push(st.fine.len());
         st.coarse_start.push(st.coarse.len());
+        is_face.push(face_ghost(&valid, pt));
     }
-    st
+    let order: Vec<usize> = (0..st.ghosts.len())
+        .filter(|&n| is_face[n])
+        .chain((0..st.ghosts.len()).filter(|&n| !is_face[n]))
+        .collect();
+    let n_face = is_face.iter().filter(|&&f| f).count();
+    st.permuted(&order, n_face)
+}
+
+/// True when `pt` lies outside `valid` in exactly one direction, by one point.
+fn face_ghost(valid: &IBox, pt: IntVect) -> bool {
+    let out: Vec<i64> = (0..3)
+        .map(|d| (valid.lo[d] - pt[d]).max(pt[d] - valid.hi[d]).max(0))
+        .collect();
+    out.iter().filter(|&&o| o > 0).count() == 1 && out.iter().sum::<i64>() == 1
 }
