@@ -262,16 +262,22 @@ impl LevelIb {
     pub fn spread(&self, place: &Placement, xs: &[[f64; 3]], fs: &[[f64; 3]]) -> Vec<FaceData> {
         assert_eq!(xs.len(), fs.len(), "one force per node");
         let nl = self.hierarchy.num_levels();
-        // level m holds force once a node is placed on it or on a coarser level
-        let held: Vec<bool> = (0..nl)
-            .scan(false, |any, m| {
-                *any |= place.level.iter().any(|&l| usize::from(l) == m);
+        // the levels nodes are placed on; level m holds force once a node is placed on it
+        // or on a coarser level
+        let mut placed = vec![false; nl];
+        for &l in &place.level {
+            placed[usize::from(l)] = true;
+        }
+        let held: Vec<bool> = placed
+            .iter()
+            .scan(false, |any, &p| {
+                *any |= p;
                 Some(*any)
             })
             .collect();
         let mut g: Vec<FaceData> = (0..nl)
             .map(|m| {
-                if place.level.iter().any(|&l| usize::from(l) == m) {
+                if placed[m] {
                     self.spread_level(m, place, xs, fs)
                 } else {
                     [0, 1, 2].map(|d| LevelData::new(self.level(m), Centring::Face(d), 1))
