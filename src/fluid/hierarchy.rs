@@ -42,7 +42,8 @@ pub struct HierarchyNavierStokes {
     regions: Vec<[Vec<IBox>; 3]>,
     /// The composite pressure solver (its grid holds the pressure's side conditions).
     mg: CompositeMg,
-    /// Pressure increment per level (one ghost).
+    /// Pressure increment per level (one ghost): the last step's, the next solve's initial
+    /// guess (zero after a regrid).
     phi: Vec<LevelData>,
     /// Per level above 0 and component: the cached coarse-fine stencil of the velocity (two
     /// ghosts) over the next coarser level.

@@ -50,6 +50,9 @@ pub fn projection_check_on(grid: CompositeGrid, tol: f64) -> ProjectionFigures {
     let first = project(&mut mg, &mut u, &mut phi);
     let div1 = composite_max_div(&mg, &u);
     let pu: Vec<[LevelData; 3]> = u.clone();
+    for p in &mut phi {
+        p.set_val(0.0);
+    }
     let second = project(&mut mg, &mut u, &mut phi);
     let (mut diff, mut norm) = (0.0f64, 0.0f64);
     for (a, b) in u.iter().zip(&pu) {

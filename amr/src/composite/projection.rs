@@ -13,8 +13,9 @@ use crate::mg::SolveStats;
 /// cell, those beside coarse-fine faces included. Normal face values on physical sides are
 /// left as they are (`G phi . n = 0` there), so their net flux must vanish. `u` may have any
 /// ghost width (only valid faces are read and written); `phi` must be laid out by
-/// [`super::CompositeGrid::new_cells`] and receives the solution (composite mean 0). Returns
-/// the solve's history.
+/// [`super::CompositeGrid::new_cells`], holds the initial guess (the last step's `phi` in a
+/// time loop: a warm start, as the single-level projection has) and receives the solution
+/// (composite mean 0). Returns the solve's history.
 pub fn project(
     mg: &mut CompositeMg,
     u: &mut [[LevelData; 3]],
@@ -24,9 +25,6 @@ pub fn project(
     average_down_faces(&grid, u);
     let mut div = grid.new_cells();
     composite_divergence(&grid, u, &mut div);
-    for p in phi.iter_mut() {
-        p.set_val(0.0);
-    }
     let st = mg.solve(phi, &div);
     let mut g = grid.new_faces_all();
     composite_gradient(&grid, phi, &mut g, false);
