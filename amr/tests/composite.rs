@@ -308,3 +308,112 @@ fn cf_stencil_face_ghosts_are_those_of_the_full_fill() {
     }
     assert!(face_filled > 0 && skipped > 0, "{face_filled} / {skipped}");
 }
+
+/// The refluxed level residual ([`bolus_amr::composite::ops::composite_residual`], an
+/// interface register) against `f - D G phi` with every face computed and averaged down
+/// (`composite_laplacian`), on random data, for every layout of the checks: nested boxes,
+/// boxes on the domain sides, a periodic seam, ratio 4 and 2 x 2 x 1 up to four levels. A
+/// missing or doubled interface face, a wrong sign or a wrong periodic image moves the
+/// coarse cells beside the interface by O(1/h^2).
+#[test]
+fn refluxed_residual_is_f_minus_the_composite_laplacian() {
+    use bolus_amr::composite::ops::{composite_laplacian, composite_residual};
+    let cases = [
+        ("projection", layouts::projection_hierarchy()),
+        ("periodic", layouts::periodic_hierarchy()),
+        ("cubic 4", layouts::cubic_hierarchy(4)),
+        ("ratio 4", layouts::ratio4_hierarchy()),
+        ("aniso 4", layouts::aniso_hierarchy(4)),
+    ];
+    for (name, h) in cases {
+        let grid = CompositeGrid::new(h);
+        let mut phi = layouts::random_cells(&grid, 3);
+        let f = layouts::random_cells(&grid, 4);
+        let mut lap = grid.new_cells();
+        let mut faces = grid.new_faces_all();
+        composite_laplacian(&grid, &mut phi, &mut faces, &mut lap);
+        let scale = inner::composite_max_abs(&grid, &lap);
+        let mut res = grid.new_cells();
+        let max = composite_residual(&grid, &mut phi, &f, &mut res);
+        let mut want = grid.new_cells();
+        for l in 0..grid.num_levels() {
+            want[l].assign(&f[l]);
+            want[l].axpby(1.0, -1.0, &lap[l]);
+            grid.zero_covered(l, &mut want[l]);
+            res[l].axpby(1.0, -1.0, &want[l]);
+        }
+        let err = inner::composite_max_abs(&grid, &res) / scale;
+        let interface: usize = (1..grid.num_levels())
+            .map(|l| grid.reflux(l).map_or(0, |r| r.num_faces()))
+            .sum();
+        println!("{name}: {interface} interface faces, max |res - want| / max |L phi| = {err:.2e}");
+        assert!(interface > 0, "{name}: no interface");
+        assert!(err <= 1e-13, "{name}: {err}");
+        let want_max = inner::composite_max_abs(&grid, &want);
+        assert!(
+            (max - want_max).abs() <= 1e-13 * scale,
+            "{name}: {max} vs {want_max}"
+        );
+    }
+}
+
+/// The face ghosts by parity with precomputed coarse parts
+/// ([`bolus_amr::transfer::CfStencil::apply_faces_from_sums`]): parity 0 sets only ghosts of
+/// even `i + j + k`, and both parities together give the face fill from the coarse data to
+/// round-off.
+#[test]
+fn face_ghosts_by_parity_from_coarse_sums_are_the_face_fill() {
+    use bolus_amr::geom::{Centring, IBox, IntVect};
+    use bolus_amr::level::{Geometry, PatchLevel};
+    use bolus_amr::transfer::{CfStencil, CoarseSums};
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [8; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(
+        cl.geom.refine(r),
+        vec![
+            IBox::new(IntVect::new(4, 4, 4), IntVect::new(7, 11, 11)).refine(r),
+            IBox::new(IntVect::new(8, 4, 4), IntVect::new(11, 9, 11)).refine(r),
+        ],
+    );
+    let mut coarse = bolus_amr::LevelData::new(&cl, Centring::Cell, 1);
+    layouts::randomise(&mut coarse, 11);
+    let mut fine = bolus_amr::LevelData::new(&fl, Centring::Cell, 1);
+    layouts::randomise(&mut fine, 12);
+    fine.exchange();
+    let st = CfStencil::build(&fl, 1, &cl, 1, r, Centring::Cell);
+    let mut want = fine.clone();
+    st.apply_faces(&mut want, Some(&coarse));
+    let mut sums = CoarseSums::default();
+    st.coarse_face_sums(&coarse, &mut sums);
+    let mut got = fine.clone();
+    st.apply_faces_from_sums(&mut got, Some(&sums), Some(0));
+    let (mut even, mut diff) = (0, 0.0f64);
+    for p in 0..fl.num_patches() {
+        let (a, b) = (fine.patch(p), got.patch(p));
+        for pt in a.gbox().iter() {
+            let (x, y) = (a.get(pt[0], pt[1], pt[2]), b.get(pt[0], pt[1], pt[2]));
+            if x.to_bits() != y.to_bits() {
+                assert_eq!(
+                    pt.sum().rem_euclid(2),
+                    0,
+                    "{pt:?}: parity 0 set an odd ghost"
+                );
+                even += 1;
+            }
+        }
+    }
+    st.apply_faces_from_sums(&mut got, Some(&sums), Some(1));
+    let mut scale = 0.0f64;
+    for p in 0..fl.num_patches() {
+        let (a, b) = (want.patch(p), got.patch(p));
+        for pt in a.gbox().iter() {
+            let (x, y) = (a.get(pt[0], pt[1], pt[2]), b.get(pt[0], pt[1], pt[2]));
+            diff = diff.max((x - y).abs());
+            scale = scale.max(x.abs());
+        }
+    }
+    println!("even face ghosts set by parity 0: {even}; max |sums fill - face fill| = {diff:.2e}");
+    assert!(even > 0);
+    assert!(diff <= 1e-14 * scale, "{diff}");
+}

@@ -1,6 +1,7 @@
 //! The composite grid of a hierarchy: per-level boundary fills, coarse-fine stencils and the
 //! masks of covered cells.
 
+use super::reflux::FluxRegister;
 use crate::data::{FArray, LevelData};
 use crate::geom::{Centring, IBox, IntVect};
 use crate::ghost::Side;
@@ -27,6 +28,7 @@ pub struct CompositeGrid {
     pub bc: [BcKind; 6],
     fills: Vec<HomogeneousFill>,
     cf: Vec<Option<CfStencil>>,
+    reflux: Vec<Option<FluxRegister>>,
     covered: Vec<LevelData>,
 }
 
@@ -96,6 +98,13 @@ impl CompositeGrid {
                 })
             })
             .collect();
+        let reflux = (0..n)
+            .map(|l| {
+                (l > 0).then(|| {
+                    FluxRegister::build(&hier.levels[l], &hier.levels[l - 1], hier.ratios[l - 1])
+                })
+            })
+            .collect();
         let covered = (0..n)
             .map(|l| {
                 let mut m = LevelData::new(&hier.levels[l], Centring::Cell, 0);
@@ -123,6 +132,7 @@ impl CompositeGrid {
             hier,
             fills,
             cf,
+            reflux,
             covered,
         }
     }
@@ -141,6 +151,10 @@ impl CompositeGrid {
     }
     pub fn cf(&self, l: usize) -> Option<&CfStencil> {
         self.cf[l].as_ref()
+    }
+    /// The interface faces between level `l` and level `l - 1` (`None` on level 0).
+    pub fn reflux(&self, l: usize) -> Option<&FluxRegister> {
+        self.reflux[l].as_ref()
     }
     /// The covered-cell mask of level `l` (no ghosts).
     pub fn covered(&self, l: usize) -> &LevelData {
@@ -177,6 +191,38 @@ impl CompositeGrid {
         }
         phi.fill_boundary(&self.fills[l]);
     }
+    /// [`fill_ghosts`](Self::fill_ghosts) with only the coarse-fine face ghosts
+    /// ([`CfStencil::apply_faces`]): every ghost a 7-point Laplacian or a face gradient reads.
+    pub fn fill_face_ghosts(&self, l: usize, phi: &mut LevelData, coarse: Option<&LevelData>) {
+        phi.exchange();
+        if let Some(st) = &self.cf[l] {
+            st.apply_faces(phi, coarse);
+        }
+        phi.fill_boundary(&self.fills[l]);
+    }
+    /// [`zero_covered`](Self::zero_covered), returning `max |v|` over the uncovered cells.
+    pub fn zero_covered_max(&self, l: usize, v: &mut LevelData) -> f64 {
+        if l + 1 == self.num_levels() {
+            return v.max_abs();
+        }
+        let m = &self.covered[l];
+        v.arrays_mut()
+            .par_iter_mut()
+            .zip(m.arrays())
+            .map(|(a, ma)| {
+                let mut s = 0.0f64;
+                mask_patch(a, ma, |x, c| {
+                    if c != 0.0 {
+                        0.0
+                    } else {
+                        s = s.max(x.abs());
+                        x
+                    }
+                });
+                s
+            })
+            .reduce(|| 0.0, f64::max)
+    }
     /// Set the covered cells of level `l` in `v` to zero.
     pub fn zero_covered(&self, l: usize, v: &mut LevelData) {
         if l + 1 == self.num_levels() {
@@ -191,7 +237,7 @@ impl CompositeGrid {
 }
 
 /// `a = f(a, mask)` on the valid cells of one patch.
-pub(crate) fn mask_patch(a: &mut FArray, m: &FArray, f: impl Fn(f64, f64) -> f64) {
+pub(crate) fn mask_patch(a: &mut FArray, m: &FArray, mut f: impl FnMut(f64, f64) -> f64) {
     let v = *m.valid();
     for k in v.lo[2]..=v.hi[2] {
         for j in v.lo[1]..=v.hi[1] {

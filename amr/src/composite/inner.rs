@@ -73,10 +73,17 @@ pub fn composite_max_abs(grid: &CompositeGrid, a: &[LevelData]) -> f64 {
                 .zip(m.arrays())
                 .map(|(x, ma)| {
                     let v = *ma.valid();
+                    let n = v.len(0) as usize;
                     let mut s = 0.0f64;
-                    for p in v.iter() {
-                        if ma.get(p[0], p[1], p[2]) == 0.0 {
-                            s = s.max(x.get(p[0], p[1], p[2]).abs());
+                    for k in v.lo[2]..=v.hi[2] {
+                        for j in v.lo[1]..=v.hi[1] {
+                            let xr = &x.data()[x.idx(v.lo[0], j, k)..][..n];
+                            let mr = &ma.data()[ma.idx(v.lo[0], j, k)..][..n];
+                            for (a, c) in xr.iter().zip(mr) {
+                                if *c == 0.0 {
+                                    s = s.max(a.abs());
+                                }
+                            }
                         }
                     }
                     s

@@ -2,16 +2,13 @@
 
 use super::grid::{cell_fill, copy_grown, CompositeGrid, NGROW};
 use super::inner::{composite_max_abs, remove_composite_mean};
-use super::ops::{
-    average_down_cells, composite_laplacian, divergence_level, gradient_level, laplacian_level,
-    prolong_add_patch,
-};
+use super::ops::{average_down_cells, composite_residual, laplacian_level, prolong_add_patch};
 use crate::data::LevelData;
 use crate::geom::{Centring, IntVect};
 use crate::level::PatchLevel;
 use crate::mg::multigrid::{add_valid, copy_valid};
 use crate::mg::{BcKind, HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
-use crate::transfer::{average_down, CfStencil};
+use crate::transfer::{average_down, CfStencil, CoarseSums};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -44,6 +41,7 @@ impl Default for CompositeParams {
             level0: MgParams {
                 tol: 1e-3,
                 max_cycles: 20,
+                bottom_tol: 1e-2,
                 ..MgParams::default()
             },
             level0_cycles: Some(1),
@@ -73,44 +71,48 @@ struct Relax<'a> {
 
 impl Relax<'_> {
     /// The ghosts the 7-point sweeps and residuals read: exchange, the coarse-fine face
-    /// ghosts ([`CfStencil::apply_faces`]), the physical sides.
-    fn fill_ghosts(&self, u: &mut LevelData, coarse: Option<&LevelData>) {
+    /// ghosts of index parity `parity` (`None`: both; [`CfStencil::apply_faces_from_sums`],
+    /// coarse parts `sums`, `None` homogeneous), the physical sides.
+    fn fill_ghosts(&self, u: &mut LevelData, sums: Option<&CoarseSums>, parity: Option<usize>) {
         u.exchange();
         if let Some(cf) = self.cf {
-            cf.apply_faces(u, coarse);
+            cf.apply_faces_from_sums(u, sums, parity);
         }
         u.fill_boundary(self.fill);
     }
     /// `nu` red-black sweeps on `lap_h u = f`, colour by the parity of `i + j + k`, ghosts
-    /// refilled before each colour: `u += (f - lap_h u) / diag` with `diag` the dependence of
+    /// refilled before each colour (the coarse-fine ones of the other parity, the only ones
+    /// that colour reads): `u += (f - lap_h u) / diag` with `diag` the dependence of
     /// `lap_h u (i)` on `u(i)` through its own stencil, its wall ghosts and its coarse-fine
     /// ghosts.
-    fn gs(&self, u: &mut LevelData, f: &LevelData, coarse: Option<&LevelData>, nu: usize) {
+    fn gs(&self, u: &mut LevelData, f: &LevelData, sums: Option<&CoarseSums>, nu: usize) {
         let dx = u.level.geom.dx;
         let w = [0, 1, 2].map(|d| 1.0 / (dx[d] * dx[d]));
         for _ in 0..nu {
-            for colour in 0..2 {
-                self.fill_ghosts(u, coarse);
+            for colour in 0..2usize {
+                self.fill_ghosts(u, sums, Some(1 - colour));
                 u.arrays_mut()
                     .par_iter_mut()
                     .enumerate()
                     .for_each(|(p, ua)| {
                         let (fa, da) = (f.patch(p), self.inv_diag.patch(p));
                         let v = *da.valid();
+                        let n = v.len(0) as usize;
                         let [_, sy, sz] = ua.strides();
                         for k in v.lo[2]..=v.hi[2] {
                             for j in v.lo[1]..=v.hi[1] {
-                                let i0 = v.lo[0] + (v.lo[0] + j + k + colour).rem_euclid(2);
-                                let mut i = i0;
-                                while i <= v.hi[0] {
-                                    let c = ua.idx(i, j, k);
-                                    let ud = ua.data_mut();
+                                let first =
+                                    (v.lo[0] + j + k + colour as i64).rem_euclid(2) as usize;
+                                let c0 = ua.idx(v.lo[0], j, k);
+                                let fr = &fa.data()[fa.idx(v.lo[0], j, k)..][..n];
+                                let dr = &da.data()[da.idx(v.lo[0], j, k)..][..n];
+                                let ud = ua.data_mut();
+                                for m in (first..n).step_by(2) {
+                                    let c = c0 + m;
                                     let lap = w[0] * (ud[c + 1] - 2.0 * ud[c] + ud[c - 1])
                                         + w[1] * (ud[c + sy] - 2.0 * ud[c] + ud[c - sy])
                                         + w[2] * (ud[c + sz] - 2.0 * ud[c] + ud[c - sz]);
-                                    let r = fa.get(i, j, k) - lap;
-                                    ud[c] += r * da.get(i, j, k);
-                                    i += 2;
+                                    ud[c] += (fr[m] - lap) * dr[m];
                                 }
                             }
                         }
@@ -123,10 +125,10 @@ impl Relax<'_> {
         &self,
         u: &mut LevelData,
         f: &LevelData,
-        coarse: Option<&LevelData>,
+        sums: Option<&CoarseSums>,
         t: &mut LevelData,
     ) {
-        self.fill_ghosts(u, coarse);
+        self.fill_ghosts(u, sums, None);
         laplacian_level(u, Some(f), t);
     }
 }
@@ -205,8 +207,9 @@ pub struct CompositeMg {
     res: Vec<LevelData>,
     t: Vec<LevelData>,
     f: Vec<LevelData>,
-    faces: Vec<[LevelData; 3]>,
     rhs0: LevelData,
+    /// Coarse parts of the coarse-fine face ghosts of the level being post-smoothed.
+    sums: CoarseSums,
 }
 
 impl CompositeMg {
@@ -275,8 +278,8 @@ impl CompositeMg {
             res: grid.new_cells(),
             t: grid.new_cells(),
             f: grid.new_cells(),
-            faces: grid.new_faces_all(),
             rhs0: LevelData::new(&l0, Centring::Cell, 1),
+            sums: CoarseSums::default(),
             mg0,
             subs,
             diag,
@@ -335,28 +338,30 @@ impl CompositeMg {
     /// `res = f - L phi` on the composite cells (covered cells 0); returns its max norm.
     fn residual(&mut self, phi: &mut [LevelData]) -> f64 {
         let grid = self.grid.clone();
-        composite_laplacian(&grid, phi, &mut self.faces, &mut self.res);
-        for l in 0..grid.num_levels() {
-            self.res[l].axpby(-1.0, 1.0, &self.f[l]);
-            grid.zero_covered(l, &mut self.res[l]);
-        }
-        composite_max_abs(&grid, &self.res)
+        composite_residual(&grid, phi, &self.f, &mut self.res)
     }
+    /// Sweeps on level `l`'s correction; `coarse_e`: its coarse-fine ghosts from `e_{l-1}`
+    /// (fixed meanwhile, so their coarse parts are summed once), else homogeneous.
     fn relax_level(&mut self, l: usize, coarse_e: bool, nu: usize) {
         let grid = self.grid.clone();
-        let (elo, ehi) = self.e.split_at_mut(l);
-        let coarse = if coarse_e { elo.last() } else { None };
-        let u = &mut ehi[0];
+        let sums = if coarse_e {
+            let cf = grid.cf(l).expect("a coarse-fine stencil above level 0");
+            cf.coarse_face_sums(&self.e[l - 1], &mut self.sums);
+            Some(&self.sums)
+        } else {
+            None
+        };
+        let u = &mut self.e[l];
         let top = Relax {
             cf: grid.cf(l),
             fill: grid.fill(l),
             inv_diag: &self.diag[l],
         };
-        top.gs(u, &self.res[l], coarse, nu);
+        top.gs(u, &self.res[l], sums, nu);
         if !self.subs[l].is_empty() {
-            top.residual(u, &self.res[l], coarse, &mut self.t[l]);
+            top.residual(u, &self.res[l], sums, &mut self.t[l]);
             sub_correct(&mut self.subs[l], &self.t[l], u, nu);
-            top.gs(u, &self.res[l], coarse, nu);
+            top.gs(u, &self.res[l], sums, nu);
         }
     }
     fn vcycle(&mut self) {
@@ -372,18 +377,10 @@ impl CompositeMg {
             };
             top.residual(&mut self.e[l], &self.res[l], None, &mut self.t[l]);
             // refluxing: the fine correction's fluxes through the interface, on the coarse
-            // cells beside it
-            let r = grid.ratio(l - 1);
-            let (flo, fhi) = self.faces.split_at_mut(l);
-            gradient_level(&self.e[l], &mut fhi[0]);
-            for d in 0..3 {
-                flo[l - 1][d].set_val(0.0);
-                average_down(&fhi[0][d], &mut flo[l - 1][d], r);
-            }
-            let (tlo, thi) = self.t.split_at_mut(l);
-            divergence_level(&flo[l - 1], &mut tlo[l - 1]);
-            self.res[l - 1].axpby(1.0, -1.0, &tlo[l - 1]);
-            average_down(&thi[0], &mut self.res[l - 1], r);
+            // cells beside it (its face ghosts were filled by the residual)
+            let reg = grid.reflux(l).expect("a register above level 0");
+            reg.sub_fine_flux(&self.e[l], &mut self.res[l - 1]);
+            average_down(&self.t[l], &mut self.res[l - 1], grid.ratio(l - 1));
         }
         self.rhs0.assign(&self.res[0]);
         self.rhs0.scale(-1.0);
@@ -439,7 +436,7 @@ fn sub_correct(subs: &mut [Sub], t_above: &LevelData, u_above: &mut LevelData, n
         sub_correct(rest, t, e, nu);
         rx.gs(e, rhs, None, nu);
     }
-    rx.fill_ghosts(e, None);
+    rx.fill_ghosts(e, None, None);
     let (e, r) = (&*e, *ratio_up);
     u_above
         .arrays_mut()

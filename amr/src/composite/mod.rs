@@ -12,6 +12,7 @@ pub mod layouts;
 pub mod mg;
 pub mod ops;
 pub mod projection;
+pub mod reflux;
 
 pub use grid::CompositeGrid;
 pub use mg::{CompositeMg, CompositeParams};

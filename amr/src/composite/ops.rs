@@ -75,21 +75,34 @@ pub fn laplacian_level(u: &LevelData, f: Option<&LevelData>, out: &mut LevelData
         .enumerate()
         .for_each(|(p, oa)| {
             let ua = u.patch(p);
+            let fa = f.map(|f| f.patch(p));
             let v = *oa.valid();
+            let n = v.len(0) as usize;
             let [_, sy, sz] = ua.strides();
             let ud = ua.data();
             for k in v.lo[2]..=v.hi[2] {
                 for j in v.lo[1]..=v.hi[1] {
-                    for i in v.lo[0]..=v.hi[0] {
-                        let c = ua.idx(i, j, k);
-                        let lap = w[0] * (ud[c + 1] - 2.0 * ud[c] + ud[c - 1])
+                    let c0 = ua.idx(v.lo[0], j, k);
+                    let lap = |m: usize| {
+                        let c = c0 + m;
+                        w[0] * (ud[c + 1] - 2.0 * ud[c] + ud[c - 1])
                             + w[1] * (ud[c + sy] - 2.0 * ud[c] + ud[c - sy])
-                            + w[2] * (ud[c + sz] - 2.0 * ud[c] + ud[c - sz]);
-                        let o = oa.idx(i, j, k);
-                        oa.data_mut()[o] = match f {
-                            Some(f) => f.patch(p).data()[f.patch(p).idx(i, j, k)] - lap,
-                            None => lap,
-                        };
+                            + w[2] * (ud[c + sz] - 2.0 * ud[c] + ud[c - sz])
+                    };
+                    let o0 = oa.idx(v.lo[0], j, k);
+                    let orow = &mut oa.data_mut()[o0..o0 + n];
+                    match fa {
+                        Some(fa) => {
+                            let fr = &fa.data()[fa.idx(v.lo[0], j, k)..][..n];
+                            for (m, (o, fv)) in orow.iter_mut().zip(fr).enumerate() {
+                                *o = fv - lap(m);
+                            }
+                        }
+                        None => {
+                            for (m, o) in orow.iter_mut().enumerate() {
+                                *o = lap(m);
+                            }
+                        }
                     }
                 }
             }
@@ -155,6 +168,36 @@ pub fn composite_laplacian(
 ) {
     composite_gradient(grid, phi, faces, false);
     composite_divergence(grid, faces, out);
+}
+
+/// `res = f - L phi` on the composite cells, covered cells 0: on each level `f - lap_h phi`
+/// with the face ghosts of [`CompositeGrid::fill_face_ghosts`] (coarse-fine ghosts from
+/// `phi_{l-1}`), then each interface refluxed ([`super::reflux::FluxRegister`]). Equals
+/// `f - composite_laplacian(phi)` to round-off, without computing or averaging any face array.
+/// Returns `max |res|` over the composite cells.
+pub fn composite_residual(
+    grid: &CompositeGrid,
+    phi: &mut [LevelData],
+    f: &[LevelData],
+    res: &mut [LevelData],
+) -> f64 {
+    let n = grid.num_levels();
+    for l in (0..n).rev() {
+        let (lo, hi) = phi.split_at_mut(l);
+        grid.fill_face_ghosts(l, &mut hi[0], lo.last());
+    }
+    for l in 0..n {
+        laplacian_level(&phi[l], Some(&f[l]), &mut res[l]);
+    }
+    for l in 1..n {
+        let reg = grid.reflux(l).expect("a register above level 0");
+        let (rlo, _) = res.split_at_mut(l);
+        reg.reflux_residual(&phi[l], &phi[l - 1], &mut rlo[l - 1]);
+    }
+    res.iter_mut()
+        .enumerate()
+        .map(|(l, r)| grid.zero_covered_max(l, r))
+        .fold(0.0, f64::max)
 }
 
 /// `fine += I coarse` on `fine`'s valid cells, `I` the trilinear interpolation at cell centres

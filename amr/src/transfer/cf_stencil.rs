@@ -34,15 +34,18 @@ struct PatchStencil {
     coarse_start: Vec<usize>,
     coarse: Vec<(u32, usize, f64)>,
     /// The first `n_face` ghosts are the face ghosts (outside the valid box in one direction,
-    /// by one point): all a 7-point stencil reads ([`CfStencil::apply_faces`]).
+    /// by one point): all a 7-point stencil reads ([`CfStencil::apply_faces`]). Among them
+    /// the first `n_even` have an even index sum `i + j + k`.
     n_face: usize,
+    n_even: usize,
 }
 
 impl PatchStencil {
     /// The same stencil with the ghosts listed by `order` (a permutation of `0..ghosts`).
-    fn permuted(&self, order: &[usize], n_face: usize) -> PatchStencil {
+    fn permuted(&self, order: &[usize], n_face: usize, n_even: usize) -> PatchStencil {
         let mut st = PatchStencil {
             n_face,
+            n_even,
             ..Default::default()
         };
         st.fine_start.push(0);
@@ -59,6 +62,26 @@ impl PatchStencil {
         st
     }
 }
+
+/// The coarse data a fill reads: none (homogeneous), the coarse level, or its precomputed
+/// sums.
+#[derive(Clone, Copy)]
+enum Coarse<'a> {
+    Zero,
+    Data(&'a LevelData),
+    Sums(&'a CoarseSums),
+}
+
+impl<'a> From<Option<&'a LevelData>> for Coarse<'a> {
+    fn from(c: Option<&'a LevelData>) -> Self {
+        c.map_or(Coarse::Zero, Coarse::Data)
+    }
+}
+
+/// Per patch of the fine level, the coarse part of each face ghost
+/// ([`CfStencil::coarse_face_sums`]).
+#[derive(Clone, Debug, Default)]
+pub struct CoarseSums(Vec<Vec<f64>>);
 
 /// The coarse-fine ghost values of a fine layout as fixed weights:
 /// `u_g = sum_f w_gf u_f + sum_c w_gc U_c` over the ghost's fine samples `f` (valid points of its
@@ -139,36 +162,83 @@ impl CfStencil {
     /// holding them) as [`super::interpolate_cf_ghosts`] does; `coarse = None` is the
     /// homogeneous case (coarse data zero).
     pub fn apply(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
-        self.apply_first(fine, coarse, |s| s.ghosts.len());
+        self.apply_range(fine, Coarse::from(coarse), |s| 0..s.ghosts.len());
     }
     /// [`apply`](Self::apply) on the face ghosts alone: the ghosts one point outside the
     /// valid box across one of its faces, every ghost a 7-point stencil (Laplacian, face
     /// gradient) reads. Edge, corner and deeper ghosts keep their values.
     pub fn apply_faces(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
-        self.apply_first(fine, coarse, |s| s.n_face);
+        self.apply_range(fine, Coarse::from(coarse), |s| 0..s.n_face);
     }
-    fn apply_first(
+    /// The coarse part `sum_c w_gc U_c` of every face ghost, per patch in ghost order: what
+    /// [`apply_faces_from_sums`](Self::apply_faces_from_sums) adds while `coarse` stays fixed
+    /// (the post-smoothing of a composite V-cycle), so the coarse samples are read once.
+    pub fn coarse_face_sums(&self, coarse: &LevelData, sums: &mut CoarseSums) {
+        assert_eq!(coarse.centring, self.centring);
+        assert_eq!(coarse.ngrow(), self.coarse_ngrow);
+        let ca = coarse.arrays();
+        sums.0.resize(self.patches.len(), Vec::new());
+        sums.0
+            .par_iter_mut()
+            .zip(&self.patches)
+            .for_each(|(out, s)| {
+                out.clear();
+                out.extend((0..s.n_face).map(|n| {
+                    let mut v = 0.0;
+                    for &(q, i, w) in &s.coarse[s.coarse_start[n]..s.coarse_start[n + 1]] {
+                        v += w * ca[q as usize].data()[i];
+                    }
+                    v
+                }));
+            });
+    }
+    /// The face ghosts of index parity `parity` (`(i + j + k) mod 2`; `None`: all of them)
+    /// from the fine samples plus precomputed coarse parts (`None`: homogeneous). A red-black
+    /// sweep of one colour reads only the face ghosts of the other parity.
+    pub fn apply_faces_from_sums(
         &self,
         fine: &mut LevelData,
-        coarse: Option<&LevelData>,
-        count: impl Fn(&PatchStencil) -> usize + Sync,
+        sums: Option<&CoarseSums>,
+        parity: Option<usize>,
+    ) {
+        let coarse = sums.map_or(Coarse::Zero, Coarse::Sums);
+        self.apply_range(fine, coarse, |s| match parity {
+            None => 0..s.n_face,
+            Some(0) => 0..s.n_even,
+            Some(_) => s.n_even..s.n_face,
+        });
+    }
+    fn apply_range(
+        &self,
+        fine: &mut LevelData,
+        coarse: Coarse<'_>,
+        range: impl Fn(&PatchStencil) -> std::ops::Range<usize> + Sync,
     ) {
         assert_eq!(fine.centring, self.centring);
         assert_eq!(fine.ngrow(), self.fine_ngrow);
-        if let Some(c) = coarse {
+        if let Coarse::Data(c) = coarse {
             assert_eq!(c.centring, self.centring);
             assert_eq!(c.ngrow(), self.coarse_ngrow);
         }
         if self.orphans.iter().any(|o| !o.is_empty()) {
             self.copy_orphans(fine);
         }
-        let carr = coarse.map(|c| c.arrays());
+        let carr = match coarse {
+            Coarse::Data(c) => Some(c.arrays()),
+            _ => None,
+        };
         fine.arrays_mut()
             .par_iter_mut()
             .zip(&self.patches)
-            .for_each(|(a, s)| {
+            .enumerate()
+            .for_each(|(p, (a, s))| {
                 let d = a.data_mut();
-                for (n, &g) in s.ghosts[..count(s)].iter().enumerate() {
+                let sums = match coarse {
+                    Coarse::Sums(cs) => Some(&cs.0[p]),
+                    _ => None,
+                };
+                for n in range(s) {
+                    let g = s.ghosts[n];
                     let mut v = 0.0;
                     for &(f, w) in &s.fine[s.fine_start[n]..s.fine_start[n + 1]] {
                         v += w * d[f];
@@ -177,6 +247,9 @@ impl CfStencil {
                         for &(q, i, w) in &s.coarse[s.coarse_start[n]..s.coarse_start[n + 1]] {
                             v += w * ca[q as usize].data()[i];
                         }
+                    }
+                    if let Some(cs) = sums {
+                        v += cs[n];
                     }
                     d[g] = v;
                 }
@@ -279,6 +352,7 @@ fn build_patch(
     let mut samples: Vec<([f64; 3], f64, Src)> = Vec::with_capacity(256);
     let mut alpha: Vec<f64> = Vec::with_capacity(256);
     let mut is_face: Vec<bool> = Vec::new();
+    let mut odd: Vec<bool> = Vec::new();
     for pt in gbox.iter() {
         if todo.get(pt[0], pt[1], pt[2]) == 0.0 {
             continue;
@@ -349,13 +423,17 @@ fn build_patch(
         st.fine_start.push(st.fine.len());
         st.coarse_start.push(st.coarse.len());
         is_face.push(face_ghost(&valid, pt));
+        odd.push(pt.sum().rem_euclid(2) == 1);
     }
-    let order: Vec<usize> = (0..st.ghosts.len())
-        .filter(|&n| is_face[n])
-        .chain((0..st.ghosts.len()).filter(|&n| !is_face[n]))
+    let ng = st.ghosts.len();
+    let order: Vec<usize> = (0..ng)
+        .filter(|&n| is_face[n] && !odd[n])
+        .chain((0..ng).filter(|&n| is_face[n] && odd[n]))
+        .chain((0..ng).filter(|&n| !is_face[n]))
         .collect();
     let n_face = is_face.iter().filter(|&&f| f).count();
-    st.permuted(&order, n_face)
+    let n_even = (0..ng).filter(|&n| is_face[n] && !odd[n]).count();
+    st.permuted(&order, n_face, n_even)
 }
 
 /// True when `pt` lies outside `valid` in exactly one direction, by one point.

@@ -8,5 +8,5 @@ pub mod quad_fit;
 
 pub use average_down::{average_down, restrict_to_points};
 pub use cf_interp::{fill_fine_ghosts, interpolate_cf_ghosts};
-pub use cf_stencil::CfStencil;
+pub use cf_stencil::{CfStencil, CoarseSums};
 pub use quad_fit::QuadFit;
