@@ -12,6 +12,7 @@
 //! One file per case: [`triad`], [`vcycle`] (the cycle and its split), [`step`], [`memory`],
 //! [`ib`] (the immersed-boundary step of the T = 0.2 dilation tube).
 
+mod composite;
 mod ib;
 mod memory;
 mod step;
@@ -45,7 +46,7 @@ pub struct BenchArgs {
     /// Grid sizes n (n^3 cells); default 64,128 (quick: 32,64).
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<i64>,
-    /// Only these parts: vcycle, split, step, ib, transfer, triad,
+    /// Only these parts: vcycle, split, step, composite, ib, transfer, triad,
     /// memory (comma separated; default all).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
@@ -184,6 +185,21 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
     out.insert("vcycle".into(), Value::Array(vc));
     out.insert("vcycle_split".into(), Value::Array(split));
     out.insert("step".into(), Value::Array(steps));
+    if wants(a, "composite") {
+        let mut v = Vec::new();
+        for &t in &a.threads {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            let (lo, med, cells, rate) = pool.install(|| composite::composite_vcycle(a.quick));
+            if text {
+                println!(
+                    "composite vcycle (cubic pair's hierarchy, {cells} cells) threads {t}: {lo:.2} ns/cell/cycle (median {med:.2}), residual reduction {rate:.3} per cycle"
+                );
+            }
+            v.push(json!({"threads": t, "cells": cells, "ns_per_cell": lo,
+                "ns_per_cell_median": med, "rate": rate}));
+        }
+        out.insert("composite".into(), Value::Array(v));
+    }
     if wants(a, "ib") {
         let mut v = Vec::new();
         for &t in &a.threads {
