@@ -28,7 +28,10 @@ pub struct HierarchyNavierStokes {
     pub hier: PatchHierarchy,
     pub bc: FluidBc,
     pub params: FluidParams,
-    /// Face velocity per level (length/time), two ghost layers.
+    /// Face velocity per level (length/time), two ghost layers. Between steps its ghosts hold
+    /// [`fill_velocity_ghosts`](Self::fill_velocity_ghosts) at `time` (every method that
+    /// changes `u` ends with it, and a step does not repeat it): after writing `u` directly,
+    /// call it before the next step.
     pub u: Vec<[LevelData; 3]>,
     /// Kinematic pressure at `t - dt/2` per level (length²/time²).
     pub pi: Vec<LevelData>,
@@ -48,6 +51,8 @@ pub struct HierarchyNavierStokes {
     /// Per level above 0 and component: the cached coarse-fine stencil of the velocity (two
     /// ghosts) over the next coarser level.
     cf_u: Vec<[CfStencil; 3]>,
+    /// `(step, time)` of the last velocity ghost fill.
+    filled_at: Option<(u64, f64)>,
 }
 
 /// What one hierarchy step did.
@@ -152,6 +157,7 @@ impl HierarchyNavierStokes {
             e_new: hier.levels.iter().map(|l| faces(l, 0)).collect(),
             time: 0.0,
             step: 0,
+            filled_at: None,
             hier,
             bc,
             params,
@@ -217,6 +223,7 @@ impl HierarchyNavierStokes {
     /// Boundary planes, exchange, coarse-fine ghosts (quadratic, from the level below) and
     /// physical ghosts of the velocity on every level at time `t`, coarsest first.
     pub fn fill_velocity_ghosts(&mut self, t: f64) {
+        self.filled_at = Some((self.step, t));
         let nu = self.nu();
         for l in 0..self.num_levels() {
             let (coarser, rest) = self.u.split_at_mut(l);
@@ -267,7 +274,9 @@ impl HierarchyNavierStokes {
         let nu = self.nu();
         let kappa = self.params.kappa;
         let rho = self.params.rho;
-        self.fill_velocity_ghosts(t);
+        if self.filled_at != Some((self.step, t)) {
+            self.fill_velocity_ghosts(t);
+        }
         self.sharpen_covered(t);
         self.fill_pressure_ghosts();
         for l in 0..self.num_levels() {

@@ -210,6 +210,10 @@ pub struct CompositeMg {
     rhs0: LevelData,
     /// Coarse parts of the coarse-fine face ghosts of the level being post-smoothed.
     sums: CoarseSums,
+    /// Work arrays of [`super::project`] (the divergence and the gradient), kept between
+    /// projections.
+    pub(super) div: Vec<LevelData>,
+    pub(super) grad: Vec<[LevelData; 3]>,
 }
 
 impl CompositeMg {
@@ -280,6 +284,8 @@ impl CompositeMg {
             f: grid.new_cells(),
             rhs0: LevelData::new(&l0, Centring::Cell, 1),
             sums: CoarseSums::default(),
+            div: grid.new_cells(),
+            grad: grid.new_faces_all(),
             mg0,
             subs,
             diag,

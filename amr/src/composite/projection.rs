@@ -23,11 +23,12 @@ pub fn project(
 ) -> SolveStats {
     let grid = mg.grid.clone();
     average_down_faces(&grid, u);
-    let mut div = grid.new_cells();
+    let mut div = std::mem::take(&mut mg.div);
     composite_divergence(&grid, u, &mut div);
     let st = mg.solve(phi, &div);
-    let mut g = grid.new_faces_all();
-    composite_gradient(&grid, phi, &mut g, false);
+    mg.div = div;
+    let g = &mut mg.grad;
+    composite_gradient(&grid, phi, g, false);
     for (ul, gl) in u.iter_mut().zip(g.iter_mut()) {
         for d in 0..3 {
             gl[d].scale(-1.0);

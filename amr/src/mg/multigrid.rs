@@ -202,11 +202,13 @@ pub fn add_valid(dst: &mut LevelData, src: &LevelData) {
         .zip(src.arrays())
         .for_each(|(d, s)| {
             let v = *s.valid();
+            let n = v.len(0) as usize;
             for k in v.lo[2]..=v.hi[2] {
                 for j in v.lo[1]..=v.hi[1] {
-                    for i in v.lo[0]..=v.hi[0] {
-                        let n = d.idx(i, j, k);
-                        d.data_mut()[n] += s.get(i, j, k);
+                    let sr = &s.data()[s.idx(v.lo[0], j, k)..][..n];
+                    let nd = d.idx(v.lo[0], j, k);
+                    for (a, b) in d.data_mut()[nd..nd + n].iter_mut().zip(sr) {
+                        *a += b;
                     }
                 }
             }
