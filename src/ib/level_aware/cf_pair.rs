@@ -4,7 +4,6 @@
 //! coarse-to-fine force transfer ([`LevelIb::push_to_finer`]), with the interface scaling
 //! `G / W` of the spread density ([`LevelIb::scale_cf_faces`]).
 
-use super::weights::on_cf_interface;
 use super::{for_each_held, FaceData, LevelIb};
 use bolus_amr::geom::{Centring, IBox, IntVect};
 use bolus_amr::FArray;
@@ -100,20 +99,16 @@ impl LevelIb {
     /// `g *= 2/(1 + r_d)` on the faces of level `m` normal to `d` on its coarse-fine
     /// interface (`G / W` with `W = dV (1 + r_d)/2`).
     pub(super) fn scale_cf_faces(&self, m: usize, g: &mut FaceData, r: IntVect) {
-        let level = self.level(m).clone();
-        let cover = &self.cover[m];
         for (d, gd) in g.iter_mut().enumerate() {
             let f = 2.0 / (1.0 + r[d] as f64);
             gd.arrays_mut()
                 .par_iter_mut()
-                .enumerate()
-                .for_each(|(p, a)| {
-                    for_each_held(&level, p, d, |pt| {
-                        if on_cf_interface(&level.geom, cover, pt, d) {
-                            let i = a.at(pt);
-                            a.data_mut()[i] *= f;
-                        }
-                    });
+                .zip(&self.cf_faces[m][d])
+                .for_each(|(a, faces)| {
+                    for &pt in faces {
+                        let i = a.at(pt);
+                        a.data_mut()[i] *= f;
+                    }
                 });
         }
     }

@@ -58,6 +58,9 @@ pub struct LevelIb {
     cover: Vec<TagSet>,
     /// Per level, its cells covered by the next finer level (`None` on the finest).
     finer: Vec<Option<TagSet>>,
+    /// Per level, component `d` and patch: the faces of `Face(d)` the patch holds that lie on
+    /// the level's coarse-fine interface (empty on level 0).
+    cf_faces: Vec<[Vec<Vec<IntVect>>; 3]>,
 }
 
 /// True when every cell of `b` inside the domain (periodic directions: through the images) is
@@ -146,12 +149,33 @@ impl LevelIb {
                 Some(t)
             })
             .collect();
+        let cf_faces = (0..hierarchy.num_levels())
+            .map(|m| {
+                let level = &hierarchy.levels[m];
+                std::array::from_fn(|d| {
+                    (0..level.num_patches())
+                        .map(|p| {
+                            let mut v = Vec::new();
+                            if m > 0 {
+                                for_each_held(level, p, d, |pt| {
+                                    if weights::on_cf_interface(&level.geom, &cover[m], pt, d) {
+                                        v.push(pt);
+                                    }
+                                });
+                            }
+                            v
+                        })
+                        .collect()
+                })
+            })
+            .collect();
         LevelIb {
             hierarchy,
             bc,
             kernel,
             cover,
             finer,
+            cf_faces,
         }
     }
 
@@ -248,12 +272,18 @@ impl LevelIb {
         out
     }
 
+    /// The largest [`ghost_width`] of the binned nodes: that of their componentwise largest
+    /// scale, `ghost_width` growing with each component.
     fn ngrow(&self, bins: &[Vec<(usize, [f64; 3])>], place: &Placement) -> i64 {
-        bins.iter()
-            .flatten()
-            .map(|&(k, _)| ghost_width(&self.kernel, place.scale[k]))
-            .max()
-            .unwrap_or(1)
+        let mut nodes = bins.iter().flatten().peekable();
+        if nodes.peek().is_none() {
+            return 1;
+        }
+        let smax = nodes.fold([0.0f64; 3], |m, &(k, _)| {
+            let s = place.scale[k];
+            [m[0].max(s[0]), m[1].max(s[1]), m[2].max(s[2])]
+        });
+        ghost_width(&self.kernel, smax)
     }
 
     /// Spread forces `fs` at `xs` into the composite force density (force per volume), one
