@@ -392,9 +392,7 @@ impl CompositeMg {
         self.rhs0.scale(-1.0);
         self.e[0].set_val(0.0);
         match self.params.level0_cycles {
-            Some(k) => {
-                self.mg0.solve_cycles(&mut self.e[0], &self.rhs0, k);
-            }
+            Some(k) => self.mg0.cycles(&mut self.e[0], &self.rhs0, k),
             None => {
                 self.mg0.solve_add(&mut self.e[0], &self.rhs0);
             }

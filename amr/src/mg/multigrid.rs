@@ -104,6 +104,24 @@ impl<Op: LevelOp> Multigrid<Op> {
     pub fn solve_cycles(&mut self, x: &mut LevelData, f: &LevelData, cycles: usize) -> SolveStats {
         self.run(x, f, Some(cycles))
     }
+    /// Exactly `k` V-cycles on `A x = f` from the guess in `x`, without the residual norms a
+    /// solve checks: the level-0 correction of a composite cycle, which checks its own
+    /// residual. Same iterates as [`solve_cycles`](Self::solve_cycles).
+    pub fn cycles(&mut self, x: &mut LevelData, f: &LevelData, k: usize) {
+        copy_valid(&mut self.x[0], x);
+        copy_valid(&mut self.b[0], f);
+        let singular = self.ops[0].is_singular();
+        if singular {
+            self.ops[0].remove_mean(&mut self.b[0]);
+        }
+        for _ in 0..k {
+            self.vcycle(0);
+        }
+        if singular {
+            self.ops[0].remove_mean(&mut self.x[0]);
+        }
+        copy_valid(x, &self.x[0]);
+    }
     /// Solve `A e = r` from `e = 0` and add `e` to the valid points of `u` (the correction step
     /// of a boundary-value problem whose residual `r` the caller computed).
     pub fn solve_add(&mut self, u: &mut LevelData, r: &LevelData) -> SolveStats {
