@@ -244,15 +244,15 @@ fn cf_stencil_cost() {
     }
 }
 
-/// `CfStencil::apply_faces` fills exactly the coarse-fine ghosts one point across a face of
-/// the valid box, with the values `apply` gives them, and leaves every other ghost alone
-/// (edges, corners and the second layer, which no 7-point stencil reads).
-#[test]
-fn cf_stencil_face_ghosts_are_those_of_the_full_fill() {
-    use bolus_amr::geom::{Centring, IBox, IntVect};
+/// A 16^3 base in 8^3 patches and, ratio 2, two touching fine boxes of different heights (so
+/// faces, edges and corners of the interface, and a fine-fine seam).
+fn two_box_fine_level() -> (
+    std::sync::Arc<bolus_amr::PatchLevel>,
+    std::sync::Arc<bolus_amr::PatchLevel>,
+    bolus_amr::IntVect,
+) {
+    use bolus_amr::geom::{IBox, IntVect};
     use bolus_amr::level::{Geometry, PatchLevel};
-    use bolus_amr::transfer::CfStencil;
-    use bolus_amr::LevelData;
     let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
     let cl = PatchLevel::chopped(g, [8; 3], 1);
     let r = IntVect::splat(2);
@@ -263,6 +263,19 @@ fn cf_stencil_face_ghosts_are_those_of_the_full_fill() {
             IBox::new(IntVect::new(8, 4, 4), IntVect::new(11, 9, 11)).refine(r),
         ],
     );
+    (cl, fl, r)
+}
+
+/// `CfStencil::apply_faces` fills exactly the coarse-fine ghosts one point across a face of
+/// the valid box, with the values `apply` gives them, and leaves every other ghost alone
+/// (edges, corners and the second layer, which no 7-point stencil reads).
+#[test]
+fn cf_stencil_face_ghosts_are_those_of_the_full_fill() {
+    use bolus_amr::geom::Centring;
+    use bolus_amr::level::PatchLevel;
+    use bolus_amr::transfer::CfStencil;
+    use bolus_amr::LevelData;
+    let (cl, fl, r) = two_box_fine_level();
     let quad = |x: [f64; 3]| 1.0 + 0.3 * x[0] + x[0] * x[1] - 0.5 * x[2] * x[2];
     let fill = |lev: &std::sync::Arc<PatchLevel>, ngrow: i64, ghosts: f64| {
         let mut u = LevelData::new(lev, Centring::Cell, ngrow);
@@ -363,19 +376,9 @@ fn refluxed_residual_is_f_minus_the_composite_laplacian() {
 /// round-off.
 #[test]
 fn face_ghosts_by_parity_from_coarse_sums_are_the_face_fill() {
-    use bolus_amr::geom::{Centring, IBox, IntVect};
-    use bolus_amr::level::{Geometry, PatchLevel};
+    use bolus_amr::geom::Centring;
     use bolus_amr::transfer::{CfStencil, CoarseSums};
-    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
-    let cl = PatchLevel::chopped(g, [8; 3], 1);
-    let r = IntVect::splat(2);
-    let fl = PatchLevel::new(
-        cl.geom.refine(r),
-        vec![
-            IBox::new(IntVect::new(4, 4, 4), IntVect::new(7, 11, 11)).refine(r),
-            IBox::new(IntVect::new(8, 4, 4), IntVect::new(11, 9, 11)).refine(r),
-        ],
-    );
+    let (cl, fl, r) = two_box_fine_level();
     let mut coarse = bolus_amr::LevelData::new(&cl, Centring::Cell, 1);
     layouts::randomise(&mut coarse, 11);
     let mut fine = bolus_amr::LevelData::new(&fl, Centring::Cell, 1);
