@@ -191,8 +191,7 @@ pub fn composite_residual(
     }
     for l in 1..n {
         let reg = grid.reflux(l).expect("a register above level 0");
-        let (rlo, _) = res.split_at_mut(l);
-        reg.reflux_residual(&phi[l], &phi[l - 1], &mut rlo[l - 1]);
+        reg.reflux_residual(&phi[l], &phi[l - 1], &mut res[l - 1]);
     }
     res.iter_mut()
         .enumerate()

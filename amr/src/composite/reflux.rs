@@ -50,17 +50,16 @@ pub struct FluxRegister {
     fine: Vec<FineFace>,
 }
 
-/// Offset of `p` in the array of `valid` grown by [`NGROW`] (`i` fastest).
+/// Offset of `p` in the array of `valid` grown by [`NGROW`].
 fn offset(valid: &IBox, p: IntVect) -> usize {
-    let g = valid.grow(NGROW);
-    let s = g.size();
-    ((p[0] - g.lo[0]) + s[0] * ((p[1] - g.lo[1]) + s[1] * (p[2] - g.lo[2]))) as usize
+    valid.grow(NGROW).linear_index(p)
 }
 
 impl FluxRegister {
     /// The interface of `fine` over `coarse` (refined by `ratio`): every face of a fine patch
     /// whose outside cell lies in the domain (through periodic images) but in no fine patch.
     pub fn build(fine: &PatchLevel, coarse: &PatchLevel, ratio: IntVect) -> Self {
+        debug_assert!(fine.boxes().iter().all(|b| b.centring == Centring::Cell));
         let (fg, cg) = (&fine.geom, &coarse.geom);
         let fboxes = fine.boxes();
         let cboxes = coarse.boxes();
@@ -114,7 +113,6 @@ impl FluxRegister {
                 end: reg.fine.len(),
             });
         }
-        debug_assert!(fine.boxes().iter().all(|b| b.centring == Centring::Cell));
         reg
     }
     /// Number of interface coarse faces.

@@ -84,6 +84,14 @@ impl IBox {
     pub fn contains(&self, p: IntVect) -> bool {
         (0..3).all(|d| self.lo[d] <= p[d] && p[d] <= self.hi[d])
     }
+    /// Offset of `p` (inside the box) in an array over the box, `i` fastest: the layout of
+    /// [`crate::FArray`] over its ghost box.
+    #[inline]
+    pub fn linear_index(&self, p: IntVect) -> usize {
+        debug_assert!(self.contains(p), "{p:?} not in {self:?}");
+        let s = self.size();
+        ((p[0] - self.lo[0]) + s[0] * ((p[1] - self.lo[1]) + s[1] * (p[2] - self.lo[2]))) as usize
+    }
     /// True when every point of `o` (same centring) lies in `self`; an empty `o` is contained.
     pub fn contains_box(&self, o: &IBox) -> bool {
         debug_assert_eq!(self.centring, o.centring);

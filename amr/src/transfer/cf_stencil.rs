@@ -8,13 +8,6 @@ use crate::geom::{Centring, IBox, IntVect};
 use crate::level::PatchLevel;
 use rayon::prelude::*;
 
-/// Linear offset of `p` in an array whose ghost box is `gbox` (`i` fastest).
-#[inline]
-fn lin(gbox: &IBox, p: IntVect) -> usize {
-    let s = gbox.size();
-    ((p[0] - gbox.lo[0]) + s[0] * ((p[1] - gbox.lo[1]) + s[1] * (p[2] - gbox.lo[2]))) as usize
-}
-
 /// A sample of one ghost's fit: a fine point of the ghost's own patch or a coarse point.
 #[derive(Clone, Copy)]
 enum Src {
@@ -334,7 +327,7 @@ fn build_patch(
             {
                 let reg = cbox.intersect(&b.shift(*s));
                 for pt in reg.iter() {
-                    src[lin(&cbox, pt)] = (q as u32, lin(&qg, pt - *s));
+                    src[cbox.linear_index(pt)] = (q as u32, qg.linear_index(pt - *s));
                 }
             }
         }
@@ -343,7 +336,7 @@ fn build_patch(
         let cb = b.coarsen(r).convert(c);
         for s in coarse_shifts {
             for pt in cbox.intersect(&cb.shift(*s)).iter() {
-                src[lin(&cbox, pt)].0 = NONE;
+                src[cbox.linear_index(pt)].0 = NONE;
             }
         }
     }
@@ -366,7 +359,7 @@ fn build_patch(
             let win =
                 IBox::with_centring(anchor - IntVect::splat(ch), anchor + IntVect::splat(ch), c);
             for cp in win.iter() {
-                let (q, i) = src[lin(&cbox, cp)];
+                let (q, i) = src[cbox.linear_index(cp)];
                 if q == NONE {
                     continue;
                 }
@@ -377,7 +370,7 @@ fn build_patch(
                 .intersect(&valid);
             for fp in fwin.iter() {
                 let x = [0, 1, 2].map(|d| coarse_coord(fp[d], r[d], node[d]) - xg[d]);
-                samples.push((x, weight(x), Src::Fine(lin(&gbox, fp))));
+                samples.push((x, weight(x), Src::Fine(gbox.linear_index(fp))));
             }
             for (x, w, _) in &samples {
                 fit.add(*x, 0.0, *w);
@@ -394,7 +387,7 @@ fn build_patch(
                 fl.boxes()[p]
             )
         });
-        st.ghosts.push(lin(&gbox, pt));
+        st.ghosts.push(gbox.linear_index(pt));
         // weights, then one step of refinement on the moment conditions
         // `sum_i alpha_i a(x_i) = e_0` (exactness for quadratics)
         alpha.clear();
@@ -438,8 +431,6 @@ fn build_patch(
 
 /// True when `pt` lies outside `valid` in exactly one direction, by one point.
 fn face_ghost(valid: &IBox, pt: IntVect) -> bool {
-    let out: Vec<i64> = (0..3)
-        .map(|d| (valid.lo[d] - pt[d]).max(pt[d] - valid.hi[d]).max(0))
-        .collect();
-    out.iter().filter(|&&o| o > 0).count() == 1 && out.iter().sum::<i64>() == 1
+    let out = [0, 1, 2].map(|d| (valid.lo[d] - pt[d]).max(pt[d] - valid.hi[d]).max(0));
+    out.iter().sum::<i64>() == 1
 }
