@@ -9,6 +9,7 @@ use super::bc::{
 use super::mac::add_gradient;
 use super::navier_stokes::FluidParams;
 use super::viscous::add_laplacian;
+use super::warm_start::IncrementGuess;
 use bolus_amr::composite::inner::composite_max_abs;
 use bolus_amr::composite::ops::composite_divergence;
 use bolus_amr::composite::{project, CompositeGrid, CompositeMg, CompositeParams};
@@ -46,8 +47,10 @@ pub struct HierarchyNavierStokes {
     /// The composite pressure solver (its grid holds the pressure's side conditions).
     mg: CompositeMg,
     /// Pressure increment per level (one ghost): the last step's, the next solve's initial
-    /// guess (zero after a regrid).
+    /// guess with [`IncrementGuess`] (zero after a regrid).
     phi: Vec<LevelData>,
+    /// The history behind the projection's initial guess.
+    guess: IncrementGuess,
     /// Per level above 0 and component: the cached coarse-fine stencil of the velocity (two
     /// ghosts) over the next coarser level.
     cf_u: Vec<[CfStencil; 3]>,
@@ -158,6 +161,7 @@ impl HierarchyNavierStokes {
             time: 0.0,
             step: 0,
             filled_at: None,
+            guess: IncrementGuess::default(),
             hier,
             bc,
             params,
@@ -176,6 +180,7 @@ impl HierarchyNavierStokes {
         let layout = Layout::new(&new, &self.bc, &self.params);
         self.mg = layout.mg;
         self.phi = layout.phi;
+        self.guess.reset();
         self.cf_u = layout.cf_u;
         self.regions = layout.regions;
         self.hier = new;
@@ -267,7 +272,7 @@ impl HierarchyNavierStokes {
     /// 2. `u* = u^n + dt (3/2 E^n - 1/2 E^{n-1} - G pi^{n-1/2} + f / rho)` (forward Euler on the
     ///    first step), boundary planes at `t + dt`;
     /// 3. the composite projection `L_c phi = D_c u* / dt`, `u^{n+1} = u* - dt G_c phi`,
-    ///    `pi^{n+1/2} = pi^{n-1/2} + phi`;
+    ///    `pi^{n+1/2} = pi^{n-1/2} + phi`, from the initial guess of [`IncrementGuess`];
     /// 4. average down.
     pub fn step(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
         let t = self.time;
@@ -338,6 +343,7 @@ impl HierarchyNavierStokes {
             }
         }
         let t0 = std::time::Instant::now();
+        self.guess.apply(&mut self.phi, t, dt);
         let poisson = self.project(dt);
         let project_seconds = t0.elapsed().as_secs_f64();
         self.average_down_all();

@@ -9,7 +9,9 @@ pub mod navier_stokes;
 pub mod profile;
 pub mod viscous;
 pub mod vorticity;
+pub mod warm_start;
 
 pub use bc::{FluidBc, SideBc, UniformVelocity, VelocityProfile};
 pub use navier_stokes::{FluidParams, NavierStokes, StepStats};
 pub use profile::Schedule;
+pub use warm_start::IncrementGuess;

@@ -6,6 +6,7 @@ use super::bc::{
     VelocityProfile, WallGhost,
 };
 use super::mac::{add_gradient, divergence};
+use super::warm_start::IncrementGuess;
 use bolus_amr::ghost::Side;
 use bolus_amr::mg::{HelmholtzOp, MgParams, Multigrid, SolveStats};
 use bolus_amr::{Centring, IBox, LevelData, PatchLevel};
@@ -85,6 +86,8 @@ pub struct NavierStokes {
     pub pi: LevelData,
     /// Last pressure increment.
     pub phi: LevelData,
+    /// The history behind the projection's initial guess ([`IncrementGuess`]).
+    guess: IncrementGuess,
     pub time: f64,
     pub step: u64,
     n_old: [LevelData; 3],
@@ -126,6 +129,7 @@ impl NavierStokes {
             u: faces(&level, 2),
             pi: LevelData::new(&level, Centring::Cell, 1),
             phi: LevelData::new(&level, Centring::Cell, 1),
+            guess: IncrementGuess::default(),
             time: 0.0,
             step: 0,
             n_old: faces(&level, 2),
@@ -274,7 +278,8 @@ impl NavierStokes {
                 .residual_prefilled(&self.u[d], &self.rhs[d], res);
             st.helmholtz[d] = self.helm[d].solve_add(&mut self.u[d], res);
         }
-        // 4. projection
+        // 4. projection, from the extrapolated increment (the BCM fill above read the last one)
+        self.guess.apply(std::slice::from_mut(&mut self.phi), t, dt);
         st.poisson = self.project(dt);
         // 5. pi^{n+1/2} = pi^{n-1/2} + phi + (nu dt / 2) f   (f = -D u*/dt)
         let c = 0.5 * nu * dt;
@@ -322,6 +327,7 @@ impl NavierStokes {
     pub fn project_velocity(&mut self) -> SolveStats {
         self.fill_velocity_ghosts(self.time, false);
         self.phi.set_val(0.0);
+        self.guess.reset();
         let st = self.project(1.0);
         self.fill_velocity_ghosts(self.time, false);
         st
