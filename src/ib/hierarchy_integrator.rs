@@ -116,9 +116,12 @@ impl HierarchyIbIntegrator {
         let width = self.interaction.width.clone();
         let t0 = Instant::now();
         let place_n = self.transfer.place(&self.x, &width);
+        let bins_n = self.transfer.bin(&place_n, &self.x);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        let un = self.transfer.interpolate(&place_n, &self.fluid.u, &self.x);
+        let un = self
+            .transfer
+            .interpolate_binned(&place_n, &bins_n, &self.fluid.u);
         tm.interp += t0.elapsed();
         let xh = axpy(&self.x, 0.5 * dt, &un);
         let t0 = Instant::now();
@@ -134,9 +137,12 @@ impl HierarchyIbIntegrator {
             .fold(0.0, f64::max);
         let t0 = Instant::now();
         let place_h = self.transfer.place(&xh, &width);
+        let bins_h = self.transfer.bin(&place_h, &xh);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        let g = self.transfer.spread(&place_h, &xh, self.core.forces());
+        let g = self
+            .transfer
+            .spread_binned(&place_h, &bins_h, self.core.forces());
         tm.spread += t0.elapsed();
         let u_old = self.fluid.u.clone();
         let t0 = Instant::now();
@@ -150,7 +156,7 @@ impl HierarchyIbIntegrator {
                 a.axpby(0.5, 0.5, b);
             }
         }
-        let ubar = self.transfer.interpolate(&place_h, &u_mid, &xh);
+        let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
         tm.interp += t0.elapsed();
         let max_node_speed = ubar
             .iter()

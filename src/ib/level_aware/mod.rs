@@ -23,7 +23,7 @@
 
 use super::boundary::{transpose_boundary, zero_dirichlet_planes, IbGhostFill};
 use super::interp::sum_stencil;
-use super::kernel::{ghost_width, Kernel};
+use super::kernel::{ghost_width, DeltaKernel, Kernel};
 use super::spread::add_stencil;
 use super::{node_stencils, with_rule, Locator, StencilRule};
 use crate::fluid::FluidBc;
@@ -38,6 +38,10 @@ mod weights;
 
 /// MAC data of one level: component `d` on `Face(d)`.
 pub type FaceData = [LevelData; 3];
+
+/// Per level and patch of that level, the nodes transferring there: `(node, position in the
+/// domain)`, in node order ([`LevelIb::bin`]).
+pub type LevelBins = Vec<Vec<Vec<(usize, [f64; 3])>>>;
 
 /// Where each node transfers ([`LevelIb::place`]).
 #[derive(Clone, Debug, PartialEq)]
@@ -214,6 +218,12 @@ impl LevelIb {
     /// face whose weight is not `dV_T`. Level 0 always qualifies.
     pub fn place(&self, xs: &[[f64; 3]], width: &[[f64; 3]]) -> Placement {
         assert_eq!(xs.len(), width.len(), "one width per node");
+        let locs: Vec<Locator> = self
+            .hierarchy
+            .levels
+            .iter()
+            .map(|l| Locator::new(&l.geom))
+            .collect();
         let (level, scale) = xs
             .par_iter()
             .zip(width)
@@ -224,7 +234,10 @@ impl LevelIb {
                     if m == 0 {
                         return (0u8, scale);
                     }
-                    let (y, _) = Locator::new(g).locate(x);
+                    let (y, c) = locs[m].locate(x);
+                    if self.deep_inside_a_patch(m, c, scale) {
+                        return (m as u8, scale);
+                    }
                     let sup = self.support_cells(m, y, scale);
                     // most supports lie inside one patch: no cell counting
                     let boxes = self.level(m).boxes();
@@ -242,32 +255,57 @@ impl LevelIb {
         Placement { level, scale }
     }
 
-    /// The nodes transferring on level `m`, per patch of `m`: `(node, position in the
-    /// domain)`, in node order.
-    fn bin(&self, m: usize, place: &Placement, xs: &[[f64; 3]]) -> Vec<Vec<(usize, [f64; 3])>> {
-        let level = self.level(m);
-        let loc = Locator::new(&level.geom);
-        let boxes = level.boxes();
-        let located: Vec<Option<(usize, [f64; 3])>> = xs
+    /// A sufficient test for [`place`](Self::place)'s: the cell `c` of a node on level `m` lies
+    /// at least `w_d = ceil(w s_d) + 1` cells inside one patch in every direction `d` (`w` the
+    /// kernel's half width, `s` its scale: [`ghost_width`] per direction). Every support cell
+    /// of every component then lies in that patch. In index units the node is at
+    /// `u in [c, c + 1)`; a stencil holds the points closer than `w s` to it, cell centres
+    /// `i + 1/2` or faces `i` with the cells on both sides, so the support cells lie in
+    /// `c +- ceil(w s)` (tested); the extra cell covers a point at exactly `w s`.
+    fn deep_inside_a_patch(&self, m: usize, c: IntVect, scale: [f64; 3]) -> bool {
+        let hw = self.kernel.half_width();
+        let w = IntVect(std::array::from_fn(|d| (hw * scale[d]).ceil() as i64 + 1));
+        self.level(m)
+            .boxes()
+            .iter()
+            .any(|b| b.grow_vec(-w).contains(c))
+    }
+
+    /// The nodes by transfer level and patch of that level: `bins[m][p]` holds
+    /// `(node, position in the domain)` in node order. One pass over the nodes, for any
+    /// number of transfers at the same positions ([`spread_binned`](Self::spread_binned),
+    /// [`interpolate_binned`](Self::interpolate_binned)).
+    pub fn bin(&self, place: &Placement, xs: &[[f64; 3]]) -> LevelBins {
+        assert_eq!(xs.len(), place.level.len(), "one placement per node");
+        let locs: Vec<Locator> = self
+            .hierarchy
+            .levels
+            .iter()
+            .map(|l| Locator::new(&l.geom))
+            .collect();
+        let located: Vec<(u32, [f64; 3])> = xs
             .par_iter()
             .zip(&place.level)
             .map(|(&x, &lv)| {
-                if lv as usize != m {
-                    return None;
-                }
-                let (y, c) = loc.locate(x);
-                let p = boxes
+                let m = usize::from(lv);
+                let (y, c) = locs[m].locate(x);
+                let p = self
+                    .level(m)
+                    .boxes()
                     .iter()
                     .position(|b| b.contains(c))
                     .expect("a placed node lies in a patch of its level");
-                Some((p, y))
+                (p as u32, y)
             })
             .collect();
-        let mut out = vec![Vec::new(); boxes.len()];
-        for (k, l) in located.into_iter().enumerate() {
-            if let Some((p, y)) = l {
-                out[p].push((k, y));
-            }
+        let mut out: LevelBins = self
+            .hierarchy
+            .levels
+            .iter()
+            .map(|l| vec![Vec::new(); l.num_patches()])
+            .collect();
+        for (k, (&(p, y), &lv)) in located.iter().zip(&place.level).enumerate() {
+            out[usize::from(lv)][p as usize].push((k, y));
         }
         out
     }
@@ -291,6 +329,17 @@ impl LevelIb {
     /// faces 0. Valid points (every copy) are set; ghosts hold copies or zeros.
     pub fn spread(&self, place: &Placement, xs: &[[f64; 3]], fs: &[[f64; 3]]) -> Vec<FaceData> {
         assert_eq!(xs.len(), fs.len(), "one force per node");
+        self.spread_binned(place, &self.bin(place, xs), fs)
+    }
+
+    /// [`spread`](Self::spread) with the nodes binned by [`bin`](Self::bin).
+    pub fn spread_binned(
+        &self,
+        place: &Placement,
+        bins: &LevelBins,
+        fs: &[[f64; 3]],
+    ) -> Vec<FaceData> {
+        assert_eq!(place.level.len(), fs.len(), "one force per node");
         let nl = self.hierarchy.num_levels();
         // the levels nodes are placed on; level m holds force once a node is placed on it
         // or on a coarser level
@@ -308,7 +357,7 @@ impl LevelIb {
         let mut g: Vec<FaceData> = (0..nl)
             .map(|m| {
                 if placed[m] {
-                    self.spread_level(m, place, xs, fs)
+                    self.spread_level(m, place, &bins[m], fs)
                 } else {
                     [0, 1, 2].map(|d| LevelData::new(self.level(m), Centring::Face(d), 1))
                 }
@@ -331,13 +380,12 @@ impl LevelIb {
         &self,
         m: usize,
         place: &Placement,
-        xs: &[[f64; 3]],
+        bins: &[Vec<(usize, [f64; 3])>],
         fs: &[[f64; 3]],
     ) -> FaceData {
         let level = self.level(m);
         let geom = &level.geom;
-        let bins = self.bin(m, place, xs);
-        let ngrow = self.ngrow(&bins, place);
+        let ngrow = self.ngrow(bins, place);
         let mut w = [0, 1, 2].map(|d| LevelData::new(level, Centring::Face(d), ngrow));
         let inv_vol = 1.0 / geom.cell_volume();
         let [w0, w1, w2] = &mut w;
@@ -345,7 +393,7 @@ impl LevelIb {
             .par_iter_mut()
             .zip(w1.arrays_mut())
             .zip(w2.arrays_mut())
-            .zip(&bins)
+            .zip(bins)
             .for_each(|(((a0, a1), a2), nodes)| {
                 for &(k, y) in nodes {
                     let f = fs[k];
@@ -386,14 +434,23 @@ impl LevelIb {
     /// `U_k = sum_f u_T(f) delta_k(x_f - X_k) dV_T`, the covered faces of `u_T` at the
     /// restriction of the finer levels ([`restrict_covered`](Self::restrict_covered)).
     pub fn interpolate(&self, place: &Placement, u: &[FaceData], xs: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        self.interpolate_binned(place, &self.bin(place, xs), u)
+    }
+
+    /// [`interpolate`](Self::interpolate) with the nodes binned by [`bin`](Self::bin).
+    pub fn interpolate_binned(
+        &self,
+        place: &Placement,
+        bins: &LevelBins,
+        u: &[FaceData],
+    ) -> Vec<[f64; 3]> {
         assert_eq!(
             u.len(),
             self.hierarchy.num_levels(),
             "one FaceData per level"
         );
-        let mut out = vec![[0.0; 3]; xs.len()];
+        let mut out = vec![[0.0; 3]; place.level.len()];
         let nl = u.len();
-        let bins: Vec<_> = (0..nl).map(|m| self.bin(m, place, xs)).collect();
         let Some(lowest) = bins.iter().position(|b| b.iter().any(|v| !v.is_empty())) else {
             return out;
         };
@@ -489,6 +546,54 @@ mod tests {
                 b([4, 6, 0], [5, 7, 1]),
             ],
         )
+    }
+
+    /// The bound behind [`LevelIb::deep_inside_a_patch`]: every support cell of every
+    /// component lies within `ceil(w s_d)` cells of the node's cell (one less than the test's
+    /// margin), for every kernel, scales 1 to 3 and positions anywhere in a cell. The bound is
+    /// sharp: `ceil(w s_d) - 1` fails.
+    #[test]
+    fn supports_lie_within_the_deep_inside_margin_of_the_node_cell() {
+        use super::super::kernel::ALL_KERNELS;
+        let g0 = Geometry::new([8, 8, 8], [0.0; 3], [1.0; 3], [false; 3]);
+        let l0 = PatchLevel::new(g0.clone(), vec![g0.domain]);
+        let fine = IBox::new(IntVect::splat(2), IntVect::splat(13));
+        let l1 = PatchLevel::new(g0.refine(IntVect::splat(2)), vec![fine]);
+        let hier = PatchHierarchy {
+            levels: vec![l0, l1],
+            ratios: vec![IntVect::splat(2)],
+        };
+        let mut seed = 12345u64;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut deep = 0;
+        for kernel in ALL_KERNELS {
+            let ib = LevelIb::new(hier.clone(), FluidBc::all_walls(), kernel);
+            let hw = kernel.half_width();
+            for _ in 0..2000 {
+                let y = [0, 1, 2].map(|_| 0.3 + 0.4 * uniform());
+                let scale = [0, 1, 2].map(|_| 1.0 + 2.0 * uniform());
+                let (_, c) = Locator::new(&ib.level(1).geom).locate(y);
+                let w = IntVect(std::array::from_fn(|d| (hw * scale[d]).ceil() as i64));
+                let margin = IBox::new(c - w, c + w);
+                for b in ib.support_cells(1, y, scale) {
+                    assert!(
+                        margin.contains_box(&b),
+                        "{kernel:?} y {y:?} scale {scale:?}: support {b:?} outside {margin:?}"
+                    );
+                }
+                if ib.deep_inside_a_patch(1, c, scale) {
+                    deep += 1;
+                    let sup = ib.support_cells(1, y, scale);
+                    assert!(sup.iter().all(|b| fine.contains_box(b)));
+                }
+            }
+        }
+        assert!(deep > 100, "only {deep} nodes took the fast path");
     }
 
     #[test]
