@@ -187,6 +187,15 @@ impl LevelIb {
         &self.hierarchy.levels[m]
     }
 
+    /// One [`Locator`] per level.
+    fn locators(&self) -> Vec<Locator> {
+        self.hierarchy
+            .levels
+            .iter()
+            .map(|l| Locator::new(&l.geom))
+            .collect()
+    }
+
     /// The support cells of a node at `y` (inside the domain) on level `m` at kernel scale
     /// `scale`, one box per component `d`: the cells on either side of its `Face(d)` stencil
     /// points.
@@ -218,12 +227,7 @@ impl LevelIb {
     /// face whose weight is not `dV_T`. Level 0 always qualifies.
     pub fn place(&self, xs: &[[f64; 3]], width: &[[f64; 3]]) -> Placement {
         assert_eq!(xs.len(), width.len(), "one width per node");
-        let locs: Vec<Locator> = self
-            .hierarchy
-            .levels
-            .iter()
-            .map(|l| Locator::new(&l.geom))
-            .collect();
+        let locs = self.locators();
         let (level, scale) = xs
             .par_iter()
             .zip(width)
@@ -277,12 +281,7 @@ impl LevelIb {
     /// [`interpolate_binned`](Self::interpolate_binned)).
     pub fn bin(&self, place: &Placement, xs: &[[f64; 3]]) -> LevelBins {
         assert_eq!(xs.len(), place.level.len(), "one placement per node");
-        let locs: Vec<Locator> = self
-            .hierarchy
-            .levels
-            .iter()
-            .map(|l| Locator::new(&l.geom))
-            .collect();
+        let locs = self.locators();
         let located: Vec<(u32, [f64; 3])> = xs
             .par_iter()
             .zip(&place.level)
