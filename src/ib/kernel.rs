@@ -220,12 +220,17 @@ pub fn ib4_weights(t: f64) -> (i64, [f64; 4]) {
     )
 }
 
-/// Ghost width a level's arrays need for kernel `k` with scale `s` (docs/ib.md).
+/// Ghost width a level's arrays need for kernel `k` with scale `s` (docs/ib.md): the largest
+/// of the [`support_reach`]es.
 pub fn ghost_width(k: &impl DeltaKernel, s: [f64; 3]) -> i64 {
-    s.iter()
-        .map(|&s| (k.half_width() * s).ceil() as i64 + 1)
-        .max()
-        .unwrap_or(1)
+    s.iter().map(|&s| support_reach(k, s)).max().unwrap_or(1)
+}
+
+/// `ceil(w s) + 1` cells (`w` the half width of `k`, `s` its scale in one direction): a
+/// node's support cells in that direction lie within this many cells of the node's cell, with
+/// one cell to spare (`ceil(w s)` is sharp; `level_aware` tests it).
+pub fn support_reach(k: &impl DeltaKernel, s: f64) -> i64 {
+    (k.half_width() * s).ceil() as i64 + 1
 }
 
 #[cfg(test)]

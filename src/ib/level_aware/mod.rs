@@ -23,7 +23,7 @@
 
 use super::boundary::{transpose_boundary, zero_dirichlet_planes, IbGhostFill};
 use super::interp::sum_stencil;
-use super::kernel::{ghost_width, DeltaKernel, Kernel};
+use super::kernel::{ghost_width, support_reach, Kernel};
 use super::spread::add_stencil;
 use super::{node_stencils, with_rule, Locator, StencilRule};
 use crate::fluid::FluidBc;
@@ -261,14 +261,13 @@ impl LevelIb {
 
     /// A sufficient test for [`place`](Self::place)'s: the cell `c` of a node on level `m` lies
     /// at least `w_d = ceil(w s_d) + 1` cells inside one patch in every direction `d` (`w` the
-    /// kernel's half width, `s` its scale: [`ghost_width`] per direction). Every support cell
+    /// kernel's half width, `s` its scale: [`support_reach`]). Every support cell
     /// of every component then lies in that patch. In index units the node is at
     /// `u in [c, c + 1)`; a stencil holds the points closer than `w s` to it, cell centres
     /// `i + 1/2` or faces `i` with the cells on both sides, so the support cells lie in
     /// `c +- ceil(w s)` (tested); the extra cell covers a point at exactly `w s`.
     fn deep_inside_a_patch(&self, m: usize, c: IntVect, scale: [f64; 3]) -> bool {
-        let hw = self.kernel.half_width();
-        let w = IntVect(std::array::from_fn(|d| (hw * scale[d]).ceil() as i64 + 1));
+        let w = IntVect(scale.map(|s| support_reach(&self.kernel, s)));
         self.level(m)
             .boxes()
             .iter()
@@ -553,7 +552,7 @@ mod tests {
     /// sharp: `ceil(w s_d) - 1` fails.
     #[test]
     fn supports_lie_within_the_deep_inside_margin_of_the_node_cell() {
-        use super::super::kernel::ALL_KERNELS;
+        use super::super::kernel::{DeltaKernel, ALL_KERNELS};
         let g0 = Geometry::new([8, 8, 8], [0.0; 3], [1.0; 3], [false; 3]);
         let l0 = PatchLevel::new(g0.clone(), vec![g0.domain]);
         let fine = IBox::new(IntVect::splat(2), IntVect::splat(13));
@@ -562,13 +561,8 @@ mod tests {
             levels: vec![l0, l1],
             ratios: vec![IntVect::splat(2)],
         };
-        let mut seed = 12345u64;
-        let mut uniform = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::verify::amr::adjoint::Rng(12345);
+        let mut uniform = || rng.uniform();
         let mut deep = 0;
         for kernel in ALL_KERNELS {
             let ib = LevelIb::new(hier.clone(), FluidBc::all_walls(), kernel);
@@ -579,15 +573,15 @@ mod tests {
                 let (_, c) = Locator::new(&ib.level(1).geom).locate(y);
                 let w = IntVect(std::array::from_fn(|d| (hw * scale[d]).ceil() as i64));
                 let margin = IBox::new(c - w, c + w);
-                for b in ib.support_cells(1, y, scale) {
+                let sup = ib.support_cells(1, y, scale);
+                for b in &sup {
                     assert!(
-                        margin.contains_box(&b),
+                        margin.contains_box(b),
                         "{kernel:?} y {y:?} scale {scale:?}: support {b:?} outside {margin:?}"
                     );
                 }
                 if ib.deep_inside_a_patch(1, c, scale) {
                     deep += 1;
-                    let sup = ib.support_cells(1, y, scale);
                     assert!(sup.iter().all(|b| fine.contains_box(b)));
                 }
             }
