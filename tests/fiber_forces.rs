@@ -1,8 +1,8 @@
 //! Force-law tests: forces are minus the energy gradient (central differences), free
 //! structures carry no net force or torque, and results do not depend on the thread count.
 use bolus::fiber::{
-    ActivationProfile, ActivationWave, Beam, ForceCore, MuscleActivation, RestLength, Spring,
-    SpringLaw, Structure, Target,
+    ActivationProfile, ActivationWave, Beam, ForceCore, MuscleActivation, Spring, SpringLaw,
+    Structure, Target,
 };
 
 /// Small deterministic generator (xorshift64*), so the tests need no extra dependency.
@@ -73,7 +73,7 @@ fn random_structure(
 }
 
 fn energy_at(core: &mut ForceCore, s: &Structure, x: &[[f64; 3]]) -> f64 {
-    core.compute(s, x, None, 0.0, &[]).unwrap()
+    core.compute(s, x, None, 0.0).unwrap()
 }
 
 /// Max over nodes and components of |F - (-dE/dX)_fd|, relative to max |F|.
@@ -149,7 +149,7 @@ fn tension_only_springs_carry_nothing_in_compression() {
         (SpringLaw::Linear, true)
     });
     let mut core = ForceCore::new(&s).unwrap();
-    let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+    let e = core.compute(&s, &s.nodes, None, 0.0).unwrap();
     assert_eq!(e, 0.0);
     assert!(core.forces().iter().all(|f| *f == [0.0; 3]));
 }
@@ -176,7 +176,7 @@ fn beam_force_matches_paper_stencil() {
         ..Default::default()
     };
     let mut core = ForceCore::new(&s).unwrap();
-    let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+    let e = core.compute(&s, &s.nodes, None, 0.0).unwrap();
     // X1 - 2 X2 + X3 = (0, -1, 0).
     assert_eq!(
         core.forces(),
@@ -203,7 +203,7 @@ fn spring_laws_match_closed_forms() {
             ..Default::default()
         };
         let mut core = ForceCore::new(&s).unwrap();
-        let en = core.compute(&s, &x, None, 0.0, &[]).unwrap();
+        let en = core.compute(&s, &x, None, 0.0).unwrap();
         assert!((core.forces()[0][0] - f).abs() < 1e-15, "{law:?}");
         assert_eq!(core.forces()[1][0], -core.forces()[0][0]);
         assert!((en - e).abs() < 1e-15, "{law:?}: {en} vs {e}");
@@ -231,7 +231,7 @@ fn free_structure_has_no_net_force_or_torque() {
         }
     }
     let mut core = ForceCore::new(&s).unwrap();
-    core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+    core.compute(&s, &s.nodes, None, 0.0).unwrap();
     let mut total = [0.0; 3];
     let mut torque = [0.0; 3];
     let (mut fsum, mut tsum) = (0.0, 0.0);
@@ -295,7 +295,7 @@ fn forces_identical_for_one_and_two_threads() {
             lambda: 10.0,
         },
     };
-    let laws: [&dyn RestLength; 1] = [&act];
+    s.rest_laws.register(act);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -303,9 +303,9 @@ fn forces_identical_for_one_and_two_threads() {
             .unwrap();
         pool.install(|| {
             let mut core = ForceCore::new(&s).unwrap();
-            let e = core.compute(&s, &s.nodes, Some(&u), 1.0, &laws).unwrap();
+            let e = core.compute(&s, &s.nodes, Some(&u), 1.0).unwrap();
             // A second call reuses the buffers and must give the same again.
-            let e2 = core.compute(&s, &s.nodes, Some(&u), 1.0, &laws).unwrap();
+            let e2 = core.compute(&s, &s.nodes, Some(&u), 1.0).unwrap();
             assert_eq!(e.to_bits(), e2.to_bits());
             (core.forces().to_vec(), e, core.rest_lengths().to_vec())
         })
@@ -336,7 +336,7 @@ fn target_force_and_damping() {
     };
     let mut core = ForceCore::new(&s).unwrap();
     let e = core
-        .compute(&s, &s.nodes, Some(&[[1.0, 0.0, -2.0]]), 0.0, &[])
+        .compute(&s, &s.nodes, Some(&[[1.0, 0.0, -2.0]]), 0.0)
         .unwrap();
     assert_eq!(core.forces()[0], [-2.5, 0.0, 3.0]);
     assert_eq!(e, 2.0);
@@ -350,9 +350,17 @@ fn core_rejects_mismatched_inputs() {
         ..Default::default()
     };
     s.springs[0].rest_fn = Some(0);
+    // a spring whose law is not registered is refused when the core is built ...
+    assert!(ForceCore::new(&s).is_err());
+    s.rest_laws.register(|r0: f64, _z: f64, _t: f64| 0.5 * r0);
     let mut core = ForceCore::new(&s).unwrap();
-    assert!(core.compute(&s, &s.nodes, None, 0.0, &[]).is_err());
-    assert!(core.compute(&s, &s.nodes[..1], None, 0.0, &[]).is_err());
+    // ... and when the structure passed to `compute` has lost it
+    let lost = Structure {
+        rest_laws: Default::default(),
+        ..s.clone()
+    };
+    assert!(core.compute(&lost, &s.nodes, None, 0.0).is_err());
+    assert!(core.compute(&s, &s.nodes[..1], None, 0.0).is_err());
     let bad = Structure {
         springs: vec![Spring::new(0, 5, 1.0, 1.0)],
         ..s.clone()

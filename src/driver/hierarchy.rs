@@ -173,14 +173,8 @@ impl Simulation for HierarchyIbSim {
         let it = &mut self.0;
         let place = it.transfer.place(&it.x, &it.interaction.width);
         let velocity = it.transfer.interpolate(&place, &it.fluid.u, &it.x);
-        let (mut frame, energy) = frame_of(
-            &it.structure,
-            &mut it.core,
-            it.x.clone(),
-            velocity,
-            it.time,
-            &[],
-        )?;
+        let (mut frame, energy) =
+            frame_of(&it.structure, &mut it.core, it.x.clone(), velocity, it.time)?;
         frame.set_levels(&it.interaction, Some(&place));
         let h_min = it.fluid.hier.finest().geom.h_min();
         let ib = row

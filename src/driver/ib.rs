@@ -7,7 +7,7 @@ use super::{
     run_loop, FluidState, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure,
     StepReport, StructureSummary,
 };
-use crate::fiber::{image_near, spring_tension, ForceCore, RestLength, Structure};
+use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
 use crate::ib::DeltaKernel;
 use crate::ib::{IbError, IbIntegrator};
 use crate::io::config::{Config, StructureSpec};
@@ -89,22 +89,20 @@ pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
     let x = it.x.clone();
     let xin = it.inside(&x)?;
     let velocity = it.transfer.interpolate(&it.fluid.u, &xin);
-    let laws: Vec<&dyn RestLength> = it.laws.iter().map(|l| l.as_ref()).collect();
-    frame_of(&it.structure, &mut it.core, x, velocity, it.time, &laws)
+    frame_of(&it.structure, &mut it.core, x, velocity, it.time)
 }
 
 /// The frame of [`structure_frame`] for nodes at `x` with velocities `velocity`, at time `t`:
-/// forces recomputed into `core` (target damping sees `velocity`) with the rest-length
-/// `laws`, tension and strain per spring. Returns the frame and the elastic energy.
+/// forces recomputed into `core` (target damping sees `velocity`) with the structure's
+/// rest-length laws, tension and strain per spring. Returns the frame and the elastic energy.
 pub(crate) fn frame_of(
     s: &Structure,
     core: &mut ForceCore,
     x: Vec<[f64; 3]>,
     velocity: Vec<[f64; 3]>,
     t: f64,
-    laws: &[&dyn RestLength],
 ) -> Result<(StructureFrame, f64)> {
-    let energy = core.compute(s, &x, Some(&velocity), t, laws)?;
+    let energy = core.compute(s, &x, Some(&velocity), t)?;
     let rest = core.rest_lengths();
     let mut frame = StructureFrame {
         force: core.forces().to_vec(),

@@ -1,5 +1,8 @@
 //! Time-dependent rest lengths: the [`RestLength`] seam and the muscle-activation laws of
-//! DESIGN.md §1.5 (paper eqs. contract_spring, uniform and nonuniform contraction).
+//! DESIGN.md §1.5 (paper eqs. contract_spring, uniform and nonuniform contraction), and the
+//! per-structure list of laws, [`RestLaws`].
+
+use std::sync::Arc;
 
 /// A time-dependent rest length: `rest_length(r0, z, t)` with `r0` the spring's reference
 /// rest length and `z` its reference height ([`crate::fiber::Spring::z_ref`]).
@@ -13,6 +16,51 @@ pub trait RestLength: Send + Sync {
 impl<F: Fn(f64, f64, f64) -> f64 + Send + Sync> RestLength for F {
     fn rest_length(&self, r0: f64, z: f64, t: f64) -> f64 {
         self(r0, z, t)
+    }
+}
+
+/// The rest-length laws of a structure, indexed by [`crate::fiber::Spring::rest_fn`]. They
+/// travel with the [`crate::fiber::Structure`] (IBAMR's `registerSpringForceFunction`: the law
+/// is registered with the data, so no integrator or run can drop it). Shared by `Arc`, so a
+/// cloned structure shares its laws; two lists are equal when they hold the same laws
+/// (pointer equality).
+#[derive(Clone, Default)]
+pub struct RestLaws(Vec<Arc<dyn RestLength>>);
+
+impl RestLaws {
+    /// Registers `law`; returns the index springs refer to it by (`Spring::rest_fn`).
+    pub fn register(&mut self, law: impl RestLength + 'static) -> usize {
+        self.0.push(Arc::new(law));
+        self.0.len() - 1
+    }
+    /// Number of registered laws.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    /// Whether no law is registered.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    /// Law `id`, if registered.
+    pub fn get(&self, id: usize) -> Option<&dyn RestLength> {
+        self.0.get(id).map(|l| l.as_ref())
+    }
+}
+
+impl std::fmt::Debug for RestLaws {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "RestLaws({} laws)", self.0.len())
+    }
+}
+
+impl PartialEq for RestLaws {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.len() == other.0.len()
+            && self
+                .0
+                .iter()
+                .zip(&other.0)
+                .all(|(a, b)| std::ptr::addr_eq(Arc::as_ptr(a), Arc::as_ptr(b)))
     }
 }
 

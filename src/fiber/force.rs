@@ -12,7 +12,6 @@
 //! number of threads. All buffers live in the [`ForceCore`] and are reused across calls.
 use rayon::prelude::*;
 
-use super::activation::RestLength;
 use super::structure::{Beam, Spring, SpringLaw, Structure, StructureError, Target};
 
 /// Elements (or nodes) per parallel work item. Fixed, so that results do not depend on the
@@ -44,14 +43,6 @@ pub enum ForceCoreError {
         len: usize,
         /// Number of nodes.
         n_nodes: usize,
-    },
-    /// A spring refers to a rest-length law that was not passed.
-    #[error("spring refers to rest-length law {index}, but only {given} laws were passed")]
-    MissingRestLength {
-        /// The largest law index any spring uses.
-        index: usize,
-        /// Number of laws passed.
-        given: usize,
     },
     /// Too many element contributions for the 32-bit incidence list.
     #[error("structure too large for the force core ({0} nodal contributions)")]
@@ -139,8 +130,8 @@ impl ForceCore {
     }
 
     /// Computes all nodal forces at positions `x` (velocities `u` for target damping; `None`
-    /// means zero velocity) and time `t`, with `laws[id]` the rest-length law of springs whose
-    /// `rest_fn` is `Some(id)`. Returns the total elastic energy (springs + beams + target
+    /// means zero velocity) and time `t`; a spring whose `rest_fn` is `Some(id)` has the rest
+    /// length of the structure's law `id` ([`Structure::rest_laws`]) at `t`. Returns the total elastic energy (springs + beams + target
     /// tethers; damping does no elastic work). Forces are then in [`ForceCore::forces`].
     pub fn compute(
         &mut self,
@@ -148,9 +139,9 @@ impl ForceCore {
         x: &[[f64; 3]],
         u: Option<&[[f64; 3]]>,
         t: f64,
-        laws: &[&dyn RestLength],
     ) -> Result<f64, ForceCoreError> {
-        self.check(s, x, u, laws)?;
+        self.check(s, x, u)?;
+        let laws = &s.rest_laws;
         let ns = self.n_springs;
         let nb = self.n_beams;
         let period = &s.period;
@@ -169,7 +160,10 @@ impl ForceCore {
                     let sp = &s.springs[base + k];
                     let rest = match sp.rest_fn {
                         None => sp.rest_length,
-                        Some(id) => laws[id].rest_length(sp.rest_length, sp.z_ref, t),
+                        Some(id) => laws
+                            .get(id)
+                            .expect("rest-length laws checked by ForceCore::new")
+                            .rest_length(sp.rest_length, sp.z_ref, t),
                     };
                     let xj = image_near(x[sp.i], x[sp.j], period);
                     let (f, energy) = spring_force(sp, rest, x[sp.i], xj);
@@ -240,7 +234,6 @@ impl ForceCore {
         s: &Structure,
         x: &[[f64; 3]],
         u: Option<&[[f64; 3]]>,
-        laws: &[&dyn RestLength],
     ) -> Result<(), ForceCoreError> {
         for (what, built, now) in [
             ("nodes", self.n_nodes, s.nodes.len()),
@@ -268,11 +261,24 @@ impl ForceCore {
                 });
             }
         }
-        if self.n_rest_fns > laws.len() {
-            return Err(ForceCoreError::MissingRestLength {
-                index: self.n_rest_fns - 1,
-                given: laws.len(),
-            });
+        if self.n_rest_fns > s.rest_laws.len() {
+            // the structure lost laws since the core was built: name the first spring affected
+            let (index, law) = s
+                .springs
+                .iter()
+                .enumerate()
+                .find_map(|(e, sp)| {
+                    sp.rest_fn
+                        .filter(|&l| l >= s.rest_laws.len())
+                        .map(|l| (e, l))
+                })
+                .unwrap_or((0, self.n_rest_fns - 1));
+            return Err(StructureError::MissingRestLaw {
+                index,
+                law,
+                given: s.rest_laws.len(),
+            }
+            .into());
         }
         Ok(())
     }

@@ -5,6 +5,6 @@ pub mod activation;
 pub mod force;
 pub mod structure;
 
-pub use activation::{ActivationProfile, ActivationWave, MuscleActivation, RestLength};
+pub use activation::{ActivationProfile, ActivationWave, MuscleActivation, RestLaws, RestLength};
 pub use force::{image_near, spring_tension, ForceCore, ForceCoreError};
 pub use structure::{Beam, Spring, SpringLaw, Structure, StructureError, Target};

@@ -4,6 +4,8 @@
 //! grids, threads or files; the force core ([`crate::fiber::force`]) and the IBAMR reader and
 //! writer ([`crate::io::ibamr`]) work on this data.
 
+use super::activation::RestLaws;
+
 /// The constitutive law of a spring (DESIGN.md §1.1). With `K` the stiffness, `L` the rest
 /// length, `l` the current length and `d = X2 - X1`, the force on node 1 is `f(l) d / l`
 /// (node 2 gets the opposite force) and the energy `E(l)` satisfies `E'(l) = f(l)`.
@@ -56,8 +58,8 @@ pub struct Spring {
     pub family: u16,
     /// Layer id (e.g. mucosa, CM, LM), free for generators.
     pub layer: u16,
-    /// Index of a time-dependent rest-length law in the list passed to the force core, or
-    /// `None` for a constant rest length.
+    /// Index of a time-dependent rest-length law in the structure's [`Structure::rest_laws`],
+    /// or `None` for a constant rest length.
     pub rest_fn: Option<usize>,
     /// Reference height `z` of the spring (e.g. its midpoint's z in the reference
     /// configuration), the coordinate rest-length laws such as muscle activation depend on.
@@ -158,6 +160,9 @@ pub struct Structure {
     /// (`crate::ib::spacing`). `None` (e.g. IBAMR files): the spacing falls back to the
     /// spring-connected neighbours.
     pub surface_cells: Option<Vec<[usize; 4]>>,
+    /// The time-dependent rest-length laws (muscle activation) springs refer to by
+    /// [`Spring::rest_fn`]; the force core reads them from here.
+    pub rest_laws: RestLaws,
 }
 
 /// What is wrong with a structure.
@@ -174,6 +179,16 @@ pub enum StructureError {
         node: usize,
         /// Number of nodes.
         n_nodes: usize,
+    },
+    /// A spring refers to a rest-length law the structure does not hold.
+    #[error("spring {index}: rest-length law {law} is not registered (the structure has {given})")]
+    MissingRestLaw {
+        /// Spring index.
+        index: usize,
+        /// The law index it refers to.
+        law: usize,
+        /// Number of registered laws.
+        given: usize,
     },
     /// A parameter is negative or not finite.
     #[error("{element} {index}: {what} must be finite and non-negative, got {value}")]
@@ -196,7 +211,8 @@ impl Structure {
     }
 
     /// Checks indices and parameters: every element's nodes exist; stiffnesses, rest lengths,
-    /// kappa and eta are finite and non-negative; coordinates are finite.
+    /// kappa and eta are finite and non-negative; coordinates are finite; every spring's
+    /// rest-length law is registered.
     pub fn validate(&self) -> Result<(), StructureError> {
         let n = self.nodes.len();
         let node_ok = |element, index, node: usize| {
@@ -240,6 +256,13 @@ impl Structure {
             node_ok("spring", e, s.j)?;
             nonneg("spring", e, "stiffness", s.stiffness)?;
             nonneg("spring", e, "rest length", s.rest_length)?;
+            if let Some(law) = s.rest_fn.filter(|&l| l >= self.rest_laws.len()) {
+                return Err(StructureError::MissingRestLaw {
+                    index: e,
+                    law,
+                    given: self.rest_laws.len(),
+                });
+            }
         }
         for (e, b) in self.beams.iter().enumerate() {
             node_ok("beam", e, b.i)?;

@@ -127,7 +127,7 @@ impl HierarchyIbIntegrator {
         let t0 = Instant::now();
         let energy = self
             .core
-            .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &[])?;
+            .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
         let max_force = self
             .core

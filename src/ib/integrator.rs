@@ -8,7 +8,7 @@
 //! X^{n+1}   = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
 //! ```
 use super::{IbTransfer, Kernel};
-use crate::fiber::{ForceCore, RestLength, Structure};
+use crate::fiber::{ForceCore, Structure};
 use crate::fluid::{NavierStokes, StepStats};
 use anyhow::Context;
 use bolus_amr::{Centring, LevelData};
@@ -135,8 +135,6 @@ pub struct IbIntegrator {
     pub x: Vec<[f64; 3]>,
     pub time: f64,
     pub step: u64,
-    /// Rest-length laws referred to by the springs' `rest_fn`.
-    pub laws: Vec<Box<dyn RestLength>>,
     /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
     pub last_finite: (f64, f64),
     /// Wall time per phase of [`step`](Self::step), accumulated; reset it freely.
@@ -173,7 +171,6 @@ impl IbIntegrator {
             x: structure.nodes.clone(),
             time: fluid.time,
             step: 0,
-            laws: Vec::new(),
             last_finite: (0.0, 0.0),
             timers: IbTimers::default(),
             node_tolerance,
@@ -203,11 +200,10 @@ impl IbIntegrator {
         let xh = axpy(xn, 0.5 * dt, &un);
         // 2. F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}), g = S[X^{n+1/2}] F^{n+1/2}
         let xh_in = self.inside(&xh)?;
-        let laws: Vec<&dyn RestLength> = self.laws.iter().map(|l| l.as_ref()).collect();
         let t0 = Instant::now();
         let energy = self
             .core
-            .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt, &laws)?;
+            .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
         let f = self.core.forces();
         let t0 = Instant::now();

@@ -122,6 +122,7 @@ pub fn tube_structure(mesh: &TubeMesh, opts: &TubeStructureOptions) -> Structure
         beams,
         targets,
         period: [None, None, mesh.periodic_z.then_some(mesh.length)],
+        rest_laws: Default::default(),
         surface_cells: Some(mesh.surface_cells()),
     }
 }
@@ -210,7 +211,7 @@ mod tests {
             };
             let s = tube_structure(&mesh, &opts);
             let mut core = ForceCore::new(&s).unwrap();
-            let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+            let e = core.compute(&s, &s.nodes, None, 0.0).unwrap();
             let scale = s
                 .springs
                 .iter()
@@ -227,7 +228,7 @@ mod tests {
             // the pre-dilated tube is not force free
             let (_, dil) = tube(Some(1.1));
             let s = tube_structure(&dil, &opts);
-            let e = core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+            let e = core.compute(&s, &s.nodes, None, 0.0).unwrap();
             assert!(e > 0.0);
         }
     }
@@ -252,7 +253,7 @@ mod tests {
             let s = tube_structure(&mesh, &TubeStructureOptions::default());
             assert_eq!(s.period, [None, None, Some(spec.length)]);
             let mut core = ForceCore::new(&s).unwrap();
-            core.compute(&s, &s.nodes, None, 0.0, &[]).unwrap();
+            core.compute(&s, &s.nodes, None, 0.0).unwrap();
             let scale = s
                 .springs
                 .iter()

@@ -238,7 +238,7 @@ mod tests {
 
     fn forces(m: &Membrane) -> Vec<[f64; 3]> {
         let mut core = ForceCore::new(&m.structure).unwrap();
-        core.compute(&m.structure, &m.structure.nodes, None, 0.0, &[])
+        core.compute(&m.structure, &m.structure.nodes, None, 0.0)
             .unwrap();
         core.forces().to_vec()
     }
