@@ -6,12 +6,14 @@
 //! units, VTK output) → [`verify`] and [`cli`].
 pub mod analytic;
 pub mod cli;
+pub mod diag;
 pub mod driver;
 pub mod fiber;
 pub mod fluid;
 pub mod ib;
 pub mod io;
 pub mod model;
+pub mod rng;
 pub mod verify;
 
 pub use bolus_amr as amr;

@@ -264,7 +264,7 @@ impl Comparison {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::verify::dilation::TubeFigures;
+    use crate::diag::TubeFigures;
 
     fn summary(cell_steps: u64, wall: f64, p: Option<f64>) -> RunSummary {
         RunSummary {

@@ -3,11 +3,14 @@
 
 use crate::fiber::Structure;
 use crate::ib::{interaction_levels, node_spacing, surface_groups, tag_interaction_levels};
-use crate::ib::{Interaction, Kernel, Layers, LevelRule};
+use crate::ib::{Interaction, Kernel, Layers, LevelRule, RegridStrategy};
 use crate::io::config::Config;
+use crate::model::TubeMesh;
 use anyhow::{Context, Result};
 use bolus_amr::regrid::{build_hierarchy, tag_buffer, HierarchyParams};
-use bolus_amr::{ClusterParams, Geometry, IBox, IntVect, PatchHierarchy, PatchLevel, TagSet};
+use bolus_amr::{
+    ClusterParams, Geometry, IBox, IntVect, LevelData, PatchHierarchy, PatchLevel, TagSet,
+};
 use std::sync::Arc;
 
 /// How a run refines: the hierarchy parameters, the geometry of every level `[amr]` allows,
@@ -26,6 +29,8 @@ pub struct AmrRule {
     pub vorticity_tag: Option<f64>,
     /// `[amr] lumen_cells`: tag a tube's lumen where its gap spans fewer cells.
     pub lumen_cells: Option<f64>,
+    /// The tube's mesh and axis (x, y) the lumen tags read (set by the run; `None`: no tube).
+    pub tube: Option<(TubeMesh, [f64; 2])>,
 }
 
 impl AmrRule {
@@ -63,6 +68,7 @@ impl AmrRule {
             regrid_displacement: a.regrid_displacement,
             vorticity_tag: a.vorticity_tag,
             lumen_cells: a.lumen_cells,
+            tube: None,
         })
     }
 
@@ -90,6 +96,7 @@ impl AmrRule {
             regrid_displacement: 0.5,
             vorticity_tag: None,
             lumen_cells: None,
+            tube: None,
         }
     }
 
@@ -153,30 +160,30 @@ impl AmrRule {
         inter: &Interaction,
         delta: [f64; 3],
     ) -> (PatchHierarchy, Vec<TagSet>) {
-        self.build_with(base, x, inter, delta, &FlowTags::default())
+        self.build_with(base, x, inter, delta, None)
     }
 
-    /// [`build`](Self::build) with the optional tags of `[amr] vorticity_tag` (from `flow.u`,
-    /// the current hierarchy's velocity with its ghosts filled) and `[amr] lumen_cells` (from
-    /// `flow.tube`, a tube's mesh and axis), each grown by the same displacement buffer.
+    /// [`build`](Self::build) with the optional tags of `[amr] vorticity_tag` (from `u`, the
+    /// current hierarchy's velocity with its ghosts filled) and `[amr] lumen_cells` (from
+    /// [`AmrRule::tube`]), each grown by the same displacement buffer.
     pub fn build_with(
         &self,
         base: Arc<PatchLevel>,
         x: &[[f64; 3]],
         inter: &Interaction,
         delta: [f64; 3],
-        flow: &FlowTags,
+        u: Option<&[[LevelData; 3]]>,
     ) -> (PatchHierarchy, Vec<TagSet>) {
         let mut tags = self.tags(x, inter, delta);
         let nl = self.geoms.len();
         let coarse = &self.geoms[..nl - 1];
         let mut extra: Vec<Vec<TagSet>> = Vec::new();
-        if let (Some(v), Some(u)) = (self.vorticity_tag, flow.u) {
+        if let (Some(v), Some(u)) = (self.vorticity_tag, u) {
             extra.push(crate::fluid::vorticity::vorticity_tags(u, coarse, v));
         }
-        if let (Some(k), Some((mesh, center))) = (self.lumen_cells, flow.tube) {
+        if let (Some(k), Some((mesh, center))) = (self.lumen_cells, &self.tube) {
             extra.push(crate::model::lumen::lumen_gap_tags(
-                mesh, x, center, coarse, k,
+                mesh, x, *center, coarse, k,
             ));
         }
         for set in extra {
@@ -192,13 +199,29 @@ impl AmrRule {
     }
 }
 
-/// What the optional flow and lumen tags of a regrid read ([`AmrRule::build_with`]).
-#[derive(Clone, Copy, Default)]
-pub struct FlowTags<'a> {
-    /// The velocity of the current hierarchy, one ghost layer filled.
-    pub u: Option<&'a [[bolus_amr::LevelData; 3]]>,
-    /// A tube's mesh and axis (x, y).
-    pub tube: Option<(&'a crate::model::TubeMesh, [f64; 2])>,
+impl RegridStrategy for AmrRule {
+    fn finest_spacing(&self) -> [f64; 3] {
+        self.geoms.last().expect("a rule has levels").dx
+    }
+    fn regrid_displacement(&self) -> f64 {
+        self.regrid_displacement
+    }
+    fn interaction(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
+        AmrRule::interaction(self, s, x, prev)
+    }
+    fn max_displacement(&self, step_displacement: f64) -> [f64; 3] {
+        AmrRule::max_displacement(self, step_displacement)
+    }
+    fn regrid(
+        &self,
+        base: Arc<PatchLevel>,
+        x: &[[f64; 3]],
+        inter: &Interaction,
+        delta: [f64; 3],
+        u: Option<&[[LevelData; 3]]>,
+    ) -> (PatchHierarchy, Vec<TagSet>) {
+        self.build_with(base, x, inter, delta, u)
+    }
 }
 
 /// The cells of `g` meeting the physical box `[lo, hi]` (clipped to the domain).
@@ -252,19 +275,16 @@ pub fn tube_axis(cfg: &Config) -> Option<[f64; 2]> {
 pub fn initial_hierarchy_of(
     cfg: &Config,
     structure: Option<&Structure>,
-    mesh: Option<&crate::model::TubeMesh>,
+    mesh: Option<&TubeMesh>,
 ) -> Result<AmrSetup> {
-    let rule = AmrRule::of(cfg)?;
+    let mut rule = AmrRule::of(cfg)?;
+    rule.tube = mesh.cloned().zip(tube_axis(cfg));
     let base = cfg.level();
     let (interaction, nodes, tags, hierarchy) = match structure {
         Some(s) => {
             let inter = rule.interaction(s, &s.nodes, None);
             let delta = rule.max_displacement(0.0);
-            let flow = FlowTags {
-                u: None,
-                tube: mesh.zip(tube_axis(cfg)),
-            };
-            let (h, tags) = rule.build_with(base, &s.nodes, &inter, delta, &flow);
+            let (h, tags) = rule.build_with(base, &s.nodes, &inter, delta, None);
             (Some(inter), s.nodes.clone(), tags, h)
         }
         None => {

@@ -5,18 +5,18 @@
 //! regrid and every level in each output step.
 
 use super::amr::{initial_hierarchy_of, AmrSetup};
-use super::ib::{config_structure, frame_of, initial_columns, structure_summary, Lumen};
+use super::ib::{config_structure, frame_of, initial_columns, lumen_of, structure_summary};
 use super::output::{HistoryRow, IbColumns, RunOutput};
 use super::{bc, fluid_params, run_loop, FluidFigures, FluidState, PhaseSeconds};
 use super::{RunSummary, Simulation};
 use super::{StepFailure, StepReport};
+use crate::diag::{measure_hierarchy, Lumen, TubeCase};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use crate::fluid::navier_stokes::prescribed_inflow;
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use crate::ib::{IbError, LevelIb};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::regrid_log::regrid_summary;
-use crate::verify::dilation::{measure_hierarchy, TubeCase};
 use anyhow::{Context, Result};
 use bolus_amr::TagSet;
 use std::path::Path;
@@ -210,10 +210,15 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
         .context("a structure has interaction levels")?;
     let transfer = LevelIb::new(setup.hierarchy.clone(), fluid.bc.clone(), cfg.ib.kernel);
     let q0 = prescribed_inflow(&fluid.bc, &fluid.u[0]);
-    let lumen = Lumen::of(cfg, mesh.as_ref(), &structure.nodes, q0);
-    let mut it = HierarchyIbIntegrator::new(fluid, transfer, structure, inter, Some(setup.rule))
-        .context("coupling the structure to the hierarchy")?;
-    it.tube = mesh.clone().zip(super::amr::tube_axis(cfg));
+    let lumen = lumen_of(cfg, mesh.as_ref(), &structure.nodes, q0);
+    let mut it = HierarchyIbIntegrator::new(
+        fluid,
+        transfer,
+        structure,
+        inter,
+        Some(Box::new(setup.rule)),
+    )
+    .context("coupling the structure to the hierarchy")?;
     it.tags = setup.tags.clone();
     let mut sim = HierarchyIbSim(it, lumen, 0.0);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;

@@ -2,19 +2,19 @@
 //! the run behind `bolus run` for it ([`ib_run`]), which uses the shared loop of the fluid runs
 //! and adds the structure's `.vtp` output and IB history columns.
 
-use super::output::{HistoryRow, IbColumns, LumenColumns, RunOutput};
+use super::output::{HistoryRow, IbColumns, RunOutput};
 use super::{
     run_loop, FluidState, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure,
     StepReport, StructureSummary,
 };
+use crate::diag::{measure, Lumen, TubeCase};
 use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
 use crate::ib::DeltaKernel;
 use crate::ib::{IbError, IbIntegrator};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
 use crate::io::vtk::StructureFrame;
-use crate::model::{generate_tube, lumen_volume, tube_structure, TubeMesh};
-use crate::verify::dilation::{measure, TubeCase};
+use crate::model::{generate_tube, tube_structure, TubeMesh};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -154,46 +154,17 @@ pub(crate) fn initial_columns(
     }
 }
 
-/// Leakage of a tube run (docs/dilation.md, "Leakage"): the lumen volume from the inner
-/// surface, and the volume injected through prescribed-velocity faces,
-/// `sum (Q^n + Q^{n+1})/2 dt` with `Q` = [`NavierStokes::prescribed_inflow`].
-pub(crate) struct Lumen {
-    pub mesh: TubeMesh,
-    pub center: [f64; 2],
-    /// Volume injected since t = 0 (length³).
-    pub inflow: f64,
-    /// Inflow rate of the last step (length³/time).
-    pub q: f64,
-    /// Lumen volume at t = 0 (length³).
-    pub volume0: f64,
-}
-
-impl Lumen {
-    /// The account of a tube run whose config is `cfg`, nodes at `x`, inflow rate `q` at t = 0
-    /// (`None` unless the structure is a generated tube).
-    pub fn of(cfg: &Config, mesh: Option<&TubeMesh>, x: &[[f64; 3]], q: f64) -> Option<Lumen> {
-        match (mesh, &cfg.structure) {
-            (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen {
-                mesh: mesh.clone(),
-                center: t.center,
-                inflow: 0.0,
-                q,
-                volume0: lumen_volume(mesh, x, t.center),
-            }),
-            _ => None,
-        }
-    }
-    /// Adds a step of length `dt` that ended with inflow rate `q` (trapezoidal rule).
-    pub fn advance(&mut self, q: f64, dt: f64) {
-        self.inflow += 0.5 * (self.q + q) * dt;
-        self.q = q;
-    }
-    pub fn columns(&self, x: &[[f64; 3]]) -> LumenColumns {
-        let volume = lumen_volume(&self.mesh, x, self.center);
-        LumenColumns {
-            volume,
-            inflow: self.inflow,
-        }
+/// The leakage account of a run whose config is `cfg` (tube `mesh`, nodes at `x`, inflow rate
+/// `q` at t = 0): `None` unless the structure is a generated tube.
+pub(crate) fn lumen_of(
+    cfg: &Config,
+    mesh: Option<&TubeMesh>,
+    x: &[[f64; 3]],
+    q: f64,
+) -> Option<Lumen> {
+    match (mesh, &cfg.structure) {
+        (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen::new(mesh, t.center, x, q)),
+        _ => None,
     }
 }
 
@@ -253,7 +224,7 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
     let it = &case.integrator;
-    let lumen = Lumen::of(cfg, case.tube.as_ref(), &it.x, it.fluid.prescribed_inflow());
+    let lumen = lumen_of(cfg, case.tube.as_ref(), &it.x, it.fluid.prescribed_inflow());
     let mut sim = IbSim(case.integrator, lumen);
     let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
     let structure = structure_summary(&sim.0.structure, &totals);

@@ -307,7 +307,7 @@ impl LoopTotals {
         sim: &dyn Simulation,
         start: Instant,
         structure: Option<StructureSummary>,
-        tube: Option<crate::verify::dilation::TubeFigures>,
+        tube: Option<crate::diag::TubeFigures>,
         phases: Option<PhaseSeconds>,
     ) -> RunSummary {
         let level_cells = sim.fluid().level_cells();

@@ -33,17 +33,7 @@ pub struct IbColumns {
     /// Largest nodal force `|F_k|` (force units) of the steps covered.
     pub max_force: f64,
     /// Tube runs: the lumen volume and the volume injected so far (empty cells otherwise).
-    pub lumen: Option<LumenColumns>,
-}
-
-/// The leakage columns of a tube run's `history.csv` row (docs/dilation.md, "Leakage"):
-/// leaked volume = `inflow - (volume - volume at t = 0)`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LumenColumns {
-    /// Volume enclosed by the tube's inner surface (length³).
-    pub volume: f64,
-    /// Volume injected through prescribed-velocity faces since t = 0 (length³).
-    pub inflow: f64,
+    pub lumen: Option<crate::diag::LumenColumns>,
 }
 
 /// One `history.csv` row: the output step and the steps since the previous row.

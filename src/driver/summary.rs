@@ -1,8 +1,8 @@
 //! What a completed run reports: [`RunSummary`], printed at the end of `bolus run` and written
 //! as `<out>/summary.json` (docs/output.md, "Run summary"), which `bolus compare` reads.
 
+use crate::diag::TubeFigures;
 use crate::io::units::format_number;
-use crate::verify::dilation::TubeFigures;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -46,7 +46,7 @@ pub struct RunSummary {
     pub pvd: PathBuf,
     /// The structure of an IB run.
     pub structure: Option<StructureSummary>,
-    /// A tube run's mid-section figures at the end (`verify::dilation::TubeFigures`).
+    /// A tube run's mid-section figures at the end (`diag::TubeFigures`).
     pub tube: Option<TubeFigures>,
     /// Where an IB run's stepping time went.
     pub phases: Option<PhaseSeconds>,

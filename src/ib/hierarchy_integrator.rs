@@ -12,8 +12,7 @@
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
 use super::integrator::{axpy, IbTimers};
-use super::{Interaction, LevelIb};
-use crate::driver::amr::AmrRule;
+use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
 use anyhow::Context;
@@ -31,7 +30,7 @@ pub struct HierarchyIbIntegrator {
     pub x: Vec<[f64; 3]>,
     pub interaction: Interaction,
     /// How to regrid; `None` keeps the hierarchy fixed.
-    pub rule: Option<AmrRule>,
+    pub rule: Option<Box<dyn RegridStrategy>>,
     pub trigger: RegridTrigger,
     /// Regrids done so far (trigger fired and the hierarchy rebuilt from the tags).
     pub regrids: usize,
@@ -40,8 +39,6 @@ pub struct HierarchyIbIntegrator {
     pub layout_changes: usize,
     /// Node positions when the interaction levels were last evaluated.
     inter_x: Vec<[f64; 3]>,
-    /// A tube's mesh and axis (x, y), for the lumen tags of `[amr] lumen_cells`.
-    pub tube: Option<(crate::model::TubeMesh, [f64; 2])>,
     /// The refinement tags the current hierarchy was built from, one set per level below the
     /// finest allowed (cells of that level): the t = 0 tags as the caller sets them, then
     /// those of each regrid. Written as the `tags` cell array of the output.
@@ -83,7 +80,7 @@ impl HierarchyIbIntegrator {
         transfer: LevelIb,
         structure: Structure,
         interaction: Interaction,
-        rule: Option<AmrRule>,
+        rule: Option<Box<dyn RegridStrategy>>,
     ) -> anyhow::Result<Self> {
         let core = ForceCore::new(&structure).context("building the force core")?;
         let x = structure.nodes.clone();
@@ -100,7 +97,6 @@ impl HierarchyIbIntegrator {
             regrids: 0,
             layout_changes: 0,
             inter_x: Vec::new(),
-            tube: None,
             tags: Vec::new(),
             step: 0,
             timers: IbTimers::default(),
@@ -204,14 +200,14 @@ impl HierarchyIbIntegrator {
             .zip(&self.inter_x)
             .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
             .fold(0.0, f64::max);
-        let fine_h = rule.geoms.last().expect("levels").dx;
+        let fine_h = rule.finest_spacing();
         let s_fine = 0.5 * fine_h.iter().copied().fold(f64::INFINITY, f64::min);
         if self.inter_x.len() != self.x.len() || moved >= INTERACTION_RECHECK * s_fine {
             let inter = rule.interaction(&self.structure, &self.x, Some(&self.interaction.level));
             self.inter_x.clone_from(&self.x);
             self.interaction = inter;
         }
-        let h = fine_h.map(|h| h * 2.0 * rule.regrid_displacement);
+        let h = fine_h.map(|h| h * 2.0 * rule.regrid_displacement());
         let levels = levels_usize(&self.interaction.level);
         if !self.trigger.needs_regrid(&self.x, &levels, h) {
             return false;
@@ -219,11 +215,8 @@ impl HierarchyIbIntegrator {
         let t0 = std::time::Instant::now();
         let base = self.fluid.hier.levels[0].clone();
         let delta = rule.max_displacement(step_displacement);
-        let flow = crate::driver::amr::FlowTags {
-            u: Some(&self.fluid.u),
-            tube: self.tube.as_ref().map(|(m, c)| (m, *c)),
-        };
-        let (hier, tags) = rule.build_with(base, &self.x, &self.interaction, delta, &flow);
+        let (hier, tags) =
+            rule.regrid(base, &self.x, &self.interaction, delta, Some(&self.fluid.u));
         self.tags = tags;
         let same = hier.num_levels() == self.fluid.hier.num_levels()
             && hier

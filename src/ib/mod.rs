@@ -13,6 +13,7 @@ pub mod interaction;
 pub mod interp;
 pub mod kernel;
 pub mod level_aware;
+pub mod regrid;
 pub mod spacing;
 pub mod spread;
 pub mod tagging;
@@ -21,6 +22,7 @@ pub use integrator::{stiffness_dt, IbError, IbIntegrator, IbStepStats, IbTimers}
 pub use interaction::{interaction_levels, Interaction, Layers, LevelRule};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
 pub use level_aware::{LevelIb, Placement};
+pub use regrid::RegridStrategy;
 pub use spacing::{node_spacing, surface_groups};
 pub use tagging::tag_interaction_levels;
 

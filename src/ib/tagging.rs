@@ -6,8 +6,8 @@
 //! `ceil((X + w ell - x0)/h) - 1` per direction), grown by `buffer[l][d]` cells of level `l`;
 //! periodic directions through their images, other directions clipped to the domain. The
 //! buffer is the caller's (DESIGN: the widest support half-width plus the farthest a node may
-//! move before the next regrid). The lumen-gap and vorticity tags are added by
-//! `driver::amr::AmrRule::build_with`.
+//! move before the next regrid). The lumen-gap and vorticity tags are the driver's, added by
+//! its [`crate::ib::RegridStrategy`].
 
 use super::interaction::Interaction;
 use super::kernel::{DeltaKernel, Kernel};

@@ -561,7 +561,7 @@ mod tests {
             levels: vec![l0, l1],
             ratios: vec![IntVect::splat(2)],
         };
-        let mut rng = crate::verify::amr::adjoint::Rng(12345);
+        let mut rng = crate::rng::Rng(12345);
         let mut uniform = || rng.uniform();
         let mut deep = 0;
         for kernel in ALL_KERNELS {

@@ -6,20 +6,10 @@ use crate::fluid::{FluidBc, SideBc};
 use crate::ib::boundary::zero_dirichlet_planes;
 use crate::ib::level_aware::{FaceData, LevelIb, Placement};
 use crate::ib::Kernel;
+use crate::rng::Rng;
 use bolus_amr::geom::Centring;
 use bolus_amr::geom::{IBox, IntVect};
 use bolus_amr::{Geometry, LevelData, PatchHierarchy, PatchLevel};
-
-/// Deterministic uniform numbers in [0, 1) (xorshift).
-pub struct Rng(pub u64);
-impl Rng {
-    pub fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// A deterministic value in [-1/2, 1/2) for face `p` of component `d` on level `m`.
 pub fn hash01(m: usize, d: usize, p: IntVect) -> f64 {

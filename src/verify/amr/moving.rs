@@ -6,7 +6,7 @@ use crate::driver::amr::AmrRule;
 use crate::fluid::hierarchy::HierarchyNavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity};
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
-use crate::ib::{Kernel, LevelIb};
+use crate::ib::{Kernel, LevelIb, RegridStrategy};
 use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchHierarchy, PatchLevel};
 
@@ -85,8 +85,14 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
     let period = s.period;
     let v0 = enclosed_volume(&s.nodes, &tris, &period);
     let c0 = centroid(&s.nodes);
-    let mut it = HierarchyIbIntegrator::new(fluid, transfer, s, inter, adaptive.then_some(rule))
-        .expect("the membrane is valid");
+    let mut it = HierarchyIbIntegrator::new(
+        fluid,
+        transfer,
+        s,
+        inter,
+        adaptive.then(|| Box::new(rule) as Box<dyn RegridStrategy>),
+    )
+    .expect("the membrane is valid");
     let dt = 5e-4;
     let steps = (t_end / dt).round() as usize;
     let (mut drift, mut followed) = (0.0f64, true);

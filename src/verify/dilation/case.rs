@@ -1,8 +1,8 @@
 //! The dilation runs: each is a shipped config (`configs/dilation_*.toml`, embedded in the
 //! binary) plus `--set`-style overrides (the spring law, the grid of a quick or refinement
 //! run), built by [`crate::driver::ib_setup`] exactly as `bolus run` builds it.
-use super::measure::{measure, Section, SectionState};
 use crate::analytic::dilation::TubeDilation;
+use crate::diag::{exact_pressure, measure, Section, SectionState, TubeCase};
 use crate::driver::{ib_setup, IbCase};
 use crate::fiber::SpringLaw;
 use crate::ib::{DeltaKernel, IbIntegrator};
@@ -68,7 +68,7 @@ impl ConfigCase {
         let Some(StructureSpec::Tube(tube)) = &config.structure else {
             anyhow::bail!("{origin}: a dilation case needs [structure] kind = \"tube\"");
         };
-        let tc = super::figures::TubeCase::of(tube);
+        let tc = TubeCase::of(tube);
         let case = ib_setup(&config)?;
         let mesh = case.tube.clone().context("a tube case has a mesh")?;
         Ok(Built {
@@ -142,14 +142,6 @@ impl RunRecord {
             .fold((0.0f64, 0.0f64), |(a, b), s| {
                 (a.max(s.rel_err), b.max(s.state.balance_err))
             })
-    }
-}
-
-/// The exact inner pressure of `law` for the tube `d` at deformed inner radius `ri`.
-pub fn exact_pressure(law: SpringLaw, d: &TubeDilation, ri: f64) -> f64 {
-    match law {
-        SpringLaw::Linear => d.linear_pressure(ri),
-        SpringLaw::Appendix => d.appendix_pressure(ri),
     }
 }
 

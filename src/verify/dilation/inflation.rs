@@ -7,8 +7,9 @@
 //! Leakage over time: the injected volume `V_in(t) = sum (Q^n + Q^{n+1})/2 dt` (`Q` the
 //! discrete flux through the top face, `NavierStokes::prescribed_inflow`) against the lumen growth `V(t) - V(0)`
 //! ([`crate::model::lumen_volume`]).
-use super::case::{exact_pressure, ConfigCase};
-use super::measure::{measure, momentum_residual, SectionState};
+use super::case::ConfigCase;
+use crate::diag::exact_pressure;
+use crate::diag::{measure, momentum_residual, SectionState};
 use crate::fiber::SpringLaw;
 use crate::fluid::Schedule;
 use crate::ib::DeltaKernel;

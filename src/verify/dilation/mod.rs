@@ -5,17 +5,11 @@
 //! - [`refinement`]: a z-periodic plane-strain segment at N = 20, 40, 80;
 //! - the paper's inflation protocol for T = 0.2, dilation level 2.
 pub mod case;
-pub mod figures;
 pub mod inflation;
-pub mod measure;
-pub mod pressure_cells;
 pub mod refinement;
 pub mod rows;
 
-pub use case::{exact_pressure, run_case, Built, ConfigCase, RunPlan, RunRecord, Sample};
-pub use figures::{TubeCase, TubeFigures};
-pub use measure::{measure, measure_hierarchy, measure_tube, Section, SectionState, TubeNodes};
-pub use pressure_cells::PressureCells;
+pub use case::{run_case, Built, ConfigCase, RunPlan, RunRecord, Sample};
 
 use crate::fiber::SpringLaw;
 use inflation::RESIDUAL_TARGET;

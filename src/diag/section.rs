@@ -1,4 +1,4 @@
-//! Mid-section measurements of a dilated tube (docs/verification.md, "Dilation"): the inner
+//! Mid-section measurements of a tube (docs/verification.md, "Dilation"): the inner
 //! displacement `U(r_i)`, the inner pressure, and the pressure/fiber force balance across the
 //! plane `y = c_y`, from the uniform or the hierarchy integrator ([`measure_tube`] over any
 //! [`PressureCells`]).

@@ -1,12 +1,19 @@
-//! The end-of-run figures of a tube run (any `[structure] kind = "tube"`): what
+//! The exact inner pressure of a dilated tube and the end-of-run figures of a tube run (any `[structure] kind = "tube"`): what
 //! `bolus run` reports in its summary and `bolus compare` sets side by side.
 
-use super::case::exact_pressure;
-use super::measure::{Section, SectionState};
+use super::section::{Section, SectionState};
 use crate::analytic::dilation::TubeDilation;
 use crate::fiber::SpringLaw;
 use crate::io::config::TubeConfig;
 use serde::{Deserialize, Serialize};
+
+/// The exact inner pressure of `law` for the tube `d` at deformed inner radius `ri`.
+pub fn exact_pressure(law: SpringLaw, d: &TubeDilation, ri: f64) -> f64 {
+    match law {
+        SpringLaw::Linear => d.linear_pressure(ri),
+        SpringLaw::Appendix => d.appendix_pressure(ri),
+    }
+}
 
 /// Where a tube run is measured and against what: the mid-section window (the middle fifth
 /// of the tube, `0.4 l <= z - z0 <= 0.6 l`, or the whole period of a z-periodic tube), the
