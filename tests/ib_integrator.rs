@@ -194,14 +194,14 @@ fn node_tolerance_is_in_cells_and_configurable() {
     let err = IbIntegrator::new(fluid(false), s.clone(), Kernel::Ib4)
         .err()
         .expect("1.5 cells out with tolerance 1");
-    match err.downcast_ref::<IbError>() {
-        Some(IbError::NodeOutside {
+    match &err {
+        IbError::NodeOutside {
             node: 1,
             dir: 1,
             tolerance,
             x,
             ..
-        }) => {
+        } => {
             assert_eq!(*tolerance, 1.0);
             assert_eq!(x[1], x_out);
         }

@@ -138,12 +138,8 @@ impl Simulation for HierarchyIbSim {
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
         let st = match self.0.step(dt) {
             Ok(st) => st,
-            Err(e) => {
-                return Err(match e.downcast_ref::<IbError>() {
-                    Some(IbError::NonFinite { .. }) => StepFailure::NonFinite,
-                    _ => StepFailure::Error(e),
-                })
-            }
+            Err(IbError::NonFinite { .. }) => return Err(StepFailure::NonFinite),
+            Err(e) => return Err(StepFailure::Error(e.into())),
         };
         if !self.0.x.iter().flatten().all(|v| v.is_finite()) {
             return Err(StepFailure::NonFinite);

@@ -192,10 +192,8 @@ impl Simulation for IbSim {
                 fluid: (&st.fluid).into(),
                 regrid: None,
             }),
-            Err(e) => match e.downcast_ref::<IbError>() {
-                Some(IbError::NonFinite { .. }) => Err(StepFailure::NonFinite),
-                _ => Err(StepFailure::Error(e)),
-            },
+            Err(IbError::NonFinite { .. }) => Err(StepFailure::NonFinite),
+            Err(e) => Err(StepFailure::Error(e.into())),
         }
     }
     /// The grid and the structure frame of the current state; the row's `elastic_energy` is

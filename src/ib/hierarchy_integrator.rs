@@ -11,11 +11,10 @@
 //! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
-use super::integrator::{axpy, IbTimers};
+use super::integrator::{axpy, IbError, IbTimers};
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
-use anyhow::Context;
 use bolus_amr::regrid::RegridTrigger;
 use bolus_amr::TagSet;
 use std::time::Instant;
@@ -81,8 +80,8 @@ impl HierarchyIbIntegrator {
         structure: Structure,
         interaction: Interaction,
         rule: Option<Box<dyn RegridStrategy>>,
-    ) -> anyhow::Result<Self> {
-        let core = ForceCore::new(&structure).context("building the force core")?;
+    ) -> Result<Self, IbError> {
+        let core = ForceCore::new(&structure)?;
         let x = structure.nodes.clone();
         let trigger = RegridTrigger::new(&x, &levels_usize(&interaction.level));
         Ok(HierarchyIbIntegrator {
@@ -105,7 +104,7 @@ impl HierarchyIbIntegrator {
     }
 
     /// One midpoint step of length `dt`, then a regrid when the trigger fires.
-    pub fn step(&mut self, dt: f64) -> anyhow::Result<HierarchyIbStats> {
+    pub fn step(&mut self, dt: f64) -> Result<HierarchyIbStats, IbError> {
         let t_step = Instant::now();
         let mut tm = self.timers;
         let t = self.time;

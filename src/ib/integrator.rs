@@ -8,9 +8,8 @@
 //! X^{n+1}   = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
 //! ```
 use super::{IbTransfer, Kernel};
-use crate::fiber::{ForceCore, Structure};
+use crate::fiber::{ForceCore, ForceCoreError, Structure};
 use crate::fluid::{NavierStokes, StepStats};
-use anyhow::Context;
 use bolus_amr::{Centring, LevelData};
 use std::time::{Duration, Instant};
 
@@ -85,6 +84,12 @@ impl IbTimers {
 /// Why an IB step (or the construction of an integrator) stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IbError {
+    /// The force core cannot be built for the structure or cannot run on it.
+    #[error("force core: {0}")]
+    Force(#[from] ForceCoreError),
+    /// `node_tolerance` is negative or not a number.
+    #[error("node tolerance must be >= 0 cells, got {0}")]
+    BadTolerance(f64),
     /// A node is more than `tolerance` cells outside a non-periodic side of the domain.
     #[error(
         "IB node {node} at {x:?} left the domain (direction {dir}: [{lo}, {hi}], more than \
@@ -149,7 +154,7 @@ pub struct IbIntegrator {
 impl IbIntegrator {
     /// Couples `fluid` with `structure` (starting at its `nodes`) through `kernel` at scale 1,
     /// with a node tolerance of one cell.
-    pub fn new(fluid: NavierStokes, structure: Structure, kernel: Kernel) -> anyhow::Result<Self> {
+    pub fn new(fluid: NavierStokes, structure: Structure, kernel: Kernel) -> Result<Self, IbError> {
         Self::with_tolerance(fluid, structure, kernel, 1.0)
     }
 
@@ -159,13 +164,12 @@ impl IbIntegrator {
         structure: Structure,
         kernel: Kernel,
         node_tolerance: f64,
-    ) -> anyhow::Result<Self> {
-        anyhow::ensure!(
-            node_tolerance >= 0.0,
-            "node tolerance must be >= 0 cells, got {node_tolerance}"
-        );
+    ) -> Result<Self, IbError> {
+        if node_tolerance.is_nan() || node_tolerance < 0.0 {
+            return Err(IbError::BadTolerance(node_tolerance));
+        }
         let transfer = IbTransfer::new(fluid.level.clone(), fluid.bc.clone(), kernel);
-        let core = ForceCore::new(&structure).context("building the force core")?;
+        let core = ForceCore::new(&structure)?;
         let g = [0, 1, 2].map(|d| LevelData::new(&fluid.level, Centring::Face(d), 0));
         let it = IbIntegrator {
             x: structure.nodes.clone(),
@@ -185,7 +189,7 @@ impl IbIntegrator {
     }
 
     /// One midpoint step of length `dt`; its phases are added to [`timers`](Self::timers).
-    pub fn step(&mut self, dt: f64) -> anyhow::Result<IbStepStats> {
+    pub fn step(&mut self, dt: f64) -> Result<IbStepStats, IbError> {
         let t_step = Instant::now();
         let mut tm = self.timers;
         let (t, xn) = (self.time, &self.x);
@@ -256,7 +260,7 @@ impl IbIntegrator {
 
     /// Non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
     /// velocity and CFL.
-    fn check_finite(&mut self, st: &IbStepStats) -> anyhow::Result<()> {
+    fn check_finite(&mut self, st: &IbStepStats) -> Result<(), IbError> {
         let umax = self.max_fluid_velocity();
         let nodes_ok = self.x.iter().flatten().all(|v| v.is_finite());
         if nodes_ok && self.fluid.is_finite() && st.cfl.is_finite() {
@@ -271,8 +275,7 @@ impl IbIntegrator {
             cfl: st.cfl,
             last_velocity: self.last_finite.0,
             last_cfl: self.last_finite.1,
-        }
-        .into())
+        })
     }
 
     /// Largest fluid velocity component `max_d max |u_d|` (NaN once any value is NaN).
@@ -282,14 +285,14 @@ impl IbIntegrator {
 
     /// An error if a node is more than [`IbIntegrator::node_tolerance`] cells outside a
     /// non-periodic side.
-    fn check_inside(&self, xs: &[[f64; 3]]) -> anyhow::Result<()> {
+    fn check_inside(&self, xs: &[[f64; 3]]) -> Result<(), IbError> {
         self.inside(xs).map(|_| ())
     }
 
     /// Positions for the transfer: nodes within `node_tolerance` cells outside a non-periodic
     /// side are clamped onto it (the state keeps the unclamped value); beyond is an
     /// [`IbError::NodeOutside`].
-    pub fn inside(&self, xs: &[[f64; 3]]) -> anyhow::Result<Vec<[f64; 3]>> {
+    pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {
         let g = &self.fluid.level.geom;
         let hi = g.prob_hi();
         let tol = self.node_tolerance;
@@ -310,8 +313,7 @@ impl IbIntegrator {
                         tolerance: tol,
                         step: self.step,
                         time: self.time,
-                    }
-                    .into());
+                    });
                 }
                 y[d] = y[d].clamp(lo, up);
             }

@@ -43,18 +43,18 @@ pub const ALL_KERNELS: [Kernel; 5] = [
 
 impl Kernel {
     /// The kernel of an IBAMR name (`IB_4`, `IB_3`, `IB_6`, `PIECEWISE_LINEAR`, `BSPLINE_3`).
-    pub fn from_name(name: &str) -> anyhow::Result<Kernel> {
+    pub fn from_name(name: &str) -> Result<Kernel, UnknownKernel> {
         ALL_KERNELS
             .into_iter()
             .find(|k| k.name() == name)
-            .ok_or_else(|| {
-                anyhow::anyhow!(
-                    "unknown delta kernel '{name}'; known: {:?}",
-                    ALL_KERNELS.map(|k| k.name())
-                )
-            })
+            .ok_or_else(|| UnknownKernel(name.to_string()))
     }
 }
+
+/// A kernel name that is none of IBAMR's.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("unknown delta kernel '{0}'; known: IB_4, IB_3, IB_6, PIECEWISE_LINEAR, BSPLINE_3")]
+pub struct UnknownKernel(pub String);
 
 /// `K` of the new 6-point kernel: the smallest value keeping it non-negative, which also makes
 /// it three times continuously differentiable.

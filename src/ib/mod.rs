@@ -20,7 +20,7 @@ pub mod tagging;
 
 pub use integrator::{stiffness_dt, IbError, IbIntegrator, IbStepStats, IbTimers};
 pub use interaction::{interaction_levels, Interaction, Layers, LevelRule};
-pub use kernel::{DeltaKernel, Kernel, Stencil1, ALL_KERNELS};
+pub use kernel::{DeltaKernel, Kernel, Stencil1, UnknownKernel, ALL_KERNELS};
 pub use level_aware::{LevelIb, Placement};
 pub use regrid::RegridStrategy;
 pub use spacing::{node_spacing, surface_groups};
