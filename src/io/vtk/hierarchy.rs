@@ -1,8 +1,8 @@
 //! The [`LevelOutput`]s of a Navier–Stokes state on a patch hierarchy.
 
+use super::error::{ensure, Result};
 use super::LevelOutput;
 use crate::fluid::hierarchy::HierarchyNavierStokes;
-use anyhow::{ensure, Result};
 use bolus_amr::{LevelData, TagSet};
 
 /// Cell vector array of the fluid velocity (length/time): per cell, the mean of its two

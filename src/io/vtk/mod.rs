@@ -23,12 +23,14 @@
 //! written with [`write_atomic`](crate::io::atomic::write_atomic): a reader never sees a
 //! half-written file. See `docs/output.md` for the layout and how to open it in ParaView.
 
+mod error;
 mod hierarchy;
 mod pvd;
 mod vthb;
 mod vti;
 mod vtp;
 
+pub use error::{Result, VtkError};
 pub use hierarchy::{HierarchyFields, FLUID_VELOCITY, PRESSURE};
 pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
@@ -39,8 +41,8 @@ pub use vtp::{
 };
 
 use crate::io::atomic::write_atomic;
-use anyhow::{bail, ensure, Context, Result};
 use bolus_amr::{Centring, LevelData, PatchLevel, TagSet};
+use error::{bail, ensure, write_error, Context};
 use rayon::prelude::*;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -206,7 +208,7 @@ pub fn write_step_with(
             )
             .with_context(|| format!("level {l} patch {p}"))?;
             let path = dir.join(patch_file(&name, l, p));
-            write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))
+            write_atomic(&path, &bytes).map_err(write_error(&path))
         })
         .collect::<Result<Vec<()>>>()?;
 
@@ -232,15 +234,13 @@ pub fn write_step_with(
     };
     let vthb = PathBuf::from(format!("{name}.vthb"));
     let path = dir.join(&vthb);
-    write_atomic(&path, index.to_xml().as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    write_atomic(&path, index.to_xml().as_bytes()).map_err(write_error(&path))?;
     if amr_ok {
         return Ok(vthb);
     }
     let vtm = PathBuf::from(format!("{name}.vtm"));
     let path = dir.join(&vtm);
-    write_atomic(&path, index.to_multiblock_xml().as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    write_atomic(&path, index.to_multiblock_xml().as_bytes()).map_err(write_error(&path))?;
     Ok(vtm)
 }
 
@@ -283,7 +283,7 @@ pub fn write_structure_step(
     let bytes = structure_vtp(frame, opts.compression).context("building the structure .vtp")?;
     let vtp = PathBuf::from(format!("{}.vtp", step_name(stem, step)));
     let path = dir.join(&vtp);
-    write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    write_atomic(&path, &bytes).map_err(write_error(&path))?;
     Ok(vtp)
 }
 

@@ -1,7 +1,7 @@
 //! One patch of one level as a VTK XML ImageData (`.vti`) file with cell data.
 
+use super::error::{ensure, Context, Result};
 use super::{Compression, LevelOutput};
-use anyhow::{ensure, Context, Result};
 use bolus_amr::{IBox, IntVect, LevelData};
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, Extent, ImageDataPiece, Piece, Version,

@@ -6,8 +6,8 @@
 //! touching the writer. Same encoding as the `.vti` patches: binary, base64 inline,
 //! little-endian, UInt64 headers, compressed as chosen by [`Compression`].
 
+use super::error::{bail, ensure, Context, Result};
 use super::Compression;
-use anyhow::{ensure, Context, Result};
 use std::collections::HashSet;
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, IOBuffer, Piece, PolyDataPiece, Version,
@@ -125,7 +125,7 @@ impl StructureFrame {
             .enumerate()
             .find(|(_, l)| l[0] >= np || l[1] >= np)
         {
-            anyhow::bail!("line {k} {l:?} refers to a point >= {np}");
+            bail!("line {k} {l:?} refers to a point >= {np}");
         }
         let mut names = HashSet::from([
             FORCE,
