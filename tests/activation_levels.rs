@@ -1,9 +1,9 @@
 //! Muscle activation on one level and on two (issue 13): the rest-length laws travel with the
 //! structure, so the uniform and the hierarchy IB integrators both apply them. A z-periodic
 //! tube segment whose circumferential springs contract under a stationary Gaussian activation
-//! (`a(z) = a0 exp(-(z - z0)^2 / 2 lambda^2)`, DESIGN §1.5) is stepped on a uniform grid of
-//! `h` and on a two-level grid (base `2h`, a fixed fine box of `h` around the tube, every node
-//! interacting with the fine level).
+//! (`a(z) = a0 exp(-(z - z0)^2 / 2 lambda^2)`, docs/fibers.md, "Force laws and energies") is
+//! stepped on a uniform grid of `h` and on a two-level grid (base `2h`, a fixed fine box of
+//! `h` around the tube, every node interacting with the fine level).
 
 use bolus::fiber::{ActivationProfile, ActivationWave, MuscleActivation, Structure};
 use bolus::fluid::hierarchy::HierarchyNavierStokes;
@@ -134,8 +134,9 @@ fn two_level() -> HierarchyIbIntegrator {
     HierarchyIbIntegrator::new(fluid, transfer, s, inter, None).expect("the tube is valid")
 }
 
-/// The rest length `(1 - a(z, t)) r0` of DESIGN §1.5 at time `t`, written out here from the
-/// Gaussian profile about `z0(t) = L - c (t - t0) + dL / 2` (not through `MuscleActivation`).
+/// The rest length `(1 - a(z, t)) r0` (docs/fibers.md, "Force laws and energies") at time
+/// `t`, written out here from the Gaussian profile about `z0(t) = L - c (t - t0) + dL / 2`
+/// (not through `MuscleActivation`).
 fn expected_rest(r0: f64, z: f64, t: f64) -> f64 {
     let z0 = 2.0 - 1e-3 * (t + 2000.0) + 1.0;
     let dz = z - z0;

@@ -42,7 +42,7 @@ fn centroid(x: &[[f64; 3]]) -> [f64; 3] {
 
 #[test]
 fn stiffness_dt_gives_the_paper_step() {
-    // 0.2 mm cells, water, S = 4 kPa: 0.02 ms (DESIGN.md 4.1)
+    // 0.2 mm cells, water, S = 4 kPa: 0.02 ms (docs/ib.md, "Time integration")
     let dt = stiffness_dt(2e-4, 1000.0, 4000.0);
     assert!((dt - 2e-5).abs() < 1e-18, "{dt}");
 }

@@ -1,4 +1,5 @@
-//! Volumetric patches of the generated fiber tubes (DESIGN.md §1.3, verification ladder rung 1):
+//! Volumetric patches of the generated fiber tubes (docs/tube.md, "Patches"; docs/verification.md,
+//! "Fiber forces, tube patches, exact dilation states"):
 //! every family's patches sum to the tube volume, for every tube of the paper's Table 1 and a
 //! z-periodic variant; node counts, rest lengths, pre-dilation.
 

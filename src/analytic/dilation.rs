@@ -1,5 +1,5 @@
 //! Exact steady states of the fiber-tube dilation problem (Kou et al. 2015, section 3 and
-//! Appendix A; DESIGN.md §2).
+//! Appendix A; docs/tube.md, "Exact steady states").
 //!
 //! Plane strain, incompressible: a material ring at rest radius `R` sits, once the tube is
 //! dilated so that its inner radius is `r_i`, at
@@ -87,8 +87,9 @@ impl TubeDilation {
 
     /// Fiber hoop force per unit tube length carried by one wall cut, `H = ∫_{r_i}^{r_o} σ̄_θθ dr`
     /// (deviatoric fiber stress only), `linear` law. Plane-strain equilibrium puts the wall
-    /// pressure `p_e` on top of the lumen's: `H = P r_i + ∫ p_e dr`, so the mid-plane balance
-    /// of DESIGN §2 reads `∫ p(x, 0, z) dx = 2 H` (both sides of the tube).
+    /// pressure `p_e` on top of the lumen's: `H = P r_i + ∫ p_e dr`, so the mid-plane force
+    /// balance (docs/dilation.md, "Measurements") reads `∫ p(x, 0, z) dx = 2 H` (both sides of
+    /// the tube).
     /// With `C = r_i² - R_i²`, `σ̄ dr = S (λ - 1) dR`.
     pub fn linear_hoop_force(&self, inner_radius: f64) -> f64 {
         let (ri0, ro0) = (self.rest_inner, self.rest_outer());
@@ -265,8 +266,9 @@ mod tests {
         }
     }
 
-    /// DESIGN.md §2's rows: (T, U(r_i), appendix P to two decimals, linear P_net), from the
-    /// paper's measured U (Table 2 level 4 to one more digit than printed).
+    /// The six rows of docs/tube.md, "Exact steady states": (T, U(r_i), appendix P to two
+    /// decimals, linear P_net to two decimals), from the paper's measured U (Table 2 level 4
+    /// to one more digit than printed).
     const DESIGN_ROWS: [(f64, f64, f64, f64); 6] = [
         (0.2, 0.02827, 161.24, 169.07),
         (0.2, 0.07989, 403.14, 459.76),

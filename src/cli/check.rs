@@ -53,7 +53,8 @@ pub fn main(args: CheckArgs) -> i32 {
     }
 }
 
-/// Explicit viscosity (AB2) is stable up to this `nu dt sum(2/h^2)` (DESIGN 4.1).
+/// The bound on `nu dt sum(2/h^2)` for explicit (AB2) viscosity, a tenth of AB2's stability
+/// limit 1/2 (docs/amr.md, "Time step on the hierarchy").
 pub const EXPLICIT_VISCOUS_LIMIT: f64 = 0.05;
 
 fn vec3(v: [f64; 3], kind: Kind, sys: UnitSystem) -> String {

@@ -35,7 +35,7 @@ pub struct SectionState {
     pub p_line: f64,
     /// Fiber force per length across the half-plane cut `y = c_y`:
     /// `sum_springs T |d_y| / l` over circumferential springs crossing it, per section,
-    /// divided by `dz` (DESIGN §2: `2 sum_j T_j cos(dθ/2) / dz`).
+    /// divided by `dz` (`2 sum_j T_j cos(dθ/2) / dz`; docs/dilation.md, "Measurements").
     pub hoop: f64,
     /// `|p_line - hoop| / hoop`.
     pub balance_err: f64,
@@ -191,7 +191,8 @@ pub fn measure_tube(
     }
 }
 
-/// The steady-state residual of DESIGN §2 / the paper's relaxation criterion: the inertial
+/// The steady-state residual of the paper's relaxation (docs/verification.md, "The paper's
+/// protocol: inflation, then relaxation", which stops below 1e-3): the inertial
 /// term against the pressure term, `rho max|u^{n+1} - u^n| / dt` over `max |G p|` (`p = rho
 /// pi`, `pi` the solver's kinematic pressure), with
 /// `u_old` the velocity before the last step of length `dt`. `G p` is taken on the faces

@@ -136,7 +136,8 @@ impl AmrRule {
     /// Tags on levels `0..max_levels - 1` from the nodes: every cell under a node's scaled
     /// support on each level coarser than its interaction level, grown by
     /// `ceil(delta_d / h_d)` cells for the displacement `delta` before the next regrid (the
-    /// support half-width of DESIGN's buffer is already in the support box).
+    /// support half-width of the tag buffer, docs/amr.md "Regrid trigger and tag buffer", is
+    /// already in the support box).
     pub fn tags(&self, x: &[[f64; 3]], inter: &Interaction, delta: [f64; 3]) -> Vec<TagSet> {
         let nl = self.geoms.len();
         if !self.tag_nodes {

@@ -1,6 +1,6 @@
-//! Time-dependent rest lengths: the [`RestLength`] seam and the muscle-activation laws of
-//! DESIGN.md §1.5 (paper eqs. contract_spring, uniform and nonuniform contraction), and the
-//! per-structure list of laws, [`RestLaws`].
+//! Time-dependent rest lengths: the [`RestLength`] seam and the muscle-activation laws
+//! (paper eqs. contract_spring, uniform and nonuniform contraction; docs/fibers.md, "Force
+//! laws and energies"), and the per-structure list of laws, [`RestLaws`].
 
 use std::sync::Arc;
 

@@ -6,9 +6,10 @@
 
 use super::activation::RestLaws;
 
-/// The constitutive law of a spring (DESIGN.md §1.1). With `K` the stiffness, `L` the rest
-/// length, `l` the current length and `d = X2 - X1`, the force on node 1 is `f(l) d / l`
-/// (node 2 gets the opposite force) and the energy `E(l)` satisfies `E'(l) = f(l)`.
+/// The constitutive law of a spring (docs/fibers.md, "Force laws and energies"). With `K` the
+/// stiffness, `L` the rest length, `l` the current length and `d = X2 - X1`, the force on
+/// node 1 is `f(l) d / l` (node 2 gets the opposite force) and the energy `E(l)` satisfies
+/// `E'(l) = f(l)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum SpringLaw {
     /// Paper eq. sp1: `f = K (l - L)`, `E = K (l - L)^2 / 2`. The default.
@@ -97,7 +98,8 @@ impl Spring {
 }
 
 /// A three-node beam `i - j - k` (`j` the middle node) with energy
-/// `c/2 |X_i - 2 X_j + X_k - kappa0|^2`, `c = V_b c_b / dq^4` (DESIGN.md §1.2).
+/// `c/2 |X_i - 2 X_j + X_k - kappa0|^2`, `c = V_b c_b / dq^4` (docs/fibers.md, "Force laws
+/// and energies").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Beam {
     /// First end node.

@@ -1,5 +1,5 @@
 //! Vorticity at cell centres on the MAC grid, and refinement tags where it is large
-//! (DESIGN.md §4.4, "Refinement": tags from the flow; docs/amr.md, "Flow and lumen tags").
+//! (`[amr] vorticity_tag`; docs/amr.md, "Hierarchy of a run", item 4).
 
 use bolus_amr::{Centring, Geometry, LevelData, TagSet};
 

@@ -1,5 +1,5 @@
-//! The explicit IB step: Griffith's midpoint scheme (IBAMR's MIDPOINT_RULE, DESIGN.md §4.1,
-//! docs/ib.md "Time integration").
+//! The explicit IB step: Griffith's midpoint scheme (IBAMR's MIDPOINT_RULE; docs/ib.md,
+//! "Time integration").
 //!
 //! ```text
 //! X^{n+1/2} = X^n + dt/2 J[X^n] u^n
@@ -125,7 +125,8 @@ pub enum IbError {
     },
 }
 
-/// The explicit stiffness limit of DESIGN.md §4.1: `dt <= 0.2 h_min sqrt(rho / S_max)`.
+/// The explicit stiffness limit `dt <= 0.2 h_min sqrt(rho / S_max)` (docs/ib.md, "Time
+/// integration": a CFL number of 0.2 for the fibers' elastic wave speed `sqrt(S / rho)`).
 pub fn stiffness_dt(h_min: f64, rho: f64, s_max: f64) -> f64 {
     0.2 * h_min * (rho / s_max).sqrt()
 }

@@ -1,5 +1,5 @@
-//! Interaction levels: the level whose cell size each node talks to the fluid at (DESIGN.md
-//! §4.4, docs/ib.md "Level-aware IB").
+//! Interaction levels: the level whose cell size each node talks to the fluid at (docs/ib.md,
+//! "Interaction level").
 //!
 //! With `h_l[d]` the cell size of level `l` (coarsest 0) and `s_d` the node spacing
 //! ([`crate::ib::spacing`]), `ok(l, f)` means `h_l[d] >= f s_d` in every direction `d` that

@@ -1,5 +1,4 @@
-//! Lagrangian node spacing along the fiber surfaces (DESIGN.md §4.4, docs/ib.md "Level-aware
-//! IB").
+//! Lagrangian node spacing along the fiber surfaces (docs/ib.md, "Node spacing").
 //!
 //! Leakage happens through a surface, between the nodes spanning it, so a node's spacing is
 //! measured on its surface cells: per Cartesian direction `d`,

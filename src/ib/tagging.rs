@@ -1,13 +1,14 @@
-//! Refinement tags from the interaction levels (DESIGN.md §4.4, docs/ib.md "Level-aware IB").
+//! Refinement tags from the interaction levels (docs/ib.md, "Tags").
 //!
 //! Node `k` with interaction level `L_k` and kernel width `ell_k` ([`crate::ib::interaction`])
 //! tags, on every level `l < L_k`, the cells of level `l` meeting its support box
 //! `X_k,d ± w ell_k,d` (`w` the kernel's half-width; cells `floor((X - w ell - x0)/h)` to
 //! `ceil((X + w ell - x0)/h) - 1` per direction), grown by `buffer[l][d]` cells of level `l`;
 //! periodic directions through their images, other directions clipped to the domain. The
-//! buffer is the caller's (DESIGN: the widest support half-width plus the farthest a node may
-//! move before the next regrid). The lumen-gap and vorticity tags are the driver's, added by
-//! its [`crate::ib::RegridStrategy`].
+//! buffer is the caller's (the tag buffer of docs/amr.md, "Regrid trigger and tag buffer":
+//! the widest support half-width plus the farthest a node may move before the next regrid).
+//! The lumen-gap and vorticity tags are the driver's, added by its
+//! [`crate::ib::RegridStrategy`].
 
 use super::interaction::Interaction;
 use super::kernel::{DeltaKernel, Kernel};

@@ -53,8 +53,8 @@ fn flux(p: [f64; 3], q: [f64; 3], r: [f64; 3], c: [f64; 2]) -> f64 {
     0.5 * (gx * ax + gy * ay)
 }
 
-/// Tags from the lumen's narrowest gap (DESIGN.md §4.4, "Refinement"; docs/amr.md, "Flow and
-/// lumen tags"): per cross-section `k` of `mesh` (nodes at `x`, axis through `center`), the
+/// Tags from the lumen's narrowest gap (`[amr] lumen_cells`; docs/amr.md, "Hierarchy of a
+/// run", item 4): per cross-section `k` of `mesh` (nodes at `x`, axis through `center`), the
 /// gap is `g_k = 2 min_j rho_j` over its inner-ring nodes (`rho` the distance to the axis).
 /// On each level `l` of `geoms` whose cells are too coarse for it, `g_k < cells max(h_x,
 /// h_y)`, the level-`l` cells inside the lumen there are tagged: cell centres with `rho <

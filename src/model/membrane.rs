@@ -1,8 +1,8 @@
 //! Closed spring membranes for the AMR checks (docs/amr.md, "Verification"): a tensioned,
 //! z-periodic cylinder whose node spacing varies around it, and a tensioned icosphere.
 //!
-//! Both carry their surface as triangles, for the node spacing of DESIGN §4.4 and for the
-//! enclosed volume.
+//! Both carry their surface as triangles, for the node spacing (docs/ib.md, "Node spacing")
+//! and for the enclosed volume.
 use crate::fiber::{image_near, Spring, Structure};
 use std::f64::consts::PI;
 

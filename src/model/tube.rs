@@ -1,4 +1,4 @@
-//! Fiber-tube generator (Kou et al. 2015, section 2.2 and Figs. 1-2; DESIGN.md §1.3).
+//! Fiber-tube generator (Kou et al. 2015, section 2.2 and Figs. 1-2; docs/tube.md).
 //!
 //! The reference tube is `a <= r <= b`, `0 <= θ < 2π`, `0 <= z <= l` (axis along z). It is
 //! cut into rings of nodes: `N_r` radii, uniformly spaced, `r_i = a + i (b - a)/(N_r - 1)`;
@@ -221,7 +221,7 @@ impl TubeMesh {
     /// section)`) spanned by circumferential and axial neighbours, `j + 1` taken modulo
     /// `N_θ(i)` and, z-periodic, `k + 1` modulo `N_z`; ordered ring, section, angle. A ring
     /// has `N_θ(i) (N_z - 1)` cells (`N_θ(i) N_z` z-periodic). Radial faces are not surface
-    /// cells: leakage is through the ring surfaces (DESIGN.md §4.4).
+    /// cells: leakage is through the ring surfaces (docs/ib.md, "Node spacing").
     pub fn surface_cells(&self) -> Vec<[usize; 4]> {
         let n_lines = if self.periodic_z {
             self.n_z

@@ -1,4 +1,5 @@
-//! Steady Poiseuille flow in a square duct with a zero-traction outlet (DESIGN §6).
+//! Steady Poiseuille flow in a square duct with a zero-traction outlet (docs/verification.md,
+//! "Square duct with a zero-traction outlet").
 
 use crate::analytic::Duct;
 use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc, VelocityProfile};

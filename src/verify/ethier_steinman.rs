@@ -1,4 +1,5 @@
-//! Ethier–Steinman convergence study (DESIGN §6): orders of velocity and pressure errors.
+//! Ethier–Steinman convergence study (docs/verification.md, "Ethier–Steinman"): orders of
+//! velocity and pressure errors.
 
 use crate::analytic::ethier_steinman::EthierSteinman;
 use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};

@@ -1,4 +1,5 @@
-//! Multigrid convergence per V-cycle on anisotropic cells (DESIGN §4.3).
+//! Multigrid convergence per V-cycle on anisotropic cells (docs/numerics.md, "Multigrid";
+//! docs/verification.md, "Multigrid").
 
 use bolus_amr::mg::{BcKind, HelmholtzOp, LevelOp, MgParams, Multigrid};
 use bolus_amr::{Centring, Geometry, LevelData, PatchLevel};

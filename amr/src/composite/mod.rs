@@ -1,5 +1,5 @@
 //! Composite-grid operators, multigrid and MAC projection on a [`crate::PatchHierarchy`]
-//! (`docs/amr.md`, "Composite-grid operators and solver"; DESIGN §4.3-4.4).
+//! (`docs/amr.md`, "Composite-grid operators and solver").
 //!
 //! One cell-centred unknown per composite cell (the finest level wherever it exists), flux
 //! matching at coarse-fine faces, quadratic coarse-fine ghosts ([`crate::transfer::CfStencil`])

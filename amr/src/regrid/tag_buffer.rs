@@ -1,4 +1,5 @@
-//! The tag buffer of DESIGN §4.4 and tagging around Lagrangian nodes.
+//! The tag buffer (docs/amr.md, "Regrid trigger and tag buffer") and tagging around
+//! Lagrangian nodes.
 
 use crate::cluster::TagSet;
 use crate::geom::{IBox, IntVect};

@@ -1,7 +1,8 @@
 //! When to regrid: a node moved half a fine cell, or changed its interaction level.
 
-/// The node positions and interaction levels at the last regrid (DESIGN §4.4: regrid when a
-/// node has moved about half a fine cell since the last regrid or its level changed).
+/// The node positions and interaction levels at the last regrid (docs/amr.md, "Regrid
+/// trigger and tag buffer": regrid when a node has moved half a fine cell since the last
+/// regrid or its level changed).
 #[derive(Clone, Debug, Default)]
 pub struct RegridTrigger {
     positions: Vec<[f64; 3]>,

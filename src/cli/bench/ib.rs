@@ -1,5 +1,5 @@
 //! The immersed-boundary case of `bolus bench`: the explicit midpoint step of the paper's
-//! T = 0.2 dilation tube (Kou et al. 2015 §3, DESIGN.md §2) at N = 40, split by phase
+//! T = 0.2 dilation tube (Kou et al. 2015 §3; docs/dilation.md) at N = 40, split by phase
 //! ([`IbTimers`]), with ns per node per call of spreading and interpolation.
 
 use super::min_med;

@@ -1,5 +1,5 @@
-//! Level-aware spreading and interpolation on a patch hierarchy (DESIGN.md §4.4, docs/ib.md
-//! "Level-aware IB").
+//! Level-aware spreading and interpolation on a patch hierarchy (docs/ib.md, "Placement and
+//! transfer").
 //!
 //! Each node `k` has a kernel width `ell_k` (length units, [`crate::ib::interaction`]). It
 //! transfers on level `T_k`, the finest level whose patches hold its whole support strictly

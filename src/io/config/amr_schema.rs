@@ -9,7 +9,8 @@ use toml::Value;
 /// Largest number of levels (base included) a config may ask for.
 pub const MAX_LEVELS: usize = 6;
 /// The explicit-viscosity bound `nu dt sum_d 2 / h_d^2` on the finest level that a
-/// hierarchy run must meet (DESIGN 4.1: explicit viscosity is accurate and stable there).
+/// hierarchy run must meet (a tenth of explicit AB2 viscosity's stability limit 1/2;
+/// docs/amr.md, "Time step on the hierarchy").
 pub const EXPLICIT_VISCOUS_MAX: f64 = 0.05;
 
 /// A fixed refinement box: the physical region `[lo, hi]` is covered by level `level` (and so

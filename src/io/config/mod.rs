@@ -255,7 +255,7 @@ pub enum DtSource {
     /// `time.cfl * min(dx) / time.velocity_scale`.
     Cfl,
     /// The explicit-IB stiffness rule `0.2 h_min sqrt(rho / S_max)` of the structure
-    /// ([`crate::ib::stiffness_dt`]; DESIGN.md §4.1).
+    /// ([`crate::ib::stiffness_dt`]; docs/ib.md, "Time integration").
     Stiffness,
 }
 
@@ -449,13 +449,13 @@ impl Config {
     }
 
     /// Smallest cell size of the finest allowed level: the time step's length scale (one time
-    /// step for all levels, DESIGN 4.4).
+    /// step for all levels; docs/amr.md, "Time step on the hierarchy").
     pub fn h_min_finest(&self) -> f64 {
         self.finest_dx().into_iter().fold(f64::INFINITY, f64::min)
     }
 
     /// The stiffness limit `0.2 h_min sqrt(rho / S_max)` of the structure (time units;
-    /// DESIGN.md §4.1), when there is a structure with a known modulus.
+    /// docs/ib.md, "Time integration"), when there is a structure with a known modulus.
     pub fn stiffness_dt(&self) -> Option<f64> {
         let s = self.structure.as_ref()?.modulus()?;
         Some(crate::ib::stiffness_dt(
@@ -516,7 +516,7 @@ impl Config {
     }
 
     /// The explicit-viscosity stability number `nu dt sum_d 2 / h_d^2` on the finest allowed level (explicit
-    /// AB2 viscosity is safe up to about 0.05, DESIGN 4.1).
+    /// AB2 viscosity is allowed up to 0.05; docs/amr.md, "Time step on the hierarchy").
     pub fn viscous_number(&self) -> f64 {
         let h = self.finest_dx();
         self.kinematic_viscosity() * self.dt() * h.iter().map(|h| 2.0 / (h * h)).sum::<f64>()

@@ -11,7 +11,8 @@ use bolus_amr::composite::layouts::projection_hierarchy;
 use serde_json::{json, Map};
 
 /// The ring bound. Where the interaction level changes along the ring, two neighbours spread
-/// their large, cancelling spring forces with kernels of different widths (DESIGN §4.4), and
+/// their large, cancelling spring forces with kernels of different widths (docs/ib.md,
+/// "Interaction level": the level is uniform along a layer only within one support), and
 /// that leaves a spurious flow which is the kernel rule's, not the hierarchy's: the same ring
 /// on one uniform level at the finest spacing, every node at the width the rule gives it on
 /// the hierarchy ([`ring::Widths::Of`]), shows it. The hierarchy then adds its own lattices

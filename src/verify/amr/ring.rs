@@ -37,7 +37,7 @@ pub struct RingRun {
 /// The kernel widths a ring run's nodes transfer at.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Widths {
-    /// The run's own rule (DESIGN §4.4).
+    /// The run's own rule (docs/ib.md, "Interaction level").
     Rule,
     /// Every node at the level-0 width of the run's own hierarchy: no kernel-width jump
     /// along the ring, only the hierarchy's lattices.

@@ -1,4 +1,4 @@
-//! `bolus verify dilation`: the paper's 3D tube dilation (Kou et al. 2015 §3, DESIGN §2).
+//! `bolus verify dilation`: the paper's 3D tube dilation (Kou et al. 2015 §3; docs/dilation.md).
 //!
 //! Three parts, each written up in `docs/verification.md` ("Tube dilation"):
 //! - [`rows`]: every row of Tables 1 and 2, pre-dilated, with each spring law;

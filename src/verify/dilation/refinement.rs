@@ -1,4 +1,4 @@
-//! The refinement study of DESIGN §2: `configs/dilation_segment.toml`, a z-periodic
+//! The refinement study (docs/dilation.md, "Cases"): `configs/dilation_segment.toml`, a z-periodic
 //! plane-strain segment of the T = 0.2 tube at the level-2 dilation, pre-dilated, refined in
 //! every direction with the Lagrangian mesh refined with it (fixed nodes per cell).
 //!

@@ -1,8 +1,8 @@
-//! The pre-dilated rows of the paper's Tables 1 and 2 (DESIGN §2, "Cheaper ways to the same
-//! steady state"): each tube starts at the volume-preserving map of the paper's `U(r_i)`,
-//! fluid at rest, both z faces walls, and runs with each spring law (radial springs
-//! tension-only). Each row is a shipped config (`configs/dilation_t02_level*.toml`,
-//! `dilation_t05.toml`, `dilation_t1.toml`); see `docs/dilation.md`.
+//! The pre-dilated rows of the paper's Tables 1 and 2 (docs/dilation.md, "Cases": the
+//! pre-dilated start, a cheaper way to the same steady state): each tube starts at the
+//! volume-preserving map of the paper's `U(r_i)`, fluid at rest, both z faces walls, and runs
+//! with each spring law (radial springs tension-only). Each row is a shipped config
+//! (`configs/dilation_t02_level*.toml`, `dilation_t05.toml`, `dilation_t1.toml`).
 use super::case::{ConfigCase, RunRecord};
 use crate::analytic::dilation::{PaperDilationRow, PAPER_TABLES};
 use crate::fiber::SpringLaw;
