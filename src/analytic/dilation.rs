@@ -269,7 +269,7 @@ mod tests {
     /// The six rows of docs/tube.md, "Exact steady states": (T, U(r_i), appendix P to two
     /// decimals, linear P_net to two decimals), from the paper's measured U (Table 2 level 4
     /// to one more digit than printed).
-    const DESIGN_ROWS: [(f64, f64, f64, f64); 6] = [
+    const EXACT_ROWS: [(f64, f64, f64, f64); 6] = [
         (0.2, 0.02827, 161.24, 169.07),
         (0.2, 0.07989, 403.14, 459.76),
         (0.2, 0.15658, 663.85, 852.96),
@@ -280,7 +280,7 @@ mod tests {
 
     #[test]
     fn appendix_law_matches_design_digits() {
-        for (t, u, want, _) in DESIGN_ROWS {
+        for (t, u, want, _) in EXACT_ROWS {
             let p = TubeDilation::paper(t).appendix_pressure(1.0 + u);
             assert!((p - want).abs() <= 0.005, "T={t} U={u}: {p} vs {want}");
         }
@@ -288,7 +288,7 @@ mod tests {
 
     #[test]
     fn linear_law_matches_design_p_net() {
-        for (t, u, _, want) in DESIGN_ROWS {
+        for (t, u, _, want) in EXACT_ROWS {
             let p = TubeDilation::paper(t).linear_pressure(1.0 + u);
             assert!((p - want).abs() <= 0.005, "T={t} U={u}: {p} vs {want}");
         }

@@ -341,9 +341,9 @@ pub fn summary_with(cfg: &Config, view: Option<&HierarchyView>) -> String {
     }
     let vn = cfg.viscous_number();
     let verdict = if vn <= EXPLICIT_VISCOUS_LIMIT {
-        format!("<= {EXPLICIT_VISCOUS_LIMIT}: explicit viscosity is stable")
+        format!("<= {EXPLICIT_VISCOUS_LIMIT}: explicit viscosity is within its margin (AB2 is stable to 1/2)")
     } else {
-        format!("> {EXPLICIT_VISCOUS_LIMIT}: viscosity must be treated implicitly")
+        format!("> {EXPLICIT_VISCOUS_LIMIT}: beyond the explicit-viscosity margin; viscosity must be treated implicitly")
     };
     line(
         "",
