@@ -57,7 +57,6 @@ impl BoundaryFill for HomogeneousFill {
             (true, _) => (-1, bhi),
         };
         let s = arr.strides()[d] as isize;
-        let nx = r.len(0) as usize;
         // plane by plane: each ghost plane `g` is a combination of one or two unknown planes,
         // applied row by row (the same per-point formulas as before)
         for g in r.lo[d]..=r.hi[d] {
@@ -81,7 +80,8 @@ impl BoundaryFill for HomogeneousFill {
             let (oa, ob) = ((qa - g) as isize * s, (qb - g) as isize * s);
             let rows = PlaneRows {
                 base: arr.idx(plane.lo[0], plane.lo[1], plane.lo[2]),
-                nx,
+                // one plane: a single point per row when the plane is normal to x
+                nx: plane.len(0) as usize,
                 ny: plane.len(1) as usize,
                 nz: plane.len(2) as usize,
                 sy: arr.strides()[1],
@@ -147,4 +147,80 @@ enum Rule {
     Quadratic(bool),
     /// `u0 + k (u0 - u1)`.
     Extrapolate(f64),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::LevelData;
+    use crate::geom::IntVect;
+    use crate::level::PatchLevel;
+
+    /// Two ghost layers on every side, cell and face data, every kind: each ghost equals the
+    /// per-point rule of the type docs applied to the values inside (the x planes were once
+    /// written two points a row, past the array's end on the high side).
+    #[test]
+    fn two_ghost_layers_follow_the_point_rules() {
+        let g = Geometry::new([6, 5, 4], [0.0; 3], [1.0; 3], [false; 3]);
+        let lev = PatchLevel::chopped(g, [3, 5, 4], 1);
+        for c in [Centring::Cell, Centring::Face(0)] {
+            for kind in [BcKind::Dirichlet, BcKind::Neumann, BcKind::Extrapolate] {
+                let dom = lev.domain(c);
+                let f = HomogeneousFill {
+                    centring: c,
+                    bc: [kind; 6],
+                    domain: dom,
+                };
+                let mut u = LevelData::new(&lev, c, 2);
+                let val = |p: IntVect| (p[0] * 7 + p[1] * 3 + p[2] * 5) as f64 * 0.1 + 1.0;
+                u.par_for_each(|_, _, a| {
+                    for p in a.valid().iter() {
+                        a.set(p[0], p[1], p[2], val(p));
+                    }
+                });
+                u.fill_boundary(&f);
+                for a in u.arrays() {
+                    for p in a.gbox().iter() {
+                        let out: Vec<usize> = (0..3)
+                            .filter(|&d| p[d] < dom.lo[d] || p[d] > dom.hi[d])
+                            .collect();
+                        if out.len() != 1
+                            || !(0..3).all(|d| {
+                                out[0] == d || a.valid().lo[d] <= p[d] && p[d] <= a.valid().hi[d]
+                            })
+                        {
+                            continue;
+                        }
+                        let d = out[0];
+                        let (first, inward) = if p[d] < dom.lo[d] {
+                            (dom.lo[d], 1)
+                        } else {
+                            (dom.hi[d], -1)
+                        };
+                        let m = (first - p[d]) * inward;
+                        let at = |i: i64| val(p.with(d, i));
+                        let want = match (kind, c.is_node(d)) {
+                            (BcKind::Extrapolate, _) => {
+                                at(first) + m as f64 * (at(first) - at(first + inward))
+                            }
+                            (BcKind::Dirichlet, true) => -at(first + m * inward),
+                            (BcKind::Neumann, true) => at(first + m * inward),
+                            (BcKind::Dirichlet, false) if m == 1 => {
+                                -2.0 * at(first) + at(first + inward) / 3.0
+                            }
+                            (BcKind::Dirichlet, false) => {
+                                -9.0 * at(first) + 2.0 * at(first + inward)
+                            }
+                            _ => at(first + (m - 1) * inward),
+                        };
+                        let got = a.get(p[0], p[1], p[2]);
+                        assert!(
+                            (got - want).abs() < 1e-12,
+                            "{c:?} {kind:?} {p:?}: {got} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
