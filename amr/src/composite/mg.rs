@@ -49,6 +49,20 @@ impl Default for CompositeParams {
     }
 }
 
+impl CompositeParams {
+    /// The defaults with two level-0 V-cycles per composite cycle: the composite Helmholtz's
+    /// (`docs/amr.md`, "Composite Helmholtz on cells and faces"). With one, a single-level
+    /// V-cycle whose BiCGStab bottom stops at 1e-2 is not a fixed linear map, and on mixed
+    /// sides (Neumann, Extrapolate) single composite cycles reduced the residual by only
+    /// 0.17-0.20 at `b / h^2 = 1000`; with two the worst cycle is 0.13.
+    pub fn helmholtz() -> Self {
+        CompositeParams {
+            level0_cycles: Some(2),
+            ..CompositeParams::default()
+        }
+    }
+}
+
 /// A coarsened copy of an AMR level's boxes, between it and the next coarser AMR level
 /// (ratio 4 makes one: the level's boxes coarsened by 2).
 struct Sub {

@@ -5,15 +5,21 @@
 //! matching at coarse-fine faces, quadratic coarse-fine ghosts ([`crate::transfer::CfStencil`])
 //! in the gradient and the Laplacian alike, and a composite multigrid with no Krylov method on
 //! the (non-symmetric) composite operator.
+pub mod amr_mg;
 pub mod checks;
 pub mod grid;
+pub mod helmholtz;
 pub mod inner;
 pub mod layouts;
+pub mod level_op;
 pub mod mg;
 pub mod ops;
 pub mod projection;
 pub mod reflux;
 
+pub use amr_mg::AmrMg;
 pub use grid::CompositeGrid;
+pub use helmholtz::CompositeHelmholtz;
+pub use level_op::{AmrLevelOp, BcMode};
 pub use mg::{CompositeMg, CompositeParams};
 pub use projection::project;

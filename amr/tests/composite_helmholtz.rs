@@ -1,0 +1,455 @@
+//! The composite Helmholtz `a u - b lap_h u = f` on cell and face data (`docs/amr.md`,
+//! "Composite Helmholtz on cells and faces"): order of the solution against an exact one, the
+//! V-cycle's rates, and the one-level case against `Multigrid<HelmholtzOp>`. Prints every
+//! figure it asserts.
+
+use bolus_amr::composite::helmholtz::HelmholtzGrid;
+use bolus_amr::composite::layouts::{hash_unit, hierarchy, ibox};
+use bolus_amr::composite::{CompositeHelmholtz, CompositeParams};
+use bolus_amr::mg::{BcKind, HelmholtzOp, MgParams, Multigrid, SolveStats};
+use bolus_amr::transfer::{restrict_to_points, CfStencil};
+use bolus_amr::{Centring, Geometry, IntVect, LevelData, PatchHierarchy, PatchLevel};
+use std::f64::consts::PI;
+
+/// Ghost layers of `u`, as the hierarchy fluid keeps its velocity.
+const NG: i64 = 2;
+
+/// Base `n^3` on the unit cube in patches of `n/2`, one finer level (ratio `r`) over the
+/// coarse cells `[n/4, 3n/4 - 1]^3` in patches of at most `n/2` fine cells per direction.
+fn middle_box(n: i64, r: IntVect) -> PatchHierarchy {
+    let g = Geometry::new([n; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let b = ibox([n / 4; 3], [3 * n / 4 - 1; 3]).refine(r);
+    hierarchy(g, [n / 2; 3], &[(r, vec![b])])
+}
+
+/// Three levels, ratio 2: base 16^3; level 1 a box in the middle and one on the low corner
+/// (on three walls); level 2 a box inside the middle one.
+fn three_levels() -> PatchHierarchy {
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let r = IntVect::splat(2);
+    hierarchy(
+        g,
+        [8; 3],
+        &[
+            (
+                r,
+                vec![
+                    ibox([4; 3], [11; 3]).refine(r),
+                    ibox([0; 3], [3; 3]).refine(r),
+                ],
+            ),
+            (r, vec![ibox([12; 3], [19; 3]).refine(r)]),
+        ],
+    )
+}
+
+fn exact(x: [f64; 3]) -> f64 {
+    (PI * x[0] + 0.4).sin() * (PI * x[1] - 0.2).cos() * (PI * x[2] + 0.7).sin()
+}
+
+/// `v = g(x)` at every stored point (ghosts included) of every patch.
+fn set_all(v: &mut LevelData, g: impl Fn([f64; 3]) -> f64 + Sync) {
+    let geom = v.level.geom.clone();
+    let c = v.centring;
+    v.par_for_each(|_, _, a| {
+        for p in a.gbox().iter() {
+            let i = a.at(p);
+            a.data_mut()[i] = g(geom.position(p, c));
+        }
+    });
+}
+
+/// What the caller of [`CompositeHelmholtz::residual_prefilled`] does (the hierarchy fluid's
+/// role): ghosts coarsest first (exchange, coarse-fine from the coarser level, sides by the
+/// affine rule `u_g = H(u)_g + c_g` whose linear part is the solver's homogeneous fill `H` and
+/// whose constant makes the exact solution satisfy it), Dirichlet node planes exact, then
+/// finest first the covered points by `restrict_to_points` and that level's ghosts again.
+struct Caller {
+    grid: std::sync::Arc<HelmholtzGrid>,
+    cf: Vec<Option<CfStencil>>,
+    /// Per level, `exact - H(exact)` on the ghosts beyond physical sides, 0 elsewhere.
+    side_const: Vec<LevelData>,
+    /// Per level, the exact solution at every stored point.
+    exact: Vec<LevelData>,
+}
+
+impl Caller {
+    fn new(s: &CompositeHelmholtz) -> Self {
+        let grid = s.grid().clone();
+        let n = grid.num_levels();
+        let c = grid.centring;
+        let cf = (0..n)
+            .map(|l| {
+                (l > 0).then(|| {
+                    CfStencil::build(
+                        grid.level(l),
+                        NG,
+                        grid.level(l - 1),
+                        NG,
+                        grid.ratio(l - 1),
+                        c,
+                    )
+                })
+            })
+            .collect();
+        let mut side_const = Vec::new();
+        let mut ex = Vec::new();
+        for l in 0..n {
+            let mut e = grid.new_data(l);
+            set_all(&mut e, exact);
+            let mut h = e.clone();
+            h.fill_boundary(grid.fill(l));
+            let dom = grid.level(l).domain(c);
+            let mut k = e.clone();
+            for (p, ka) in k.arrays_mut().iter_mut().enumerate() {
+                let ha = h.patch(p);
+                for pt in ka.gbox().iter() {
+                    let v = if dom.contains(pt) {
+                        0.0
+                    } else {
+                        ka.get(pt[0], pt[1], pt[2]) - ha.get(pt[0], pt[1], pt[2])
+                    };
+                    ka.set(pt[0], pt[1], pt[2], v);
+                }
+            }
+            side_const.push(k);
+            ex.push(e);
+        }
+        Caller {
+            grid,
+            cf,
+            side_const,
+            exact: ex,
+        }
+    }
+    fn fill_level(&self, l: usize, u: &mut [LevelData]) {
+        let (lo, hi) = u.split_at_mut(l);
+        let ul = &mut hi[0];
+        ul.exchange();
+        if let Some(cf) = &self.cf[l] {
+            cf.apply(ul, lo.last());
+        }
+        ul.fill_boundary(self.grid.fill(l));
+        ul.axpby(1.0, 1.0, &self.side_const[l]);
+    }
+    /// Dirichlet node planes exact, every ghost and covered point as the contract asks.
+    fn fill(&self, u: &mut [LevelData]) {
+        let n = u.len();
+        let c = self.grid.centring;
+        for (l, ul) in u.iter_mut().enumerate() {
+            let dom = self.grid.level(l).domain(c);
+            let bc = self.grid.bc;
+            let ex = &self.exact[l];
+            for (p, a) in ul.arrays_mut().iter_mut().enumerate() {
+                let ea = ex.patch(p);
+                for pt in a.valid().iter() {
+                    let on_plane = (0..3).any(|d| {
+                        c.is_node(d)
+                            && ((pt[d] == dom.lo[d] && bc[2 * d] == BcKind::Dirichlet)
+                                || (pt[d] == dom.hi[d] && bc[2 * d + 1] == BcKind::Dirichlet))
+                    });
+                    if on_plane {
+                        a.set(pt[0], pt[1], pt[2], ea.get(pt[0], pt[1], pt[2]));
+                    }
+                }
+            }
+        }
+        for l in 0..n {
+            self.fill_level(l, u);
+        }
+        for l in (1..n).rev() {
+            let (lo, hi) = u.split_at_mut(l);
+            restrict_to_points(&hi[0], &mut lo[l - 1], self.grid.ratio(l - 1));
+            self.fill_level(l - 1, u);
+        }
+    }
+}
+
+/// One composite solve of `a u - b lap u = f`, `f = (a + 3 pi^2 b) exact`, exact Dirichlet
+/// data, from `u = 0`: (max error over the composite unknowns, the solve's stats, the
+/// residual of the result refilled, relative to the first).
+fn solve_exact(h: &PatchHierarchy, c: Centring, a: f64, b: f64) -> (f64, SolveStats, f64) {
+    let params = CompositeParams {
+        tol: 1e-12,
+        ..CompositeParams::helmholtz()
+    };
+    let mut s = CompositeHelmholtz::new(h, c, a, b, [BcKind::Dirichlet; 6], params);
+    let caller = Caller::new(&s);
+    let grid = s.grid().clone();
+    let mut u = grid.new_levels();
+    let mut f = grid.new_levels();
+    for fl in &mut f {
+        set_all(fl, |x| (a + 3.0 * PI * PI * b) * exact(x));
+    }
+    caller.fill(&mut u);
+    let mut res = grid.new_levels();
+    let r0 = s.residual_prefilled(&u, &f, &mut res);
+    let st = s.solve_add(&mut u, &res);
+    caller.fill(&mut u);
+    let r1 = s.residual_prefilled(&u, &f, &mut res);
+    let mut err = grid.new_levels();
+    for (l, el) in err.iter_mut().enumerate() {
+        el.assign(&u[l]);
+        el.axpby(1.0, -1.0, &caller.exact[l]);
+    }
+    (grid.max_abs(&err), st, r1 / r0)
+}
+
+/// The largest residual reduction of a single cycle.
+fn worst_cycle(st: &SolveStats) -> f64 {
+    st.history
+        .windows(2)
+        .map(|w| w[1] / w[0])
+        .fold(0.0, f64::max)
+}
+
+/// How `b` follows the refinement in an order study.
+#[derive(Clone, Copy, Debug)]
+enum Scaling {
+    /// One PDE: `b` fixed, `b / h_f^2` the given value on the finest level at base 16.
+    FixedB,
+    /// `b / h_f^2` the given value at every resolution (`b ∝ h^2`, as `nu dt` with
+    /// `dt ∝ h^2`).
+    FixedRatio,
+}
+
+/// Max-norm errors over the composite unknowns at each base size (2 levels, the fine box in
+/// the middle, ratio `r`), and the order of the last two.
+fn order_study(
+    r: IntVect,
+    c: Centring,
+    bh2: f64,
+    scaling: Scaling,
+    sizes: &[i64],
+) -> (Vec<f64>, f64) {
+    let mut errs = Vec::new();
+    for &n in sizes {
+        let hf = match scaling {
+            Scaling::FixedB => 1.0 / (16.0 * r[0] as f64),
+            Scaling::FixedRatio => 1.0 / (n as f64 * r[0] as f64),
+        };
+        let (e, st, r1) = solve_exact(&middle_box(n, r), c, 1.0, bh2 * hf * hf);
+        assert!(st.converged, "{c:?} {r:?} n {n}: {st:?}");
+        // the solver's correction equation is the caller's operator: refilled, the result's
+        // residual is the solve's
+        assert!(r1 <= 1e-10, "{c:?} {r:?} n {n}: refilled residual {r1:.2e}");
+        errs.push(e);
+    }
+    let k = errs.len();
+    let order = (errs[k - 2] / errs[k - 1]).log2();
+    (errs, order)
+}
+
+/// Max-norm error order from base 16 to base 32 (2 levels, fine box in the middle, exact
+/// Dirichlet data through the prefilled ghosts, `a = 1`) for cells and the x and z faces,
+/// ratios 2 x 2 x 2 and 2 x 2 x 1:
+/// - `b` fixed with `b / h_f^2 = 10` at base 16 (40 at base 32): the elliptic regime, order
+///   >= 1.8;
+/// - `b / h_f^2 = 0.1` at both resolutions: order >= 1.8;
+/// - `b` fixed with `b / h_f^2 = 0.1` at base 16 (0.4 at base 32): the error is local,
+///   `e ~ b tau / a` with `tau = O(h)` at the fine points beside the box's edges (the
+///   quadratic ghosts' `O(h^3) / h^2`, the truncation the explicit scheme has too), so the
+///   order lies between 1 and 2 there; asserted >= 1 (first order at the box's edges).
+///
+/// With `average_down` in place of `restrict_to_points` (covered values face-area or volume
+/// averages; a temporary change, not in the code) the first case gives order 0.77 (cells)
+/// and 1.20 (x faces), so the test catches the `O(1)` coarse-side truncation.
+#[test]
+fn composite_helmholtz_is_second_order() {
+    let mut worst = [f64::INFINITY; 3];
+    for r in [IntVect::splat(2), IntVect::new(2, 2, 1)] {
+        for c in [Centring::Cell, Centring::Face(0), Centring::Face(2)] {
+            for (k, (bh2, sc)) in [
+                (10.0, Scaling::FixedB),
+                (0.1, Scaling::FixedRatio),
+                (0.1, Scaling::FixedB),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let (errs, order) = order_study(r, c, bh2, sc, &[16, 32]);
+                println!(
+                    "ratio {:?} {c:?} b/h_f^2 = {bh2} ({sc:?}): max error {:.3e} -> {:.3e}, \
+                     order {order:.2}",
+                    r.0, errs[0], errs[1]
+                );
+                worst[k] = worst[k].min(order);
+            }
+        }
+    }
+    println!(
+        "worst order: b/h^2 = 10 fixed b {:.2}, b/h^2 = 0.1 fixed ratio {:.2}, \
+         b/h^2 = 0.1 fixed b {:.2}",
+        worst[0], worst[1], worst[2]
+    );
+    assert!(worst[0] >= 1.8, "{worst:?}");
+    assert!(worst[1] >= 1.8, "{worst:?}");
+    assert!(worst[2] >= 1.0, "{worst:?}");
+}
+
+/// The fixed-`b` studies continued to base 64 (slow: ignored by default;
+/// `cargo test --release -p bolus-amr --test composite_helmholtz -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn composite_helmholtz_order_to_base_64() {
+    for c in [Centring::Cell, Centring::Face(0), Centring::Face(2)] {
+        for bh2 in [10.0, 0.1] {
+            let (errs, order) =
+                order_study(IntVect::splat(2), c, bh2, Scaling::FixedB, &[16, 32, 64]);
+            println!(
+                "{c:?} b/h_f^2 = {bh2} at base 16, fixed b: max error {:.3e} -> {:.3e} -> \
+                 {:.3e}, orders {:.2}, {order:.2}",
+                errs[0],
+                errs[1],
+                errs[2],
+                (errs[0] / errs[1]).log2()
+            );
+            if bh2 > 1.0 {
+                assert!(order >= 1.8, "{c:?}: {order}");
+            }
+        }
+    }
+}
+
+/// `b / h^2` on the finest level of `h`.
+fn b_for(h: &PatchHierarchy, bh2: f64) -> f64 {
+    let hf = h.finest().geom.dx[0];
+    bh2 * hf * hf
+}
+
+fn key(l: usize, p: IntVect) -> u64 {
+    let m = |x: i64| (x + 64) as u64;
+    (l as u64) << 48 ^ m(p[0]) << 32 ^ m(p[1]) << 16 ^ m(p[2])
+}
+
+/// Random values (a hash of level and index) on the owned points of every level.
+fn random_levels(grid: &HelmholtzGrid) -> Vec<LevelData> {
+    let mut res = grid.new_levels();
+    for (l, rl) in res.iter_mut().enumerate() {
+        rl.par_for_each(|_, own, a| {
+            for p in own.iter().flat_map(|b| b.iter()) {
+                a.set(p[0], p[1], p[2], hash_unit(key(l, p)));
+            }
+        });
+    }
+    res
+}
+
+/// A random `res` solved by `solve_add` from `u = 0`.
+fn random_solve(h: &PatchHierarchy, c: Centring, b: f64, bc: [BcKind; 6]) -> SolveStats {
+    let params = CompositeParams {
+        tol: 1e-10,
+        ..CompositeParams::helmholtz()
+    };
+    let mut s = CompositeHelmholtz::new(h, c, 1.0, b, bc, params);
+    let grid = s.grid().clone();
+    let res = random_levels(&grid);
+    let mut u = grid.new_levels();
+    s.solve_add(&mut u, &res)
+}
+
+/// V(2,2) rates on 2 and 3 levels, `b / h_f^2` from 0.1 to 1000 (`a = 1`), cells and faces,
+/// Dirichlet sides (and, at 1000, one mixed set: Dirichlet, Neumann, Extrapolate): every
+/// solve reaches 1e-10 relative, and the geometric-mean reduction per cycle is at most 0.15
+/// (the bound of the composite Poisson rates). The largest single-cycle reduction is printed:
+/// it is the first cycle's, from the random right side.
+#[test]
+fn composite_helmholtz_vcycle_rates() {
+    let d = BcKind::Dirichlet;
+    let mixed = [
+        d,
+        BcKind::Neumann,
+        d,
+        BcKind::Extrapolate,
+        BcKind::Neumann,
+        d,
+    ];
+    let (mut worst, mut worst_mean) = (0.0f64, 0.0f64);
+    for (name, h) in [
+        ("2 levels", middle_box(16, IntVect::splat(2))),
+        ("3 levels", three_levels()),
+    ] {
+        for c in [Centring::Cell, Centring::Face(0), Centring::Face(2)] {
+            for bh2 in [0.1, 1.0, 10.0, 1000.0] {
+                for (bname, bc) in [("Dirichlet", [d; 6]), ("mixed", mixed)] {
+                    if bname == "mixed" && bh2 < 1000.0 {
+                        continue;
+                    }
+                    let st = random_solve(&h, c, b_for(&h, bh2), bc);
+                    let w = worst_cycle(&st);
+                    println!(
+                        "{name} {c:?} b/h_f^2 = {bh2} {bname}: {} cycles, mean rate {:.3}, \
+                         worst cycle {w:.3}",
+                        st.cycles,
+                        st.mean_rate()
+                    );
+                    assert!(st.converged, "{name} {c:?} {bh2}: {st:?}");
+                    worst = worst.max(w);
+                    worst_mean = worst_mean.max(st.mean_rate());
+                }
+            }
+        }
+    }
+    println!("worst mean rate {worst_mean:.3}, worst single-cycle reduction {worst:.3}");
+    assert!(worst_mean <= 0.15, "{worst_mean}");
+}
+
+/// One level, and a hierarchy whose fine level has no boxes: the composite solve is the
+/// single-level `Multigrid<HelmholtzOp>` solve of the same residual (both to 1e-13).
+#[test]
+fn one_level_composite_helmholtz_is_the_level_solver() {
+    use bolus_amr::mg::LevelOp;
+    let g = Geometry::new([16, 16, 8], [0.0; 3], [1.0, 1.0, 0.5], [false, true, false]);
+    let l0 = PatchLevel::chopped(g.clone(), [8; 3], 1);
+    let d = BcKind::Dirichlet;
+    let bc = [d, BcKind::Neumann, BcKind::Periodic, BcKind::Periodic, d, d];
+    let empty = PatchHierarchy {
+        levels: vec![
+            l0.clone(),
+            PatchLevel::new(g.refine(IntVect::splat(2)), vec![]),
+        ],
+        ratios: vec![IntVect::splat(2)],
+    };
+    let mut worst = 0.0f64;
+    for (name, h) in [
+        ("one level", PatchHierarchy::single(l0.clone())),
+        ("empty fine level", empty),
+    ] {
+        for c in [Centring::Cell, Centring::Face(0), Centring::Face(1)] {
+            let b = 3.0 * g.dx[0] * g.dx[0];
+            let params = CompositeParams {
+                tol: 1e-13,
+                ..CompositeParams::helmholtz()
+            };
+            let mut s = CompositeHelmholtz::new(&h, c, 1.0, b, bc, params);
+            let grid = s.grid().clone();
+            let res = random_levels(&grid);
+            let mut u = grid.new_levels();
+            let st = s.solve_add(&mut u, &res);
+            assert!(st.converged, "{name} {c:?}: {st:?}");
+            let mut mg = Multigrid::new(
+                HelmholtzOp::new(l0.clone(), c, 1.0, b, bc),
+                MgParams {
+                    tol: 1e-13,
+                    ..MgParams::default()
+                },
+            );
+            let mut v = mg.op().new_data();
+            let mut r1 = mg.op().new_data();
+            r1.copy_from_layout(&res[0]);
+            let st1 = mg.solve_add(&mut v, &r1);
+            assert!(st1.converged);
+            let mut diff = mg.op().new_data();
+            diff.copy_from_layout(&u[0]);
+            diff.axpby(1.0, -1.0, &v);
+            let e = mg.op().norm_inf(&diff) / mg.op().norm_inf(&v);
+            println!(
+                "{name} {c:?}: max |u_composite - u_level| / max |u_level| = {e:.2e} \
+                 ({} and {} cycles)",
+                st.cycles, st1.cycles
+            );
+            worst = worst.max(e);
+        }
+    }
+    assert!(worst <= 1e-12, "{worst}");
+}
