@@ -245,3 +245,58 @@ fn the_face_average_wall_ghost_is_exact_for_quadratics_across_the_wall() {
     assert!(avg <= 1e-13, "face-average rule: {avg:e}");
     assert!(pts >= 1e-4, "the point rule should differ: {pts:e}");
 }
+
+/// On one level the Crank–Nicolson hierarchy step is the single-level step (`docs/amr.md`,
+/// "Crank–Nicolson viscosity on the hierarchy"): Ethier–Steinman on 16^3 in 8^3 patches, five
+/// steps of the single-level study's dt (the first one repeated as its start asks), velocity
+/// and mean-free pressure against `NavierStokes` on the same level. The two differ only in
+/// their solvers' iterates (composite against single-level multigrid, each to its tolerance).
+#[test]
+fn one_level_crank_nicolson_is_the_single_level_step() {
+    use bolus::fluid::{FluidParams, ViscousScheme};
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    pool.install(|| {
+        let (mut single, _, _, dt) =
+            bolus::verify::ethier_steinman::setup(16, 8, FluidParams::default());
+        let hier = PatchHierarchy {
+            levels: vec![single.level.clone()],
+            ratios: Vec::new(),
+        };
+        let (mut one, _) = es_two_level::fluid_with(hier, ViscousScheme::CrankNicolson);
+        let mut worst_u: f64 = 0.0;
+        let mut worst_p: f64 = 0.0;
+        for _ in 0..5 {
+            single.step(dt, None);
+            one.step(dt, None);
+            let umax = single.u.iter().map(|u| u.max_abs()).fold(0.0, f64::max);
+            for d in 0..3 {
+                let mut diff = single.u[d].clone();
+                diff.axpby(1.0, -1.0, &one.u[0][d]);
+                worst_u = worst_u.max(diff.max_abs() / umax);
+            }
+            let ps = single.pressure_mean_free();
+            let mut ph = one.pi[0].clone();
+            let mean = ph.sum() / ph.num_owned() as f64;
+            ph.add_const(-mean);
+            let pmax = ps.max_abs();
+            let mut diff = ps.clone();
+            diff.axpby(1.0, -1.0, &ph);
+            worst_p = worst_p.max(diff.max_abs() / pmax);
+        }
+        println!("one level against the single-level step: u {worst_u:.3e}, p {worst_p:.3e}");
+        assert!(
+            worst_u <= BOUND_U,
+            "velocity differs by {worst_u:e} of max |u|"
+        );
+        assert!(
+            worst_p <= BOUND_P,
+            "pressure differs by {worst_p:e} of max |p|"
+        );
+    });
+}
+
+/// Bounds of `one_level_crank_nicolson_is_the_single_level_step`: round-off. Measured 5.9e-16
+/// (velocity) and 2.3e-14 (pressure); a term the two steps treated differently would differ
+/// at the truncation error, 1e-3 of the solution here.
+const BOUND_U: f64 = 1e-12;
+const BOUND_P: f64 = 1e-12;

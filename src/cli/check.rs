@@ -53,10 +53,6 @@ pub fn main(args: CheckArgs) -> i32 {
     }
 }
 
-/// The bound on `nu dt sum(2/h^2)` for explicit (AB2) viscosity, a tenth of AB2's stability
-/// limit 1/2 (docs/amr.md, "Time step on the hierarchy").
-pub const EXPLICIT_VISCOUS_LIMIT: f64 = 0.05;
-
 fn vec3(v: [f64; 3], kind: Kind, sys: UnitSystem) -> String {
     let n: Vec<String> = v.iter().map(|x| format_number(*x)).collect();
     match kind.default_unit(sys) {
@@ -340,10 +336,15 @@ pub fn summary_with(cfg: &Config, view: Option<&HierarchyView>) -> String {
         );
     }
     let vn = cfg.viscous_number();
-    let verdict = if vn <= EXPLICIT_VISCOUS_LIMIT {
-        format!("<= {EXPLICIT_VISCOUS_LIMIT}: explicit viscosity is within its margin (AB2 is stable to 1/2)")
+    use crate::io::config::EXPLICIT_VISCOUS_MAX;
+    let scheme = match crate::driver::fluid_params(cfg).viscous {
+        crate::fluid::ViscousScheme::Explicit => "explicit viscosity",
+        crate::fluid::ViscousScheme::CrankNicolson => "Crank-Nicolson viscosity",
+    };
+    let verdict = if vn <= EXPLICIT_VISCOUS_MAX {
+        format!("<= {EXPLICIT_VISCOUS_MAX}, the explicit margin: {scheme}")
     } else {
-        format!("> {EXPLICIT_VISCOUS_LIMIT}: beyond the explicit-viscosity margin; viscosity must be treated implicitly")
+        format!("> {EXPLICIT_VISCOUS_MAX}, beyond the explicit margin: {scheme}")
     };
     line(
         "",

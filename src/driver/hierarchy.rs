@@ -40,8 +40,13 @@ fn figures(st: &HierarchyStepStats) -> FluidFigures {
         cfl: st.cfl,
         max_rel_div: st.max_rel_div,
         pressure_cycles: st.poisson.cycles,
-        helmholtz_cycles: 0,
-        unconverged: u64::from(!st.poisson.converged),
+        helmholtz_cycles: st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0),
+        // explicit viscosity solves nothing: its Helmholtz figures are empty
+        unconverged: u64::from(!st.poisson.converged)
+            + st.helmholtz
+                .iter()
+                .filter(|s| !s.history.is_empty() && !s.converged)
+                .count() as u64,
     }
 }
 

@@ -20,7 +20,7 @@ pub mod summary;
 
 pub use ib::{ib_setup, IbCase};
 
-use crate::fluid::{FluidParams, NavierStokes, StepStats};
+use crate::fluid::{FluidParams, NavierStokes, StepStats, ViscousScheme};
 use crate::io::atomic::write_atomic;
 use crate::io::config::Config;
 use crate::io::units::{format, Kind};
@@ -33,9 +33,20 @@ use std::time::{Duration, Instant};
 pub use summary::{PhaseSeconds, RunSummary, StructureSummary};
 
 /// The solver parameters of `cfg`: density, viscosity and the multigrid settings (shared by the
-/// pressure and the three velocity Helmholtz solves); the rest are the solver's defaults.
+/// pressure and the three velocity Helmholtz solves), and the viscous scheme of a hierarchy:
+/// explicit within its margin (`nu dt sum_d 2 / h_d^2 <= EXPLICIT_VISCOUS_MAX` on the finest
+/// level: no Helmholtz solves), Crank–Nicolson beyond it (`docs/amr.md`, "Crank–Nicolson
+/// viscosity on the hierarchy"); the rest are the solver's defaults.
 pub fn fluid_params(cfg: &Config) -> FluidParams {
+    let viscous = if cfg.amr.max_levels > 1
+        && cfg.viscous_number() <= crate::io::config::EXPLICIT_VISCOUS_MAX
+    {
+        ViscousScheme::Explicit
+    } else {
+        ViscousScheme::CrankNicolson
+    };
     FluidParams {
+        viscous,
         rho: cfg.fluid.density,
         mu: cfg.fluid.viscosity,
         mg: MgParams {

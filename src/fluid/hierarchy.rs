@@ -7,20 +7,22 @@ use super::bc::{
     WallGhost,
 };
 use super::mac::add_gradient;
-use super::navier_stokes::FluidParams;
+use super::navier_stokes::{First, FluidParams, ViscousScheme};
 use super::viscous::add_laplacian;
 use super::warm_start::IncrementGuess;
 use bolus_amr::composite::inner::composite_max_abs;
 use bolus_amr::composite::ops::composite_divergence;
-use bolus_amr::composite::{project, CompositeGrid, CompositeMg, CompositeParams};
+use bolus_amr::composite::{
+    project, CompositeGrid, CompositeHelmholtz, CompositeMg, CompositeParams,
+};
 use bolus_amr::mg::{BcKind, SolveStats};
 use bolus_amr::transfer::{average_down, restrict_to_points, CfStencil};
-use bolus_amr::{Centring, IBox, LevelData, PatchHierarchy};
+use bolus_amr::{Centring, Geometry, IBox, LevelData, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 
 /// Velocity on the faces and kinematic pressure `pi = p / rho` on the cells of every level of
-/// a hierarchy, advanced with explicit viscosity and convection (AB2) and the composite MAC
-/// projection.
+/// a hierarchy, advanced with AB2 convection, Crank–Nicolson or explicit viscosity
+/// ([`ViscousScheme`], `params.viscous`) and the composite MAC projection.
 ///
 /// Invariant between steps: every coarse point under a finer level holds the average of its
 /// fine children (`average_down`), so each level is a complete field and the composite field
@@ -38,9 +40,17 @@ pub struct HierarchyNavierStokes {
     pub pi: Vec<LevelData>,
     pub time: f64,
     pub step: u64,
-    /// Explicit terms `-N(u) + nu L u` of the previous and current step (length/time²).
+    /// Explicit terms of the previous and current step (length/time²): `-N(u) + nu L u` with
+    /// explicit viscosity, the convection `N(u)` with Crank–Nicolson.
     e_old: Vec<[LevelData; 3]>,
     e_new: Vec<[LevelData; 3]>,
+    /// Crank–Nicolson only: the composite Helmholtz `1 - (nu dt / 2) L` of each component,
+    /// built for `helm_dt` on the current layout, and its right side and residual per
+    /// component and level.
+    helm: Vec<CompositeHelmholtz>,
+    helm_dt: f64,
+    rhs: [Vec<LevelData>; 3],
+    res: [Vec<LevelData>; 3],
     /// Per level, component and patch: the faces a step updates (the patch's faces minus
     /// Dirichlet boundary planes and periodic high images).
     regions: Vec<[Vec<IBox>; 3]>,
@@ -61,6 +71,8 @@ pub struct HierarchyNavierStokes {
 /// What one hierarchy step did.
 #[derive(Clone, Debug, Default)]
 pub struct HierarchyStepStats {
+    /// The composite Helmholtz solves of the velocity components (Crank–Nicolson only).
+    pub helmholtz: [SolveStats; 3],
     pub poisson: SolveStats,
     /// `max |D_c u| h_min / max |u|` over the composite cells after the step.
     pub max_rel_div: f64,
@@ -158,6 +170,10 @@ impl HierarchyNavierStokes {
                 .collect(),
             e_old: hier.levels.iter().map(|l| faces(l, 0)).collect(),
             e_new: hier.levels.iter().map(|l| faces(l, 0)).collect(),
+            helm: Vec::new(),
+            helm_dt: f64::NAN,
+            rhs: components(&hier),
+            res: components(&hier),
             time: 0.0,
             step: 0,
             filled_at: None,
@@ -177,6 +193,10 @@ impl HierarchyNavierStokes {
         self.e_old = bolus_amr::regrid::regrid_faces(&self.e_old, &new, 0);
         self.pi = bolus_amr::regrid::regrid_cells(&self.pi, &new, 1);
         self.e_new = new.levels.iter().map(|l| faces(l, 0)).collect();
+        self.rhs = components(&new);
+        self.res = components(&new);
+        self.helm.clear();
+        self.helm_dt = f64::NAN;
         let layout = Layout::new(&new, &self.bc, &self.params);
         self.mg = layout.mg;
         self.phi = layout.phi;
@@ -228,8 +248,27 @@ impl HierarchyNavierStokes {
     /// Boundary planes, exchange, coarse-fine ghosts (quadratic, from the level below) and
     /// physical ghosts of the velocity on every level at time `t`, coarsest first.
     pub fn fill_velocity_ghosts(&mut self, t: f64) {
+        self.fill_ghosts_at(t, false);
+    }
+    /// The tangential wall rule of the scheme: point values with Crank–Nicolson (the
+    /// Helmholtz operator's homogeneous rule), face averages with explicit viscosity
+    /// ("Wall ghosts of the hierarchy fluid" in `docs/amr.md`).
+    fn wall_rule(&self) -> WallGhost {
+        match self.params.viscous {
+            ViscousScheme::CrankNicolson => WallGhost::Points,
+            ViscousScheme::Explicit => WallGhost::Averages,
+        }
+    }
+    /// [`fill_velocity_ghosts`](Self::fill_velocity_ghosts); `bcm` adds BCM's tangential
+    /// correction `d_tau phi'` of the last increment `phi' = dt phi` to the wall values (the
+    /// intermediate velocity's ghosts), after filling `phi`'s ghosts.
+    fn fill_ghosts_at(&mut self, t: f64, bcm: bool) {
         self.filled_at = Some((self.step, t));
         let nu = self.nu();
+        let wall = self.wall_rule();
+        if bcm {
+            self.fill_increment_ghosts();
+        }
         for l in 0..self.num_levels() {
             let (coarser, rest) = self.u.split_at_mut(l);
             let u = &mut rest[0];
@@ -240,7 +279,16 @@ impl HierarchyNavierStokes {
                     self.cf_u[l - 1][d].apply(ud, Some(&c[d]));
                 }
             }
-            fill_velocity_boundary(u, &self.bc, nu, t, None, WallGhost::Averages);
+            let corr = bcm.then(|| (&self.phi[l], 1.0));
+            fill_velocity_boundary(u, &self.bc, nu, t, corr, wall);
+        }
+    }
+    /// Ghosts of the pressure increment on every level (exchange, coarse-fine, sides).
+    fn fill_increment_ghosts(&mut self) {
+        let grid = self.mg.grid.clone();
+        for l in 0..self.num_levels() {
+            let (coarser, rest) = self.phi.split_at_mut(l);
+            grid.fill_ghosts(l, &mut rest[0], coarser.last());
         }
     }
     /// Covered coarse faces take the point values of the finer level's field there
@@ -252,7 +300,13 @@ impl HierarchyNavierStokes {
     /// divergence is unchanged. Needs the ghosts of every level filled
     /// ([`fill_velocity_ghosts`](Self::fill_velocity_ghosts)).
     pub fn sharpen_covered(&mut self, t: f64) {
+        self.sharpen_covered_at(t, false);
+    }
+    /// [`sharpen_covered`](Self::sharpen_covered), the refilled ghosts with BCM's correction
+    /// when `bcm` (the increment's ghosts must be filled).
+    fn sharpen_covered_at(&mut self, t: f64, bcm: bool) {
         let nu = self.nu();
+        let wall = self.wall_rule();
         for l in (0..self.num_levels().saturating_sub(1)).rev() {
             let r = self.hier.ratios[l];
             let (coarse, fine) = self.u.split_at_mut(l + 1);
@@ -260,7 +314,8 @@ impl HierarchyNavierStokes {
                 restrict_to_points(&fine[0][d], &mut coarse[l][d], r);
                 coarse[l][d].exchange();
             }
-            fill_velocity_boundary(&mut coarse[l], &self.bc, nu, t, None, WallGhost::Averages);
+            let corr = bcm.then(|| (&self.phi[l], 1.0));
+            fill_velocity_boundary(&mut coarse[l], &self.bc, nu, t, corr, wall);
         }
     }
     /// Advance every level by `dt` with body force `force` (force per volume on each level's
@@ -275,6 +330,13 @@ impl HierarchyNavierStokes {
     ///    `pi^{n+1/2} = pi^{n-1/2} + phi`, from the initial guess of [`IncrementGuess`];
     /// 4. average down.
     pub fn step(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
+        match self.params.viscous {
+            ViscousScheme::Explicit => self.step_explicit(dt, force),
+            ViscousScheme::CrankNicolson => self.step_crank_nicolson(dt, force),
+        }
+    }
+    /// The explicit-viscosity step (steps 1-5 of [`step`](Self::step)'s list).
+    fn step_explicit(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
         let t = self.time;
         let nu = self.nu();
         let kappa = self.params.kappa;
@@ -351,6 +413,200 @@ impl HierarchyNavierStokes {
         self.step += 1;
         self.fill_velocity_ghosts(self.time);
         HierarchyStepStats {
+            helmholtz: Default::default(),
+            poisson,
+            max_rel_div: self.max_rel_div(),
+            cfl: self.cfl(dt),
+            project_seconds,
+        }
+    }
+    /// The Crank–Nicolson step (`docs/amr.md`, "Crank–Nicolson viscosity on the hierarchy"),
+    /// with the single level's start: the first step repeated `init_iterations` times.
+    fn step_crank_nicolson(
+        &mut self,
+        dt: f64,
+        force: Option<&[[LevelData; 3]]>,
+    ) -> HierarchyStepStats {
+        self.build_helmholtz(dt);
+        if self.step == 0 && self.params.init_iterations > 1 {
+            let u0 = self.u.clone();
+            let mut st = self.cn_core(dt, force, First::Euler);
+            for _ in 1..self.params.init_iterations {
+                // e_old <- N(u^1) of the previous attempt; restart from u^0 with its pi^{1/2}
+                self.convect_into_old();
+                for (u, u0) in self.u.iter_mut().zip(&u0) {
+                    for (a, b) in u.iter_mut().zip(u0) {
+                        a.assign(b);
+                    }
+                }
+                self.time -= dt;
+                self.fill_velocity_ghosts(self.time);
+                st = self.cn_core(dt, force, First::Midpoint);
+            }
+            self.step += 1;
+            return st;
+        }
+        let st = self.cn_core(dt, force, First::No);
+        self.step += 1;
+        st
+    }
+    /// `e_old <- N(u)` of the current velocity (ghosts as the last fill left them).
+    fn convect_into_old(&mut self) {
+        let kappa = self.params.kappa;
+        let t = self.time;
+        self.fill_velocity_ghosts(t);
+        self.sharpen_covered(t);
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                convection(&self.u[l], d, kappa, &mut self.e_old[l][d], |p| reg[p]);
+            }
+        }
+    }
+    /// The composite Helmholtz `1 - (nu dt / 2) L` of each component for `dt`.
+    fn build_helmholtz(&mut self, dt: f64) {
+        if self.helm_dt == dt && self.helm.len() == 3 {
+            return;
+        }
+        let b = 0.5 * self.nu() * dt;
+        let params = CompositeParams {
+            tol: self.params.mg.tol,
+            ..CompositeParams::helmholtz()
+        };
+        self.helm = (0..3)
+            .map(|d| {
+                let kinds = self.bc.velocity_kinds(d);
+                CompositeHelmholtz::new(
+                    &self.hier,
+                    Centring::Face(d),
+                    1.0,
+                    b,
+                    kinds,
+                    params.clone(),
+                )
+            })
+            .collect();
+        self.helm_dt = dt;
+    }
+    /// One Crank–Nicolson step from `t = self.time` (the step counter is the caller's).
+    fn cn_core(
+        &mut self,
+        dt: f64,
+        force: Option<&[[LevelData; 3]]>,
+        first: First,
+    ) -> HierarchyStepStats {
+        let t = self.time;
+        let kappa = self.params.kappa;
+        let rho = self.params.rho;
+        let b = 0.5 * self.nu() * dt;
+        // 1. ghosts at t^n, covered faces at the fine point values, N^n
+        if self.filled_at != Some((self.step, t)) {
+            self.fill_velocity_ghosts(t);
+        }
+        self.sharpen_covered(t);
+        self.fill_pressure_ghosts();
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
+            }
+        }
+        match first {
+            First::No => {}
+            First::Euler => {
+                for (o, n) in self.e_old.iter_mut().zip(&self.e_new) {
+                    for d in 0..3 {
+                        o[d].assign(&n[d]);
+                    }
+                }
+            }
+            First::Midpoint => {
+                for (o, n) in self.e_old.iter_mut().zip(&self.e_new) {
+                    for d in 0..3 {
+                        o[d].axpby(-1.0, 2.0, &n[d]);
+                    }
+                }
+            }
+        }
+        // 2. r = u^n + b L u^n + dt (-(3/2 N^n - 1/2 N^{n-1}) - G pi + f / rho)
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                let (u, nn, no) = (&self.u[l][d], &self.e_new[l][d], &self.e_old[l][d]);
+                let fo = force.map(|f| &f[l][d]);
+                self.rhs[d][l].par_for_each(|p, _, a| {
+                    let r = reg[p];
+                    if r.is_empty() {
+                        return;
+                    }
+                    let (ua, na, oa) = (u.patch(p), nn.patch(p), no.patch(p));
+                    let fa = fo.map(|f| f.patch(p));
+                    let nx = r.len(0) as usize;
+                    for k in r.lo[2]..=r.hi[2] {
+                        for j in r.lo[1]..=r.hi[1] {
+                            let (iu, ie) = (ua.idx(r.lo[0], j, k), na.idx(r.lo[0], j, k));
+                            let ia = a.idx(r.lo[0], j, k);
+                            let uu = &ua.data()[iu..iu + nx];
+                            let en = &na.data()[ie..ie + nx];
+                            let eo = &oa.data()[ie..ie + nx];
+                            let f = fa.map(|f| {
+                                let i = f.idx(r.lo[0], j, k);
+                                &f.data()[i..i + nx]
+                            });
+                            let row = &mut a.data_mut()[ia..ia + nx];
+                            for m in 0..nx {
+                                let g = f.map_or(0.0, |f| f[m] / rho);
+                                row[m] = uu[m] + dt * (-(1.5 * en[m] - 0.5 * eo[m]) + g);
+                            }
+                        }
+                    }
+                });
+                add_laplacian(u, &mut self.rhs[d][l], b, |p| reg[p]);
+                add_gradient(&self.pi[l], &mut self.rhs[d][l], d, -dt, |p| reg[p]);
+            }
+        }
+        std::mem::swap(&mut self.e_old, &mut self.e_new);
+        // 3. u*: ghosts and covered faces at t^{n+1} (BCM after the first step), the composite
+        // residual and the homogeneous correction
+        let bcm = self.params.bcm_correction && (self.step > 0 || matches!(first, First::Midpoint));
+        self.fill_ghosts_at(t + dt, bcm);
+        self.sharpen_covered_at(t + dt, bcm);
+        let mut helmholtz: [SolveStats; 3] = Default::default();
+        let dummy = placeholder();
+        for (d, stats) in helmholtz.iter_mut().enumerate() {
+            let mut col: Vec<LevelData> = self
+                .u
+                .iter_mut()
+                .map(|u| std::mem::replace(&mut u[d], dummy.clone()))
+                .collect();
+            self.helm[d].residual_prefilled(&col, &self.rhs[d], &mut self.res[d]);
+            *stats = self.helm[d].solve_add(&mut col, &self.res[d]);
+            for (u, c) in self.u.iter_mut().zip(col) {
+                u[d] = c;
+            }
+        }
+        // 4. projection; pi^{n+1/2} = pi^{n-1/2} + phi' / dt - b D_c u* / dt
+        for u in &mut self.u {
+            for (d, ud) in u.iter_mut().enumerate() {
+                set_normal_planes(ud, d, &self.bc, t + dt);
+                ud.exchange();
+            }
+        }
+        let t0 = std::time::Instant::now();
+        self.guess.apply(&mut self.phi, t, dt);
+        let poisson = self.project(dt);
+        for (pi, div) in self.pi.iter_mut().zip(self.mg.last_divergence()) {
+            pi.axpby(1.0, -b / dt, div);
+        }
+        let project_seconds = t0.elapsed().as_secs_f64();
+        // 5. average down, ghosts at t^{n+1}
+        self.average_down_all();
+        self.time = t + dt;
+        self.filled_at = None;
+        self.fill_ghosts_at(self.time, false);
+        self.filled_at = Some((self.step + 1, self.time));
+        HierarchyStepStats {
+            helmholtz,
             poisson,
             max_rel_div: self.max_rel_div(),
             cfl: self.cfl(dt),
@@ -401,4 +657,22 @@ impl HierarchyNavierStokes {
         }
         st
     }
+}
+
+/// Per component, one right-side array (no ghosts) per level of `hier`.
+fn components(hier: &PatchHierarchy) -> [Vec<LevelData>; 3] {
+    [0, 1, 2].map(|d| {
+        hier.levels
+            .iter()
+            .map(|l| LevelData::new(l, Centring::Face(d), 0))
+            .collect()
+    })
+}
+
+/// A one-cell array that stands in for a velocity component while the component's levels are
+/// lent to a composite solver as one slice.
+fn placeholder() -> LevelData {
+    let geom = Geometry::new([1, 1, 1], [0.0; 3], [1.0; 3], [false; 3]);
+    let level = PatchLevel::new(geom.clone(), vec![geom.domain]);
+    LevelData::new(&level, Centring::Cell, 0)
 }

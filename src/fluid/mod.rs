@@ -12,6 +12,6 @@ pub mod vorticity;
 pub mod warm_start;
 
 pub use bc::{FluidBc, SideBc, UniformVelocity, VelocityProfile};
-pub use navier_stokes::{FluidParams, NavierStokes, StepStats};
+pub use navier_stokes::{FluidParams, NavierStokes, StepStats, ViscousScheme};
 pub use profile::Schedule;
 pub use warm_start::IncrementGuess;

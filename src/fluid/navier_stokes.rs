@@ -13,6 +13,19 @@ use bolus_amr::{Centring, IBox, LevelData, PatchLevel};
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// How the viscous term is advanced (`docs/amr.md`, "Crank–Nicolson viscosity on the
+/// hierarchy").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ViscousScheme {
+    /// Crank–Nicolson: one Helmholtz solve per velocity component and step; any `nu dt / h^2`.
+    #[default]
+    CrankNicolson,
+    /// Adams–Bashforth with the convection: no Helmholtz solve, for `nu dt sum_d 2 / h_d^2`
+    /// within the explicit margin (hierarchies only; a single level is always
+    /// Crank–Nicolson).
+    Explicit,
+}
+
 /// Physical and numerical parameters of the fluid.
 #[derive(Clone, Debug)]
 pub struct FluidParams {
@@ -30,6 +43,8 @@ pub struct FluidParams {
     pub bcm_correction: bool,
     /// Run exactly this many V-cycles per solve instead of stopping at the tolerance.
     pub fixed_cycles: Option<usize>,
+    /// The viscous scheme of a hierarchy step.
+    pub viscous: ViscousScheme,
 }
 
 impl Default for FluidParams {
@@ -45,6 +60,7 @@ impl Default for FluidParams {
             init_iterations: 3,
             bcm_correction: true,
             fixed_cycles: None,
+            viscous: ViscousScheme::default(),
         }
     }
 }
@@ -422,7 +438,7 @@ pub fn prescribed_inflow(bc: &FluidBc, u: &[LevelData; 3]) -> f64 {
 }
 
 #[derive(Clone, Copy)]
-enum First {
+pub(crate) enum First {
     No,
     Euler,
     Midpoint,

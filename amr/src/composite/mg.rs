@@ -308,6 +308,11 @@ impl CompositeMg {
             params,
         }
     }
+    /// The composite divergence `D_c u` the last [`super::project`] solved for (before it
+    /// subtracted the gradient), covered cells 0: the `D_c u*` of a projection step.
+    pub fn last_divergence(&self) -> &[LevelData] {
+        &self.div
+    }
     /// Solve `L phi = f` to the tolerance from the initial guess in `phi` (cell data on every
     /// level with [`NGROW`] ghosts, e.g. from [`CompositeGrid::new_cells`]).
     pub fn solve(&mut self, phi: &mut [LevelData], f: &[LevelData]) -> SolveStats {

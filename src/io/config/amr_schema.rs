@@ -70,6 +70,11 @@ impl Default for AmrSection {
 }
 
 impl AmrSection {
+    /// Whether the hierarchy's viscosity can be Crank–Nicolson: every ratio is 1 or 2 per
+    /// direction (the composite Helmholtz's, `docs/amr.md`).
+    pub fn crank_nicolson_possible(&self) -> bool {
+        self.ratios.iter().flatten().all(|&r| r <= 2)
+    }
     /// The product of the ratios from level 0 to level `l`, per direction.
     pub fn total_ratio(&self, l: usize) -> [i64; 3] {
         self.ratios[..l]

@@ -176,15 +176,20 @@ fn cross_checks(cfg: &Config) -> (Vec<KeyError>, Vec<String>) {
             });
         }
     }
-    if cfg.amr.max_levels > 1 && cfg.viscous_number() > super::EXPLICIT_VISCOUS_MAX {
+    if cfg.amr.max_levels > 1
+        && cfg.viscous_number() > super::EXPLICIT_VISCOUS_MAX
+        && !cfg.amr.crank_nicolson_possible()
+    {
         let nu = cfg.kinematic_viscosity();
         let s: f64 = cfg.finest_dx().iter().map(|h| 2.0 / (h * h)).sum();
         errors.push(KeyError {
             key: "time.dt".into(),
             value: Some(format!("{}", cfg.dt())),
             message: format!(
-                "a hierarchy run has explicit viscosity: nu dt sum_d 2 / h_d^2 on the finest \
-                 level must be <= {} (it is {:.3}); use dt <= {:.4e} or fewer levels",
+                "a hierarchy with a refinement ratio above 2 has explicit viscosity only (the \
+                 composite Helmholtz takes ratios 1 and 2): nu dt sum_d 2 / h_d^2 on the finest \
+                 level must be <= {} (it is {:.3}); use dt <= {:.4e}, ratios of 2, or fewer \
+                 levels",
                 super::EXPLICIT_VISCOUS_MAX,
                 cfg.viscous_number(),
                 super::EXPLICIT_VISCOUS_MAX / (nu * s)

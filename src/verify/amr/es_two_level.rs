@@ -4,7 +4,7 @@
 
 use crate::analytic::ethier_steinman::EthierSteinman;
 use crate::fluid::hierarchy::HierarchyNavierStokes;
-use crate::fluid::{FluidBc, FluidParams, SideBc};
+use crate::fluid::{FluidBc, FluidParams, SideBc, ViscousScheme};
 use crate::verify::errors::{composite_errors, Errors, LevelView};
 use bolus_amr::{Geometry, IBox, IntVect, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
@@ -14,6 +14,10 @@ use std::sync::Arc;
 pub const VISCOUS_NUMBER: f64 = 0.2;
 /// Final time.
 pub const T_END: f64 = 0.1;
+/// The Crank–Nicolson runs' time step times the base cells across, `dt = CN_DT_N / n`: the
+/// single-level Ethier–Steinman study's `dt = 0.2 / N` (`docs/verification.md`) on the base
+/// grid, so dt halves with h and the time error is tested with the space error.
+pub const CN_DT_N: f64 = 0.2;
 
 /// One run: base `n^3` on `[-1, 1]^3`, the fine level over the middle half in every direction.
 #[derive(Clone, Debug)]
@@ -43,9 +47,25 @@ pub fn run(n: i64) -> TwoLevelRun {
     run_on(n, hierarchy(n))
 }
 
-/// The Ethier–Steinman fluid on `hier` (every side prescribed from the exact solution,
-/// `nu = 1`), at its exact face averages at t = 0.
+/// The two-level run with Crank–Nicolson viscosity and `dt = CN_DT_N / n` (`n / 2` steps at
+/// `n = 16`, proportional to h).
+pub fn run_cn(n: i64) -> TwoLevelRun {
+    let (ns, es) = fluid_with(hierarchy(n), ViscousScheme::CrankNicolson);
+    let steps = (T_END * n as f64 / CN_DT_N).round() as usize;
+    finish(n, ns, es, steps, T_END / steps as f64)
+}
+
+/// The Ethier–Steinman fluid on `hier` with explicit viscosity (the steps of [`run`]).
 pub fn fluid(hier: PatchHierarchy) -> (HierarchyNavierStokes, EthierSteinman) {
+    fluid_with(hier, ViscousScheme::Explicit)
+}
+
+/// The Ethier–Steinman fluid on `hier` (every side prescribed from the exact solution,
+/// `nu = 1`) with the viscous scheme `viscous`, at its exact face averages at t = 0.
+pub fn fluid_with(
+    hier: PatchHierarchy,
+    viscous: ViscousScheme,
+) -> (HierarchyNavierStokes, EthierSteinman) {
     let es = EthierSteinman::default();
     let bc = FluidBc {
         sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
@@ -53,6 +73,7 @@ pub fn fluid(hier: PatchHierarchy) -> (HierarchyNavierStokes, EthierSteinman) {
     let params = FluidParams {
         mu: es.nu,
         rho: 1.0,
+        viscous,
         ..FluidParams::default()
     };
     let mut ns = HierarchyNavierStokes::new(hier, bc, params);
@@ -63,10 +84,20 @@ pub fn fluid(hier: PatchHierarchy) -> (HierarchyNavierStokes, EthierSteinman) {
 /// [`run`] on any hierarchy over the base `n^3`.
 pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
     let hf = hier.finest().geom.dx;
-    let (mut ns, es) = fluid(hier);
+    let (ns, es) = fluid(hier);
     let sum: f64 = hf.iter().map(|h| 2.0 / (h * h)).sum();
     let steps = (T_END * es.nu * sum / VISCOUS_NUMBER).ceil() as usize;
-    let dt = T_END / steps as f64;
+    finish(n, ns, es, steps, T_END / steps as f64)
+}
+
+/// `steps` steps of `dt` from t = 0, then the composite errors.
+fn finish(
+    n: i64,
+    mut ns: HierarchyNavierStokes,
+    es: EthierSteinman,
+    steps: usize,
+    dt: f64,
+) -> TwoLevelRun {
     let mut max_rel_div: f64 = 0.0;
     for _ in 0..steps {
         let st = ns.step(dt, None);
@@ -105,6 +136,19 @@ mod tests {
         for n in [16, 32] {
             let t = std::time::Instant::now();
             let r = pool.install(|| super::run(n));
+            println!("{n}: {r:?} in {:?}", t.elapsed());
+        }
+    }
+
+    /// The Crank–Nicolson series, printed:
+    /// `cargo test --release --lib es_two_level_cn_series -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn es_two_level_cn_series() {
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        for n in [8, 16, 32, 64] {
+            let t = std::time::Instant::now();
+            let r = pool.install(|| super::run_cn(n));
             println!("{n}: {r:?} in {:?}", t.elapsed());
         }
     }

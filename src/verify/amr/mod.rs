@@ -27,6 +27,10 @@ pub const RING_FACTOR: f64 = 1.25;
 /// factor.
 pub const MOVING_FACTOR: f64 = 1.25;
 
+/// The base grids of the full Crank–Nicolson Ethier–Steinman pair (`docs/amr.md`,
+/// "Crank–Nicolson viscosity on the hierarchy": why these).
+pub const ES_CN_PAIR: &[i64] = &[32, 64];
+
 /// The Ethier–Steinman order bound of the full pair (16 -> 32).
 pub const ES_ORDER_MIN: f64 = 1.8;
 /// The bound of the `--quick` pair (8 -> 16), which is pre-asymptotic: the single-level
@@ -127,6 +131,41 @@ pub fn report(quick: bool) -> super::Report {
     text += &format!(
         "  orders: u_linf {ou:.3} (>= {omin}), p_l2 {op:.3} (>= {omin}), p_linf {opi:.3}\n"
     );
+
+    // the same pair with Crank–Nicolson viscosity and dt proportional to h
+    let ns_cn: &[i64] = if quick { &[8, 16] } else { ES_CN_PAIR };
+    let cn: Vec<_> = ns_cn.iter().map(|&n| es_two_level::run_cn(n)).collect();
+    let (c, f) = (&cn[0], &cn[1]);
+    let ou_cn = order(c.errors.u_linf, f.errors.u_linf);
+    let op_cn = order(c.errors.p_l2, f.errors.p_l2);
+    put("order_u_linf_2level_cn", ou_cn);
+    put("order_p_l2_2level_cn", op_cn);
+    put("order_u_l2_2level_cn", order(c.errors.u_l2, f.errors.u_l2));
+    put(
+        "order_p_linf_2level_cn",
+        order(c.errors.p_linf, f.errors.p_linf),
+    );
+    let div_cn = cn.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
+    put("max_rel_div_2level_cn", div_cn);
+    pass &= ou_cn >= omin && op_cn >= omin && div_cn <= 1e-10;
+    text += &format!(
+        "Ethier-Steinman, 2 levels, Crank-Nicolson viscosity, dt = {} / N (proportional to h):\n",
+        es_two_level::CN_DT_N
+    );
+    text += "    N  steps   err_u_linf    err_u_l2    err_p_l2   err_p_linf  max_rel_div\n";
+    for r in &cn {
+        text += &format!(
+            "{:>5} {:>6} {:>12.4e} {:>11.4e} {:>11.4e} {:>12.4e} {:>12.2e}\n",
+            r.n,
+            r.steps,
+            r.errors.u_linf,
+            r.errors.u_l2,
+            r.errors.p_l2,
+            r.errors.p_linf,
+            r.max_rel_div
+        );
+    }
+    text += &format!("  orders: u_linf {ou_cn:.3} (>= {omin}), p_l2 {op_cn:.3} (>= {omin})\n");
 
     let a = adjoint::adjoint_figures();
     put("adjoint_rel_err", a.adjoint_rel_err);

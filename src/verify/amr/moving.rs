@@ -4,7 +4,7 @@
 
 use crate::driver::amr::AmrRule;
 use crate::fluid::hierarchy::HierarchyNavierStokes;
-use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity};
+use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity, ViscousScheme};
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use crate::ib::{Kernel, LevelIb, RegridStrategy};
 use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
@@ -70,6 +70,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
     let params = FluidParams {
         rho: 1.0,
         mu: 0.01,
+        viscous: ViscousScheme::Explicit,
         ..FluidParams::default()
     };
     let mut fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);

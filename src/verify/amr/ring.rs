@@ -6,7 +6,7 @@
 
 use crate::driver::amr::AmrRule;
 use crate::fluid::hierarchy::HierarchyNavierStokes;
-use crate::fluid::{FluidBc, FluidParams, SideBc};
+use crate::fluid::{FluidBc, FluidParams, SideBc, ViscousScheme};
 use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use crate::ib::{Kernel, LevelIb};
 use crate::model::membrane::tensioned_cylinder;
@@ -91,6 +91,7 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
     let params = FluidParams {
         rho: 1.0,
         mu: 1.0,
+        viscous: ViscousScheme::Explicit,
         ..FluidParams::default()
     };
     let mut inter = inter;
