@@ -1,7 +1,10 @@
 //! The composite Poisson V-cycle through the generic AMR skeleton: its iterates against a
 //! reference, and its cost (`docs/amr.md`, "Composite multigrid").
 
-use bolus_amr::composite::layouts::{ibox, random_cells};
+mod reference_mg;
+
+use bolus_amr::composite::checks::dirichlet_high_x;
+use bolus_amr::composite::layouts::{self, ibox, random_cells};
 use bolus_amr::composite::{CompositeGrid, CompositeMg, CompositeParams};
 use bolus_amr::geom::chop;
 use bolus_amr::mg::BcKind;
@@ -38,8 +41,9 @@ fn tube_grid() -> Arc<CompositeGrid> {
     Arc::new(CompositeGrid::with_bc(h, [d, d, d, d, n, n]))
 }
 
-/// ns per cell (both levels) per composite V-cycle on the bench hierarchy, one thread, best
-/// and median of 15 runs of 4 cycles. Ignored by default:
+/// ns per cell (both levels) per composite V-cycle on the bench hierarchy, one thread, for the
+/// generic cycle (`CompositeMg`) and the previous one (`reference_mg`), timed alternately
+/// (best and median of 15 runs of 4 cycles each). Ignored by default:
 /// `cargo test --release -p bolus-amr --test composite_poisson_cycle -- --ignored --nocapture`.
 #[test]
 #[ignore]
@@ -52,27 +56,127 @@ fn composite_poisson_vcycle_cost() {
         let grid = tube_grid();
         let cells: usize = grid.hier.levels.iter().map(|l| l.num_cells()).sum();
         let mut mg = CompositeMg::new(grid.clone(), CompositeParams::default());
+        let mut reference =
+            reference_mg::ReferenceMg::new(grid.clone(), CompositeParams::default());
         let f = random_cells(&grid, 7);
         let mut phi = grid.new_cells();
         let per = 4;
         mg.solve_cycles(&mut phi, &f, 2);
-        let mut v = Vec::new();
+        reference.solve_cycles(&mut phi, &f, 2);
+        let (mut v, mut w) = (Vec::new(), Vec::new());
         let mut rate = 0.0;
-        for _ in 0..15 {
+        let mut time = |run: &mut dyn FnMut(&mut [bolus_amr::LevelData]) -> f64| {
             for p in &mut phi {
                 p.set_val(0.0);
             }
             let t0 = Instant::now();
-            let st = mg.solve_cycles(&mut phi, &f, per);
-            v.push(t0.elapsed().as_secs_f64() * 1e9 / cells as f64 / per as f64);
-            rate = st.mean_rate();
+            rate = run(&mut phi);
+            t0.elapsed().as_secs_f64() * 1e9 / cells as f64 / per as f64
+        };
+        for _ in 0..15 {
+            v.push(time(&mut |phi| mg.solve_cycles(phi, &f, per).mean_rate()));
+            w.push(time(&mut |phi| {
+                reference.solve_cycles(phi, &f, per).mean_rate()
+            }));
         }
         v.sort_by(f64::total_cmp);
+        w.sort_by(f64::total_cmp);
+        let (n, m) = (v.len() / 2, w.len() / 2);
         println!(
-            "composite Poisson V-cycle, {cells} cells, 1 thread: best {:.2} ns/cell/cycle, \
-             median {:.2}, rate {rate:.4}",
+            "composite Poisson V-cycle, {cells} cells, 1 thread: generic best {:.2} ns/cell/cycle \
+             (median {:.2}), previous best {:.2} (median {:.2}): generic / previous {:.3} best, \
+             {:.3} median; rate {rate:.4}",
             v[0],
-            v[v.len() / 2]
+            v[n],
+            w[0],
+            w[m],
+            v[0] / w[0],
+            v[n] / w[m]
         );
     });
+}
+
+/// The bits of every stored value (ghosts included) of every level.
+fn bits(v: &[bolus_amr::LevelData]) -> Vec<u64> {
+    v.iter()
+        .flat_map(|l| {
+            l.arrays()
+                .iter()
+                .flat_map(|a| a.data().iter().map(|x| x.to_bits()))
+        })
+        .collect()
+}
+
+/// The composite Poisson V-cycle through the generic skeleton (`CompositeMg =
+/// AmrMg<PoissonOp>`) against the cycle as it was before (`reference_mg`, a verbatim copy in
+/// the test): on every layout of the composite checks (1 to 4 levels at ratio 2, ratio 4 with
+/// its coarsened copies, 2 x 2 x 1 to aspect 20, a Dirichlet side, a periodic seam, the
+/// bench's tube hierarchy) the residual history and every value of `phi` after 5 cycles,
+/// and after a solve to 1e-10 with one level-0 solve per cycle to its tolerance, are the same
+/// bits.
+#[test]
+fn generic_poisson_cycle_is_bitwise_the_previous_one() {
+    let mut cases: Vec<(String, CompositeGrid)> = (1..=4)
+        .map(|n| {
+            (
+                format!("{n} levels, ratio 2"),
+                CompositeGrid::new(layouts::cubic_hierarchy(n)),
+            )
+        })
+        .collect();
+    cases.push((
+        "ratio 4".into(),
+        CompositeGrid::new(layouts::ratio4_hierarchy()),
+    ));
+    cases.push((
+        "3 levels 2x2x1".into(),
+        CompositeGrid::new(layouts::aniso_hierarchy(3)),
+    ));
+    cases.push((
+        "Dirichlet high x".into(),
+        CompositeGrid::with_bc(layouts::cubic_hierarchy(3), dirichlet_high_x()),
+    ));
+    cases.push((
+        "periodic y".into(),
+        CompositeGrid::new(layouts::periodic_hierarchy()),
+    ));
+    let tube = Arc::try_unwrap(tube_grid()).ok().expect("one owner");
+    cases.push(("tube".into(), tube));
+    for (name, grid) in cases {
+        let grid = Arc::new(grid);
+        let f = random_cells(&grid, 5);
+        for (tag, params, cycles) in [
+            ("5 cycles", CompositeParams::default(), Some(5)),
+            (
+                "solve, level 0 to its tolerance",
+                CompositeParams {
+                    tol: 1e-10,
+                    level0_cycles: None,
+                    ..CompositeParams::default()
+                },
+                None,
+            ),
+        ] {
+            let mut a = CompositeMg::new(grid.clone(), params.clone());
+            let mut b = reference_mg::ReferenceMg::new(grid.clone(), params);
+            let (mut pa, mut pb) = (random_cells(&grid, 6), random_cells(&grid, 6));
+            let (sa, sb) = match cycles {
+                Some(k) => (
+                    a.solve_cycles(&mut pa, &f, k),
+                    b.solve_cycles(&mut pb, &f, k),
+                ),
+                None => (a.solve(&mut pa, &f), b.solve(&mut pb, &f)),
+            };
+            let ha: Vec<u64> = sa.history.iter().map(|x| x.to_bits()).collect();
+            let hb: Vec<u64> = sb.history.iter().map(|x| x.to_bits()).collect();
+            println!(
+                "{name}, {tag}: {} cycles, residual {:.3e} -> {:.3e}",
+                sa.cycles,
+                sa.history[0],
+                sa.final_residual()
+            );
+            assert_eq!(ha, hb, "{name}, {tag}: residual histories differ");
+            assert!(bits(&pa) == bits(&pb), "{name}, {tag}: phi differs");
+        }
+    }
 }

@@ -14,6 +14,7 @@ pub mod layouts;
 pub mod level_op;
 pub mod mg;
 pub mod ops;
+pub mod poisson;
 pub mod projection;
 pub mod reflux;
 

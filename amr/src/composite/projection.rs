@@ -23,11 +23,11 @@ pub fn project(
 ) -> SolveStats {
     let grid = mg.grid.clone();
     average_down_faces(&grid, u);
-    let mut div = std::mem::take(&mut mg.div);
+    let mut div = std::mem::take(&mut mg.op.div);
     composite_divergence(&grid, u, &mut div);
     let st = mg.solve(phi, &div);
-    mg.div = div;
-    let g = &mut mg.grad;
+    mg.op.div = div;
+    let g = &mut mg.op.grad;
     composite_gradient(&grid, phi, g, false);
     for (ul, gl) in u.iter_mut().zip(g.iter_mut()) {
         for d in 0..3 {
