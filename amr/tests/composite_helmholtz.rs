@@ -453,3 +453,129 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
     }
     assert!(worst <= 1e-12, "{worst}");
 }
+
+/// Cost of the composite Helmholtz V-cycle on the bench's tube hierarchy (base 40 x 40 x 50,
+/// one 2 x 2 x 2 level of 36 x 36 x 100 fine cells in two boxes), x faces, Dirichlet sides,
+/// one thread: ns per cell (both levels) per cycle over 4 cycles, best of 5, and the cycles
+/// to 1e-10, at `b / h_f^2` = 0.05 and 10. Ignored by default (`-- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn composite_helmholtz_vcycle_cost() {
+    use bolus_amr::geom::chop;
+    let g = Geometry::new(
+        [40, 40, 50],
+        [-4.0, -4.0, 0.0],
+        [4.0, 4.0, 10.0],
+        [false; 3],
+    );
+    let r = IntVect::splat(2);
+    let fine = chop(
+        &[ibox([11, 11, 0], [28, 28, 49]).refine(r)],
+        [36, 36, 50],
+        1,
+    );
+    let h = PatchHierarchy {
+        levels: vec![
+            PatchLevel::chopped(g.clone(), [40, 20, 50], 1),
+            PatchLevel::new(g.refine(r), fine),
+        ],
+        ratios: vec![r],
+    };
+    let cells: usize = h.levels.iter().map(|l| l.num_cells()).sum();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        for bh2 in [0.05, 10.0] {
+            let b = b_for(&h, bh2);
+            let params = CompositeParams {
+                tol: 1e-10,
+                ..CompositeParams::helmholtz()
+            };
+            let mut s = CompositeHelmholtz::new(
+                &h,
+                Centring::Face(0),
+                1.0,
+                b,
+                [BcKind::Dirichlet; 6],
+                params,
+            );
+            let grid = s.grid().clone();
+            let res = random_levels(&grid);
+            let mut u = grid.new_levels();
+            let st = s.solve_add(&mut u, &res);
+            let mut best = f64::INFINITY;
+            for _ in 0..5 {
+                let t0 = std::time::Instant::now();
+                s.mg.solve_cycles(&mut u, &res, 4);
+                best = best.min(t0.elapsed().as_secs_f64() * 1e9 / cells as f64 / 4.0);
+            }
+            println!(
+                "b/h_f^2 = {bh2}: {cells} cells, {best:.1} ns/cell/cycle, {} cycles to 1e-10 \
+                 (mean rate {:.3})",
+                st.cycles,
+                st.mean_rate()
+            );
+        }
+    });
+}
+
+/// `CfStencil::apply_near` (the solver's fill before `restrict_to_points`) sets exactly the
+/// coarse-fine ghosts within one point of the valid box, edges and corners included, to the
+/// values `apply` gives them, and leaves the second layer alone; two fine boxes that touch,
+/// faces and cells, two ghost layers.
+#[test]
+fn cf_stencil_near_ghosts_are_the_first_layer_of_the_full_fill() {
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [8; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(
+        cl.geom.refine(r),
+        vec![
+            ibox([4, 4, 4], [7, 11, 11]).refine(r),
+            ibox([8, 4, 4], [11, 9, 11]).refine(r),
+        ],
+    );
+    for c in [Centring::Cell, Centring::Face(1)] {
+        let mut coarse = LevelData::new(&cl, c, 2);
+        set_all(&mut coarse, exact);
+        let mut fine = LevelData::new(&fl, c, 2);
+        set_all(&mut fine, exact);
+        fine.par_for_each(|_, _, a| {
+            let v = *a.valid();
+            for p in a.gbox().iter() {
+                if !v.contains(p) {
+                    a.set(p[0], p[1], p[2], f64::NAN);
+                }
+            }
+        });
+        fine.exchange();
+        let st = CfStencil::build(&fl, 2, &cl, 2, r, c);
+        let (mut full, mut near) = (fine.clone(), fine.clone());
+        st.apply(&mut full, Some(&coarse));
+        st.apply_near(&mut near, Some(&coarse));
+        let (mut first, mut second) = (0, 0);
+        for p in 0..fl.num_patches() {
+            let (a, b, o) = (full.patch(p), near.patch(p), fine.patch(p));
+            let v = *a.valid();
+            for pt in a.gbox().iter() {
+                let (x, y) = (a.get(pt[0], pt[1], pt[2]), b.get(pt[0], pt[1], pt[2]));
+                // a coarse-fine ghost: no patch holds it, so the exchange left it NaN
+                let cf_ghost = o.get(pt[0], pt[1], pt[2]).is_nan() && !x.is_nan();
+                if v.grow(1).contains(pt) {
+                    assert!(
+                        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                        "{c:?} {pt:?}: {x} vs {y}"
+                    );
+                    first += usize::from(cf_ghost);
+                } else if cf_ghost {
+                    assert!(y.is_nan(), "{c:?} {pt:?}: a second-layer ghost was set");
+                    second += 1;
+                }
+            }
+        }
+        println!("{c:?}: {first} first-layer ghosts set as apply sets them, {second} deeper left");
+        assert!(first > 0 && second > 0);
+    }
+}

@@ -28,17 +28,27 @@ struct PatchStencil {
     coarse: Vec<(u32, usize, f64)>,
     /// The first `n_face` ghosts are the face ghosts (outside the valid box in one direction,
     /// by one point): all a 7-point stencil reads ([`CfStencil::apply_faces`]). Among them
-    /// the first `n_even` have an even index sum `i + j + k`.
+    /// the first `n_even` have an even index sum `i + j + k`. The first `n_near` are the
+    /// ghosts within one point of the valid box (faces, then edges and corners of the first
+    /// layer; [`CfStencil::apply_near`]).
     n_face: usize,
     n_even: usize,
+    n_near: usize,
 }
 
 impl PatchStencil {
     /// The same stencil with the ghosts listed by `order` (a permutation of `0..ghosts`).
-    fn permuted(&self, order: &[usize], n_face: usize, n_even: usize) -> PatchStencil {
+    fn permuted(
+        &self,
+        order: &[usize],
+        n_face: usize,
+        n_even: usize,
+        n_near: usize,
+    ) -> PatchStencil {
         let mut st = PatchStencil {
             n_face,
             n_even,
+            n_near,
             ..Default::default()
         };
         st.fine_start.push(0);
@@ -162,6 +172,12 @@ impl CfStencil {
     /// gradient) reads. Edge, corner and deeper ghosts keep their values.
     pub fn apply_faces(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
         self.apply_range(fine, Coarse::from(coarse), |s| 0..s.n_face);
+    }
+    /// [`apply`](Self::apply) on the ghosts within one point of the valid box (faces, edges
+    /// and corners of the first layer): all that a 7-point stencil and
+    /// [`super::restrict_to_points`] at ratio 2 read. Deeper ghosts keep their values.
+    pub fn apply_near(&self, fine: &mut LevelData, coarse: Option<&LevelData>) {
+        self.apply_range(fine, Coarse::from(coarse), |s| 0..s.n_near);
     }
     /// The coarse part `sum_c w_gc U_c` of every face ghost, per patch in ghost order: what
     /// [`apply_faces_from_sums`](Self::apply_faces_from_sums) adds while `coarse` stays fixed
@@ -345,6 +361,7 @@ fn build_patch(
     let mut samples: Vec<([f64; 3], f64, Src)> = Vec::with_capacity(256);
     let mut alpha: Vec<f64> = Vec::with_capacity(256);
     let mut is_face: Vec<bool> = Vec::new();
+    let mut near: Vec<bool> = Vec::new();
     let mut odd: Vec<bool> = Vec::new();
     for pt in gbox.iter() {
         if todo.get(pt[0], pt[1], pt[2]) == 0.0 {
@@ -416,17 +433,20 @@ fn build_patch(
         st.fine_start.push(st.fine.len());
         st.coarse_start.push(st.coarse.len());
         is_face.push(face_ghost(&valid, pt));
+        near.push(valid.grow(1).contains(pt));
         odd.push(pt.sum().rem_euclid(2) == 1);
     }
     let ng = st.ghosts.len();
     let order: Vec<usize> = (0..ng)
         .filter(|&n| is_face[n] && !odd[n])
         .chain((0..ng).filter(|&n| is_face[n] && odd[n]))
-        .chain((0..ng).filter(|&n| !is_face[n]))
+        .chain((0..ng).filter(|&n| !is_face[n] && near[n]))
+        .chain((0..ng).filter(|&n| !is_face[n] && !near[n]))
         .collect();
     let n_face = is_face.iter().filter(|&&f| f).count();
     let n_even = (0..ng).filter(|&n| is_face[n] && !odd[n]).count();
-    st.permuted(&order, n_face, n_even)
+    let n_near = near.iter().filter(|&&f| f).count();
+    st.permuted(&order, n_face, n_even, n_near)
 }
 
 /// True when `pt` lies outside `valid` in exactly one direction, by one point.

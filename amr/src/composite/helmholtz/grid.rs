@@ -228,7 +228,9 @@ impl HelmholtzGrid {
     }
     /// Fill `u`'s ghosts on level `l` by the homogeneous rules: exchange, the coarse-fine
     /// ghosts from `coarse` (`None`: zero; `faces`: only the face ghosts a 7-point stencil
-    /// reads, else edges and corners too, which `restrict_to_points` reads), the sides.
+    /// reads, else the whole first layer, edges and corners included, which
+    /// `restrict_to_points` reads; deeper coarse-fine ghosts are not filled, the solver reads
+    /// none), the sides.
     pub fn fill_ghosts(
         &self,
         l: usize,
@@ -244,7 +246,7 @@ impl HelmholtzGrid {
             if faces {
                 cf.apply_faces(u, coarse);
             } else {
-                cf.apply(u, coarse);
+                cf.apply_near(u, coarse);
             }
         }
         u.fill_boundary(&self.fills[l]);

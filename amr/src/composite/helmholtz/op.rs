@@ -2,14 +2,14 @@
 //! (`docs/amr.md`, "Composite Helmholtz on cells and faces", "V-cycle pieces").
 
 use super::grid::{side_fill, HelmholtzGrid};
-use super::kernels::{residual_box, sub_apply_uncovered};
+use super::kernels::{gs_box, residual_box, sub_apply_uncovered};
 use crate::composite::grid::copy_grown;
 use crate::composite::level_op::{AmrLevelOp, BcMode};
 use crate::composite::mg::CompositeParams;
 use crate::data::LevelData;
 use crate::level::PatchLevel;
 use crate::mg::{transfer, HelmholtzOp, HomogeneousFill, Multigrid};
-use crate::transfer::{average_down, restrict_to_points};
+use crate::transfer::{average_down, restrict_to_points, CoarseSums};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -25,6 +25,8 @@ pub struct HelmholtzAmrOp {
     stage_p: Vec<Option<(LevelData, HomogeneousFill)>>,
     /// Level `l < n - 1`: `z = R_pt e_{l+1}` on the covered points, 0 elsewhere.
     z: Vec<LevelData>,
+    /// Coarse parts of the coarse-fine face ghosts of the level being post-smoothed.
+    sums: CoarseSums,
 }
 
 impl HelmholtzAmrOp {
@@ -117,6 +119,7 @@ impl AmrLevelOp for HelmholtzAmrOp {
             mg0,
             stage_p,
             z,
+            sums: CoarseSums::default(),
         }
     }
     fn num_levels(&self) -> usize {
@@ -198,6 +201,9 @@ impl AmrLevelOp for HelmholtzAmrOp {
                 }
             });
     }
+    /// Red-black sweeps; before each colour the exchange, the coarse-fine face ghosts of the
+    /// other parity (the only ones the colour reads; their coarse parts from `coarse`,
+    /// summed once per call since `coarse` is fixed meanwhile, or zero) and the sides.
     fn smooth(
         &mut self,
         l: usize,
@@ -208,15 +214,30 @@ impl AmrLevelOp for HelmholtzAmrOp {
     ) {
         let g = &self.grid;
         let (k, inv) = (g.coeffs(l), g.inv_diag(l));
+        let cf = g.cf(l);
+        let sums = match (coarse, cf) {
+            (Some(c), Some(cf)) => {
+                cf.coarse_face_sums(c, &mut self.sums);
+                Some(&self.sums)
+            }
+            _ => None,
+        };
+        if cor.num_patches() == 0 {
+            return;
+        }
         for _ in 0..sweeps {
-            for colour in 0..2 {
-                g.fill_ghosts(l, cor, coarse, true);
+            for colour in 0..2i64 {
+                cor.exchange();
+                if let Some(cf) = cf {
+                    cf.apply_faces_from_sums(cor, sums, Some(1 - colour as usize));
+                }
+                cor.fill_boundary(g.fill(l));
                 cor.arrays_mut()
                     .par_iter_mut()
                     .enumerate()
                     .for_each(|(p, ua)| {
                         for ub in g.unknown(l, p) {
-                            super::kernels::gs_box(ua, rhs.patch(p), inv.patch(p), ub, k, colour);
+                            gs_box(ua, rhs.patch(p), inv.patch(p), ub, k, colour);
                         }
                     });
             }
