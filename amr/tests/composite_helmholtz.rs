@@ -287,7 +287,8 @@ fn composite_helmholtz_is_second_order() {
     assert!(worst[2] >= 1.0, "{worst:?}");
 }
 
-/// The fixed-`b` studies continued to base 64 (slow: ignored by default;
+/// The fixed-`b` studies continued to base 64, bounds as in
+/// [`composite_helmholtz_is_second_order`] (slow, 30 s: ignored by default;
 /// `cargo test --release -p bolus-amr --test composite_helmholtz -- --ignored --nocapture`).
 #[test]
 #[ignore]
@@ -304,9 +305,8 @@ fn composite_helmholtz_order_to_base_64() {
                 errs[2],
                 (errs[0] / errs[1]).log2()
             );
-            if bh2 > 1.0 {
-                assert!(order >= 1.8, "{c:?}: {order}");
-            }
+            let bound = if bh2 > 1.0 { 1.8 } else { 1.0 };
+            assert!(order >= bound, "{c:?} b/h_f^2 = {bh2}: {order}");
         }
     }
 }

@@ -50,7 +50,7 @@ impl HelmholtzGrid {
     /// [`super::CompositeHelmholtz::new`]).
     ///
     /// # Panics
-    /// When `bc` disagrees with the periodicity, a ratio is not 1 or 2 per direction, a fine
+    /// When `a = 0` and no side is Dirichlet (singular), `bc` disagrees with the periodicity, a ratio is not 1 or 2 per direction, a fine
     /// box is not aligned to its ratio, or a coarse-fine stencil cannot be built (levels not
     /// properly nested).
     pub fn new(
@@ -62,6 +62,13 @@ impl HelmholtzGrid {
         ngrow: i64,
     ) -> Self {
         assert!(ngrow >= 1, "composite Helmholtz: ghost width {ngrow}");
+        // with a = 0 and no Dirichlet side the constants are a null space, and the operator
+        // (not conservative) has no volume-weighted left null vector that a mean removal
+        // could make the right side orthogonal to
+        assert!(
+            a != 0.0 || bc.contains(&BcKind::Dirichlet),
+            "composite Helmholtz: a = 0 without a Dirichlet side is singular (use CompositeMg)"
+        );
         let n = hier.num_levels();
         assert_eq!(hier.ratios.len() + 1, n, "one ratio per level above 0");
         assert!(
@@ -154,10 +161,6 @@ impl HelmholtzGrid {
     /// The stencil coefficients on level `l`.
     pub fn coeffs(&self, l: usize) -> Coeffs {
         Coeffs::new(self.a, self.b, self.hier.levels[l].geom.dx)
-    }
-    /// True when the constants are the null space (`a = 0`, no Dirichlet side).
-    pub fn is_singular(&self) -> bool {
-        self.a == 0.0 && !self.bc.contains(&BcKind::Dirichlet)
     }
     /// Zeroed data on level `l` in the solver's layout (`ngrow` ghosts).
     pub fn new_data(&self, l: usize) -> LevelData {
@@ -298,38 +301,6 @@ impl HelmholtzGrid {
                     .reduce(|| 0.0, f64::max)
             })
             .fold(0.0, f64::max)
-    }
-    /// `(sum V_l v, sum V_l)` over the composite unknowns, patch sums in patch order.
-    pub fn sum_and_volume(&self, v: &[LevelData]) -> (f64, f64) {
-        let mut tot = (0.0, 0.0);
-        for (l, vl) in v.iter().enumerate() {
-            let vol = self.level(l).geom.cell_volume();
-            let m = &self.covered[l];
-            let unknown = &self.unknown[l];
-            let parts: Vec<(f64, f64)> = vl
-                .arrays()
-                .par_iter()
-                .zip(m.arrays())
-                .enumerate()
-                .map(|(p, (a, ma))| {
-                    let (mut s, mut n) = (0.0, 0.0);
-                    for ub in &unknown[p] {
-                        for pt in ub.iter() {
-                            if ma.get(pt[0], pt[1], pt[2]) == 0.0 {
-                                s += a.get(pt[0], pt[1], pt[2]);
-                                n += 1.0;
-                            }
-                        }
-                    }
-                    (s, n)
-                })
-                .collect();
-            for (s, n) in parts {
-                tot.0 += vol * s;
-                tot.1 += vol * n;
-            }
-        }
-        tot
     }
 }
 

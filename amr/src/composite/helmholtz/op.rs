@@ -254,18 +254,14 @@ impl AmrLevelOp for HelmholtzAmrOp {
     fn norm_inf(&self, v: &[LevelData]) -> f64 {
         self.grid.max_abs(v)
     }
+    /// Never: [`HelmholtzGrid::new`] refuses `a = 0` without a Dirichlet side.
     fn is_singular(&self) -> bool {
-        self.grid.is_singular()
+        false
     }
-    fn remove_mean(&self, v: &mut [LevelData]) {
-        let (s, vol) = self.grid.sum_and_volume(v);
-        let m = s / vol;
-        for x in v.iter_mut() {
-            x.add_const(-m);
-        }
-    }
-    /// The composite mean removed (singular case), then every covered point set to the point
-    /// value of its finer level ([`HelmholtzAmrOp::sharpen`]).
+    /// Not called (the operator is not singular).
+    fn remove_mean(&self, _v: &mut [LevelData]) {}
+    /// Every covered point set to the point value of its finer level
+    /// ([`HelmholtzAmrOp::sharpen`]).
     fn finish(&mut self, phi: &mut [LevelData]) {
         if self.is_singular() {
             self.remove_mean(phi);
