@@ -579,3 +579,38 @@ fn cf_stencil_near_ghosts_are_the_first_layer_of_the_full_fill() {
         assert!(first > 0 && second > 0);
     }
 }
+
+/// The composite Helmholtz solve is bitwise the same in rayon pools of 1 and 2 threads, with
+/// level 0 in one patch (its multigrid's BiCGStab adds patch sums in rayon's order) and the
+/// finer levels in several.
+#[test]
+fn composite_helmholtz_is_the_same_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut h = three_levels();
+            h.levels[0] = PatchLevel::chopped(h.levels[0].geom.clone(), [16; 3], 1);
+            let d = BcKind::Dirichlet;
+            let bc = [d, BcKind::Neumann, d, d, BcKind::Extrapolate, d];
+            let params = CompositeParams {
+                tol: 1e-10,
+                ..CompositeParams::helmholtz()
+            };
+            let mut s =
+                CompositeHelmholtz::new(&h, Centring::Face(1), 1.0, b_for(&h, 5.0), bc, params);
+            let grid = s.grid().clone();
+            let res = random_levels(&grid);
+            let mut u = grid.new_levels();
+            let st = s.solve_add(&mut u, &res);
+            assert!(st.converged);
+            u.iter()
+                .flat_map(|l| l.arrays().iter().flat_map(|a| a.data().to_vec()))
+                .map(f64::to_bits)
+                .collect::<Vec<u64>>()
+        })
+    };
+    assert!(run(1) == run(2));
+}

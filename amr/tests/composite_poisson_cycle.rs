@@ -180,3 +180,45 @@ fn generic_poisson_cycle_is_bitwise_the_previous_one() {
         }
     }
 }
+
+/// The seam's two modes agree: `composite_residual` in `Inhomogeneous` mode, with every
+/// level's face ghosts filled first as the `Homogeneous` mode fills them (coarsest first,
+/// coarse-fine ghosts from the coarser level), is the same bits; so is `level_residual`.
+#[test]
+fn inhomogeneous_mode_reads_the_ghosts_the_homogeneous_mode_fills() {
+    use bolus_amr::composite::{AmrLevelOp, BcMode};
+    for h in [layouts::cubic_hierarchy(3), layouts::ratio4_hierarchy()] {
+        let grid = Arc::new(CompositeGrid::new(h));
+        let mut mg = CompositeMg::new(grid.clone(), CompositeParams::default());
+        let f = random_cells(&grid, 8);
+        let mut phi = random_cells(&grid, 9);
+        let (mut ra, mut rb) = (grid.new_cells(), grid.new_cells());
+        let ma = mg
+            .op
+            .composite_residual(&mut phi, &f, &mut ra, BcMode::Homogeneous);
+        let mut phi2 = random_cells(&grid, 9);
+        for l in 0..grid.num_levels() {
+            let (lo, hi) = phi2.split_at_mut(l);
+            grid.fill_face_ghosts(l, &mut hi[0], lo.last());
+        }
+        let mb = mg
+            .op
+            .composite_residual(&mut phi2, &f, &mut rb, BcMode::Inhomogeneous);
+        assert_eq!(ma.to_bits(), mb.to_bits());
+        assert!(bits(&ra) == bits(&rb));
+        let l = grid.num_levels() - 1;
+        let (mut ta, mut tb) = (grid.new_cell(l), grid.new_cell(l));
+        let (lo, hi) = phi.split_at_mut(l);
+        mg.op.level_residual(
+            l,
+            &mut hi[0],
+            lo.last(),
+            &f[l],
+            &mut ta,
+            BcMode::Homogeneous,
+        );
+        mg.op
+            .level_residual(l, &mut hi[0], None, &f[l], &mut tb, BcMode::Inhomogeneous);
+        assert!(bits(&[ta]) == bits(&[tb]));
+    }
+}
