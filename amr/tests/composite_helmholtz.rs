@@ -145,8 +145,8 @@ impl Caller {
                 for pt in a.valid().iter() {
                     let on_plane = (0..3).any(|d| {
                         c.is_node(d)
-                            && ((pt[d] == dom.lo[d] && bc[2 * d] == BcKind::Dirichlet)
-                                || (pt[d] == dom.hi[d] && bc[2 * d + 1] == BcKind::Dirichlet))
+                            && ((pt[d] == dom.lo[d] && bc[2 * d].is_dirichlet())
+                                || (pt[d] == dom.hi[d] && bc[2 * d + 1].is_dirichlet()))
                     });
                     if on_plane {
                         a.set(pt[0], pt[1], pt[2], ea.get(pt[0], pt[1], pt[2]));
@@ -168,12 +168,18 @@ impl Caller {
 /// One composite solve of `a u - b lap u = f`, `f = (a + 3 pi^2 b) exact`, exact Dirichlet
 /// data, from `u = 0`: (max error over the composite unknowns, the solve's stats, the
 /// residual of the result refilled, relative to the first).
-fn solve_exact(h: &PatchHierarchy, c: Centring, a: f64, b: f64) -> (f64, SolveStats, f64) {
+fn solve_exact(
+    h: &PatchHierarchy,
+    c: Centring,
+    a: f64,
+    b: f64,
+    bc: [BcKind; 6],
+) -> (f64, SolveStats, f64) {
     let params = CompositeParams {
         tol: 1e-12,
         ..CompositeParams::helmholtz()
     };
-    let mut s = CompositeHelmholtz::new(h, c, a, b, [BcKind::Dirichlet; 6], params);
+    let mut s = CompositeHelmholtz::new(h, c, a, b, bc, params);
     let caller = Caller::new(&s);
     let grid = s.grid().clone();
     let mut u = grid.new_levels();
@@ -221,6 +227,7 @@ fn order_study(
     bh2: f64,
     scaling: Scaling,
     sizes: &[i64],
+    bc: [BcKind; 6],
 ) -> (Vec<f64>, f64) {
     let mut errs = Vec::new();
     for &n in sizes {
@@ -228,7 +235,7 @@ fn order_study(
             Scaling::FixedB => 1.0 / (16.0 * r[0] as f64),
             Scaling::FixedRatio => 1.0 / (n as f64 * r[0] as f64),
         };
-        let (e, st, r1) = solve_exact(&middle_box(n, r), c, 1.0, bh2 * hf * hf);
+        let (e, st, r1) = solve_exact(&middle_box(n, r), c, 1.0, bh2 * hf * hf, bc);
         assert!(st.converged, "{c:?} {r:?} n {n}: {st:?}");
         // the solver's correction equation is the caller's operator: refilled, the result's
         // residual is the solve's
@@ -267,7 +274,7 @@ fn composite_helmholtz_is_second_order() {
             .into_iter()
             .enumerate()
             {
-                let (errs, order) = order_study(r, c, bh2, sc, &[16, 32]);
+                let (errs, order) = order_study(r, c, bh2, sc, &[16, 32], [BcKind::Dirichlet; 6]);
                 println!(
                     "ratio {:?} {c:?} b/h_f^2 = {bh2} ({sc:?}): max error {:.3e} -> {:.3e}, \
                      order {order:.2}",
@@ -287,6 +294,32 @@ fn composite_helmholtz_is_second_order() {
     assert!(worst[2] >= 1.0, "{worst:?}");
 }
 
+/// `DirichletAverages` sides (the hierarchy fluid's wall rule for face averages; here the
+/// exact point data are folded in through the same affine rule): the solve is still the
+/// caller's operator (refilled residual) and second order, `b / h_f^2 = 10`, `b` fixed, on
+/// cells and x and y faces.
+#[test]
+fn composite_helmholtz_with_averages_walls_is_second_order() {
+    let mut worst = f64::INFINITY;
+    for c in [Centring::Cell, Centring::Face(0), Centring::Face(1)] {
+        let (errs, order) = order_study(
+            IntVect::splat(2),
+            c,
+            10.0,
+            Scaling::FixedB,
+            &[16, 32],
+            [BcKind::DirichletAverages; 6],
+        );
+        println!(
+            "{c:?} DirichletAverages, b/h_f^2 = 10 fixed b: max error {:.3e} -> {:.3e}, \
+             order {order:.2}",
+            errs[0], errs[1]
+        );
+        worst = worst.min(order);
+    }
+    assert!(worst >= 1.8, "{worst}");
+}
+
 /// The fixed-`b` studies continued to base 64, bounds as in
 /// [`composite_helmholtz_is_second_order`] (slow, 30 s: ignored by default;
 /// `cargo test --release -p bolus-amr --test composite_helmholtz -- --ignored --nocapture`).
@@ -295,8 +328,14 @@ fn composite_helmholtz_is_second_order() {
 fn composite_helmholtz_order_to_base_64() {
     for c in [Centring::Cell, Centring::Face(0), Centring::Face(2)] {
         for bh2 in [10.0, 0.1] {
-            let (errs, order) =
-                order_study(IntVect::splat(2), c, bh2, Scaling::FixedB, &[16, 32, 64]);
+            let (errs, order) = order_study(
+                IntVect::splat(2),
+                c,
+                bh2,
+                Scaling::FixedB,
+                &[16, 32, 64],
+                [BcKind::Dirichlet; 6],
+            );
             println!(
                 "{c:?} b/h_f^2 = {bh2} at base 16, fixed b: max error {:.3e} -> {:.3e} -> \
                  {:.3e}, orders {:.2}, {order:.2}",
@@ -349,7 +388,8 @@ fn random_solve(h: &PatchHierarchy, c: Centring, b: f64, bc: [BcKind; 6]) -> Sol
 }
 
 /// V(2,2) rates on 2 and 3 levels, `b / h_f^2` from 0.1 to 1000 (`a = 1`), cells and faces,
-/// Dirichlet sides (and, at 1000, one mixed set: Dirichlet, Neumann, Extrapolate): every
+/// Dirichlet sides (and, at 1000, one mixed set: Dirichlet, Neumann, DirichletAverages,
+/// Extrapolate): every
 /// solve reaches 1e-10 relative, and the geometric-mean reduction per cycle is at most 0.15
 /// (the bound of the composite Poisson rates). The largest single-cycle reduction is printed:
 /// it is the first cycle's, from the random right side.
@@ -359,7 +399,7 @@ fn composite_helmholtz_vcycle_rates() {
     let mixed = [
         d,
         BcKind::Neumann,
-        d,
+        BcKind::DirichletAverages,
         BcKind::Extrapolate,
         BcKind::Neumann,
         d,
@@ -395,14 +435,25 @@ fn composite_helmholtz_vcycle_rates() {
 }
 
 /// One level, and a hierarchy whose fine level has no boxes: the composite solve is the
-/// single-level `Multigrid<HelmholtzOp>` solve of the same residual (both to 1e-13).
+/// single-level `Multigrid<HelmholtzOp>` solve of the same residual (both to 1e-13), for
+/// two sets of sides (with Neumann and periodic; with DirichletAverages and Extrapolate).
 #[test]
 fn one_level_composite_helmholtz_is_the_level_solver() {
     use bolus_amr::mg::LevelOp;
     let g = Geometry::new([16, 16, 8], [0.0; 3], [1.0, 1.0, 0.5], [false, true, false]);
     let l0 = PatchLevel::chopped(g.clone(), [8; 3], 1);
     let d = BcKind::Dirichlet;
-    let bc = [d, BcKind::Neumann, BcKind::Periodic, BcKind::Periodic, d, d];
+    let bcs = [
+        [d, BcKind::Neumann, BcKind::Periodic, BcKind::Periodic, d, d],
+        [
+            BcKind::DirichletAverages,
+            BcKind::Extrapolate,
+            BcKind::Periodic,
+            BcKind::Periodic,
+            d,
+            BcKind::DirichletAverages,
+        ],
+    ];
     let empty = PatchHierarchy {
         levels: vec![
             l0.clone(),
@@ -415,7 +466,10 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
         ("one level", PatchHierarchy::single(l0.clone())),
         ("empty fine level", empty),
     ] {
-        for c in [Centring::Cell, Centring::Face(0), Centring::Face(1)] {
+        for (c, bc) in [Centring::Cell, Centring::Face(0), Centring::Face(2)]
+            .into_iter()
+            .flat_map(|c| bcs.iter().map(move |bc| (c, *bc)))
+        {
             let b = 3.0 * g.dx[0] * g.dx[0];
             let params = CompositeParams {
                 tol: 1e-13,
@@ -444,7 +498,7 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
             diff.axpby(1.0, -1.0, &v);
             let e = mg.op().norm_inf(&diff) / mg.op().norm_inf(&v);
             println!(
-                "{name} {c:?}: max |u_composite - u_level| / max |u_level| = {e:.2e} \
+                "{name} {c:?} {bc:?}: max |u_composite - u_level| / max |u_level| = {e:.2e} \
                  ({} and {} cycles)",
                 st.cycles, st1.cycles
             );

@@ -76,8 +76,8 @@ impl CompositeGrid {
                 "side {s:?}: {k:?} and the periodicity disagree"
             );
             assert!(
-                k != BcKind::Extrapolate,
-                "side {s:?}: Extrapolate is not supported"
+                !matches!(k, BcKind::Extrapolate | BcKind::DirichletAverages),
+                "side {s:?}: {k:?} is not supported"
             );
         }
         assert_eq!(hier.ratios.len() + 1, n, "one ratio per level above 0");

@@ -18,6 +18,19 @@ pub enum BcKind {
     /// outflow condition; the boundary plane of a node direction is an unknown).
     Extrapolate,
     Periodic,
+    /// Dirichlet for data that are averages over the cells (faces) of a cell direction: the
+    /// ghost is the quadratic whose averages over the first two cells are the unknowns and
+    /// whose wall value is given, averaged over the ghost cells (the hierarchy fluid's
+    /// `WallGhost::Averages`). A node direction is as under `Dirichlet`.
+    DirichletAverages,
+}
+
+impl BcKind {
+    /// `Dirichlet` or `DirichletAverages`: the boundary value is given (a node plane on the
+    /// side is not an unknown).
+    pub fn is_dirichlet(self) -> bool {
+        matches!(self, BcKind::Dirichlet | BcKind::DirichletAverages)
+    }
 }
 
 /// Ghost fill for the homogeneous conditions.
@@ -26,7 +39,9 @@ pub enum BcKind {
 /// `u(-m) = ∓u(m)`. Cell direction, Neumann: even reflection `u(-1-m) = u(m)` (zero centred
 /// normal derivative). Cell direction, Dirichlet: the quadratic through the wall value 0 and
 /// the first two unknowns, `u(-1) = -2 u(0) + u(1)/3`, `u(-2) = -9 u(0) + 2 u(1)`, so the
-/// boundary closure has an O(h) local truncation error rather than O(1). Extrapolate (either
+/// boundary closure has an O(h) local truncation error rather than O(1). Cell direction,
+/// DirichletAverages: `u(-1) = -5/2 u(0) + 1/2 u(1)`, `u(-2) = -21/2 u(0) + 5/2 u(1)` (the
+/// averages quadratic with wall value 0). Extrapolate (either
 /// centring): `u(ghost) = u(0) + k (u(0) - u(1))`, `k` the distance in points from the last
 /// unknown `u(0)`.
 pub struct HomogeneousFill {
@@ -41,7 +56,7 @@ impl BoundaryFill for HomogeneousFill {
         let d = side.dir;
         let kind = self.bc[side.index()];
         let sign = match kind {
-            BcKind::Dirichlet => -1.0,
+            BcKind::Dirichlet | BcKind::DirichletAverages => -1.0,
             BcKind::Neumann | BcKind::Extrapolate => 1.0,
             BcKind::Periodic => return,
         };
@@ -70,6 +85,10 @@ impl BoundaryFill for HomogeneousFill {
                 // quadratic through the zero wall value and the first two unknowns
                 let m = (first - g) * inward; // 1 = first ghost layer
                 (first, first + inward, Rule::Quadratic(m == 1))
+            } else if kind == BcKind::DirichletAverages {
+                // quadratic with wall value 0 and the first two cell averages
+                let m = (first - g) * inward;
+                (first, first + inward, Rule::Averages(m == 1))
             } else {
                 let q = 2 * first - inward - g;
                 (q, q, Rule::Copy)
@@ -95,6 +114,8 @@ impl BoundaryFill for HomogeneousFill {
                 Rule::Copy => rows.apply(data, |u0, _| u0),
                 Rule::Quadratic(true) => rows.apply(data, |u0, u1| -2.0 * u0 + u1 / 3.0),
                 Rule::Quadratic(false) => rows.apply(data, |u0, u1| -9.0 * u0 + 2.0 * u1),
+                Rule::Averages(true) => rows.apply(data, |u0, u1| -2.5 * u0 + 0.5 * u1),
+                Rule::Averages(false) => rows.apply(data, |u0, u1| -10.5 * u0 + 2.5 * u1),
                 Rule::Extrapolate(k) => rows.apply(data, |u0, u1| u0 + k * (u0 - u1)),
             }
         }
@@ -145,6 +166,8 @@ enum Rule {
     Copy,
     /// Cell Dirichlet: first ghost layer (true) or the second.
     Quadratic(bool),
+    /// Cell DirichletAverages: first ghost layer (true) or the second.
+    Averages(bool),
     /// `u0 + k (u0 - u1)`.
     Extrapolate(f64),
 }
@@ -164,7 +187,12 @@ mod tests {
         let g = Geometry::new([6, 5, 4], [0.0; 3], [1.0; 3], [false; 3]);
         let lev = PatchLevel::chopped(g, [3, 5, 4], 1);
         for c in [Centring::Cell, Centring::Face(0)] {
-            for kind in [BcKind::Dirichlet, BcKind::Neumann, BcKind::Extrapolate] {
+            for kind in [
+                BcKind::Dirichlet,
+                BcKind::Neumann,
+                BcKind::Extrapolate,
+                BcKind::DirichletAverages,
+            ] {
                 let dom = lev.domain(c);
                 let f = HomogeneousFill {
                     centring: c,
@@ -211,6 +239,13 @@ mod tests {
                             (BcKind::Dirichlet, false) => {
                                 -9.0 * at(first) + 2.0 * at(first + inward)
                             }
+                            (BcKind::DirichletAverages, true) => -at(first + m * inward),
+                            (BcKind::DirichletAverages, false) if m == 1 => {
+                                -2.5 * at(first) + 0.5 * at(first + inward)
+                            }
+                            (BcKind::DirichletAverages, false) => {
+                                -10.5 * at(first) + 2.5 * at(first + inward)
+                            }
                             _ => at(first + (m - 1) * inward),
                         };
                         let got = a.get(p[0], p[1], p[2]);
@@ -220,6 +255,29 @@ mod tests {
                         );
                     }
                 }
+            }
+        }
+    }
+
+    /// The DirichletAverages ghosts are the averages over the ghost cells of the quadratic
+    /// `q(x) = alpha x + beta x^2` (wall at 0, wall value 0) whose averages over the first two
+    /// cells are the unknowns: exact for every such quadratic, where the point rule of
+    /// `Dirichlet` is off by `O(1)` of the data.
+    #[test]
+    fn dirichlet_averages_ghosts_are_the_averages_of_the_wall_quadratic() {
+        let avg = |alpha: f64, beta: f64, a: f64| {
+            // mean of alpha x + beta x^2 over [a, a + 1]
+            alpha * (a + 0.5) + beta * (a * a + a + 1.0 / 3.0)
+        };
+        for (alpha, beta) in [(1.0, 0.0), (0.3, -2.0), (-1.5, 0.7)] {
+            let (u0, u1) = (avg(alpha, beta, 0.0), avg(alpha, beta, 1.0));
+            let g1 = -2.5 * u0 + 0.5 * u1;
+            let g2 = -10.5 * u0 + 2.5 * u1;
+            assert!((g1 - avg(alpha, beta, -1.0)).abs() < 1e-14);
+            assert!((g2 - avg(alpha, beta, -2.0)).abs() < 1e-14);
+            let point = -2.0 * u0 + u1 / 3.0;
+            if beta != 0.0 {
+                assert!((point - avg(alpha, beta, -1.0)).abs() > 1e-3);
             }
         }
     }

@@ -28,7 +28,7 @@ pub struct HelmholtzOp {
     active: Vec<IBox>,
     /// Diagonal change from the ghost's dependence on the first/last unknown, per direction,
     /// indexed by `i - unknown.lo[d]`: `+2 b/h^2` for the quadratic Dirichlet ghost
-    /// `-2 u(0) + u(1)/3`, `-b/h^2` for the cell Neumann ghost `u(0)`, `-2 b/h^2` for the
+    /// `-2 u(0) + u(1)/3`, `+5/2 b/h^2` for the DirichletAverages ghost `-5/2 u(0) + u(1)/2`, `-b/h^2` for the cell Neumann ghost `u(0)`, `-2 b/h^2` for the
     /// extrapolated ghost `2 u(0) - u(1)`.
     diag_corr: [Vec<f64>; 3],
     fill: HomogeneousFill,
@@ -65,11 +65,13 @@ impl HelmholtzOp {
         let mut unknown = dom;
         for d in 0..3 {
             if centring.is_node(d) {
-                if bc[2 * d] == BcKind::Dirichlet {
+                if bc[2 * d].is_dirichlet() {
                     unknown.lo[d] += 1;
                 }
                 match bc[2 * d + 1] {
-                    BcKind::Dirichlet | BcKind::Periodic => unknown.hi[d] -= 1,
+                    BcKind::Dirichlet | BcKind::DirichletAverages | BcKind::Periodic => {
+                        unknown.hi[d] -= 1
+                    }
                     BcKind::Neumann | BcKind::Extrapolate => {}
                 }
             }
@@ -87,6 +89,7 @@ impl HelmholtzOp {
                 for (high, idx) in [(false, 0), (true, n - 1)] {
                     v[idx] += match (bc[Side { dir: d, high }.index()], node) {
                         (BcKind::Dirichlet, false) => 2.0 * w,
+                        (BcKind::DirichletAverages, false) => 2.5 * w,
                         (BcKind::Neumann, false) => -w,
                         (BcKind::Extrapolate, _) => -2.0 * w,
                         _ => 0.0,
@@ -370,7 +373,7 @@ impl LevelOp for HelmholtzOp {
         }
     }
     fn is_singular(&self) -> bool {
-        self.a == 0.0 && !self.bc.contains(&BcKind::Dirichlet)
+        self.a == 0.0 && !self.bc.iter().any(|k| k.is_dirichlet())
     }
     fn num_unknowns(&self) -> usize {
         self.active.iter().map(IBox::num_pts).sum()

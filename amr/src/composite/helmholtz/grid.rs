@@ -66,7 +66,7 @@ impl HelmholtzGrid {
         // (not conservative) has no volume-weighted left null vector that a mean removal
         // could make the right side orthogonal to
         assert!(
-            a != 0.0 || bc.contains(&BcKind::Dirichlet),
+            a != 0.0 || bc.iter().any(|k| k.is_dirichlet()),
             "composite Helmholtz: a = 0 without a Dirichlet side is singular (use CompositeMg)"
         );
         let n = hier.num_levels();
@@ -172,7 +172,8 @@ impl HelmholtzGrid {
     }
     /// `1 / diag` on the unknowns of level `l`: `diag = a + 2 b sum_d h_d^-2`, plus the side
     /// rule's dependence of the ghost on the point (`HelmholtzOp`'s: cell Dirichlet
-    /// `+2 b/h^2`, cell Neumann `-b/h^2`, Extrapolate `-2 b/h^2`), plus `-b w / h_d^2` for
+    /// `+2 b/h^2`, cell DirichletAverages `+5/2 b/h^2`, cell Neumann `-b/h^2`, Extrapolate
+    /// `-2 b/h^2`), plus `-b w / h_d^2` for
     /// each coarse-fine ghost beside the point whose stencil gives it the weight `w`.
     fn build_inv_diag(&self, l: usize) -> LevelData {
         let lev = self.level(l).clone();
@@ -184,6 +185,7 @@ impl HelmholtzGrid {
             let w = k.bd[d];
             match (bc[Side { dir: d, high }.index()], c.is_node(d)) {
                 (BcKind::Dirichlet, false) => 2.0 * w,
+                (BcKind::DirichletAverages, false) => 2.5 * w,
                 (BcKind::Neumann, false) => -w,
                 (BcKind::Extrapolate, _) => -2.0 * w,
                 _ => 0.0,
@@ -310,10 +312,10 @@ pub fn unknown_box(level: &PatchLevel, c: Centring, bc: [BcKind; 6]) -> IBox {
     let mut u = level.domain(c);
     for d in 0..3 {
         if c.is_node(d) {
-            if bc[2 * d] == BcKind::Dirichlet {
+            if bc[2 * d].is_dirichlet() {
                 u.lo[d] += 1;
             }
-            if matches!(bc[2 * d + 1], BcKind::Dirichlet | BcKind::Periodic) {
+            if bc[2 * d + 1].is_dirichlet() || bc[2 * d + 1] == BcKind::Periodic {
                 u.hi[d] -= 1;
             }
         }
