@@ -145,8 +145,8 @@ impl Caller {
                 for pt in a.valid().iter() {
                     let on_plane = (0..3).any(|d| {
                         c.is_node(d)
-                            && ((pt[d] == dom.lo[d] && bc[2 * d] == BcKind::Dirichlet)
-                                || (pt[d] == dom.hi[d] && bc[2 * d + 1] == BcKind::Dirichlet))
+                            && ((pt[d] == dom.lo[d] && bc[2 * d].is_dirichlet())
+                                || (pt[d] == dom.hi[d] && bc[2 * d + 1].is_dirichlet()))
                     });
                     if on_plane {
                         a.set(pt[0], pt[1], pt[2], ea.get(pt[0], pt[1], pt[2]));
@@ -168,12 +168,18 @@ impl Caller {
 /// One composite solve of `a u - b lap u = f`, `f = (a + 3 pi^2 b) exact`, exact Dirichlet
 /// data, from `u = 0`: (max error over the composite unknowns, the solve's stats, the
 /// residual of the result refilled, relative to the first).
-fn solve_exact(h: &PatchHierarchy, c: Centring, a: f64, b: f64) -> (f64, SolveStats, f64) {
+fn solve_exact(
+    h: &PatchHierarchy,
+    c: Centring,
+    a: f64,
+    b: f64,
+    bc: [BcKind; 6],
+) -> (f64, SolveStats, f64) {
     let params = CompositeParams {
         tol: 1e-12,
         ..CompositeParams::helmholtz()
     };
-    let mut s = CompositeHelmholtz::new(h, c, a, b, [BcKind::Dirichlet; 6], params);
+    let mut s = CompositeHelmholtz::new(h, c, a, b, bc, params);
     let caller = Caller::new(&s);
     let grid = s.grid().clone();
     let mut u = grid.new_levels();
@@ -221,6 +227,7 @@ fn order_study(
     bh2: f64,
     scaling: Scaling,
     sizes: &[i64],
+    bc: [BcKind; 6],
 ) -> (Vec<f64>, f64) {
     let mut errs = Vec::new();
     for &n in sizes {
@@ -228,7 +235,7 @@ fn order_study(
             Scaling::FixedB => 1.0 / (16.0 * r[0] as f64),
             Scaling::FixedRatio => 1.0 / (n as f64 * r[0] as f64),
         };
-        let (e, st, r1) = solve_exact(&middle_box(n, r), c, 1.0, bh2 * hf * hf);
+        let (e, st, r1) = solve_exact(&middle_box(n, r), c, 1.0, bh2 * hf * hf, bc);
         assert!(st.converged, "{c:?} {r:?} n {n}: {st:?}");
         // the solver's correction equation is the caller's operator: refilled, the result's
         // residual is the solve's
@@ -267,7 +274,7 @@ fn composite_helmholtz_is_second_order() {
             .into_iter()
             .enumerate()
             {
-                let (errs, order) = order_study(r, c, bh2, sc, &[16, 32]);
+                let (errs, order) = order_study(r, c, bh2, sc, &[16, 32], [BcKind::Dirichlet; 6]);
                 println!(
                     "ratio {:?} {c:?} b/h_f^2 = {bh2} ({sc:?}): max error {:.3e} -> {:.3e}, \
                      order {order:.2}",
@@ -287,15 +294,48 @@ fn composite_helmholtz_is_second_order() {
     assert!(worst[2] >= 1.0, "{worst:?}");
 }
 
-/// The fixed-`b` studies continued to base 64 (slow: ignored by default;
+/// `DirichletAverages` sides (the hierarchy fluid's wall rule for face averages; here the
+/// exact point data are folded in through the same affine rule): the solve is still the
+/// caller's operator (refilled residual) and second order, `b / h_f^2 = 10`, `b` fixed, on
+/// cells and x and y faces.
+#[test]
+fn composite_helmholtz_with_averages_walls_is_second_order() {
+    let mut worst = f64::INFINITY;
+    for c in [Centring::Cell, Centring::Face(0), Centring::Face(1)] {
+        let (errs, order) = order_study(
+            IntVect::splat(2),
+            c,
+            10.0,
+            Scaling::FixedB,
+            &[16, 32],
+            [BcKind::DirichletAverages; 6],
+        );
+        println!(
+            "{c:?} DirichletAverages, b/h_f^2 = 10 fixed b: max error {:.3e} -> {:.3e}, \
+             order {order:.2}",
+            errs[0], errs[1]
+        );
+        worst = worst.min(order);
+    }
+    assert!(worst >= 1.8, "{worst}");
+}
+
+/// The fixed-`b` studies continued to base 64, bounds as in
+/// [`composite_helmholtz_is_second_order`] (slow, 30 s: ignored by default;
 /// `cargo test --release -p bolus-amr --test composite_helmholtz -- --ignored --nocapture`).
 #[test]
 #[ignore]
 fn composite_helmholtz_order_to_base_64() {
     for c in [Centring::Cell, Centring::Face(0), Centring::Face(2)] {
         for bh2 in [10.0, 0.1] {
-            let (errs, order) =
-                order_study(IntVect::splat(2), c, bh2, Scaling::FixedB, &[16, 32, 64]);
+            let (errs, order) = order_study(
+                IntVect::splat(2),
+                c,
+                bh2,
+                Scaling::FixedB,
+                &[16, 32, 64],
+                [BcKind::Dirichlet; 6],
+            );
             println!(
                 "{c:?} b/h_f^2 = {bh2} at base 16, fixed b: max error {:.3e} -> {:.3e} -> \
                  {:.3e}, orders {:.2}, {order:.2}",
@@ -304,9 +344,8 @@ fn composite_helmholtz_order_to_base_64() {
                 errs[2],
                 (errs[0] / errs[1]).log2()
             );
-            if bh2 > 1.0 {
-                assert!(order >= 1.8, "{c:?}: {order}");
-            }
+            let bound = if bh2 > 1.0 { 1.8 } else { 1.0 };
+            assert!(order >= bound, "{c:?} b/h_f^2 = {bh2}: {order}");
         }
     }
 }
@@ -349,7 +388,8 @@ fn random_solve(h: &PatchHierarchy, c: Centring, b: f64, bc: [BcKind; 6]) -> Sol
 }
 
 /// V(2,2) rates on 2 and 3 levels, `b / h_f^2` from 0.1 to 1000 (`a = 1`), cells and faces,
-/// Dirichlet sides (and, at 1000, one mixed set: Dirichlet, Neumann, Extrapolate): every
+/// Dirichlet sides (and, at 1000, one mixed set: Dirichlet, Neumann, DirichletAverages,
+/// Extrapolate): every
 /// solve reaches 1e-10 relative, and the geometric-mean reduction per cycle is at most 0.15
 /// (the bound of the composite Poisson rates). The largest single-cycle reduction is printed:
 /// it is the first cycle's, from the random right side.
@@ -359,7 +399,7 @@ fn composite_helmholtz_vcycle_rates() {
     let mixed = [
         d,
         BcKind::Neumann,
-        d,
+        BcKind::DirichletAverages,
         BcKind::Extrapolate,
         BcKind::Neumann,
         d,
@@ -395,14 +435,25 @@ fn composite_helmholtz_vcycle_rates() {
 }
 
 /// One level, and a hierarchy whose fine level has no boxes: the composite solve is the
-/// single-level `Multigrid<HelmholtzOp>` solve of the same residual (both to 1e-13).
+/// single-level `Multigrid<HelmholtzOp>` solve of the same residual (both to 1e-13), for
+/// two sets of sides (with Neumann and periodic; with DirichletAverages and Extrapolate).
 #[test]
 fn one_level_composite_helmholtz_is_the_level_solver() {
     use bolus_amr::mg::LevelOp;
     let g = Geometry::new([16, 16, 8], [0.0; 3], [1.0, 1.0, 0.5], [false, true, false]);
     let l0 = PatchLevel::chopped(g.clone(), [8; 3], 1);
     let d = BcKind::Dirichlet;
-    let bc = [d, BcKind::Neumann, BcKind::Periodic, BcKind::Periodic, d, d];
+    let bcs = [
+        [d, BcKind::Neumann, BcKind::Periodic, BcKind::Periodic, d, d],
+        [
+            BcKind::DirichletAverages,
+            BcKind::Extrapolate,
+            BcKind::Periodic,
+            BcKind::Periodic,
+            d,
+            BcKind::DirichletAverages,
+        ],
+    ];
     let empty = PatchHierarchy {
         levels: vec![
             l0.clone(),
@@ -415,7 +466,10 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
         ("one level", PatchHierarchy::single(l0.clone())),
         ("empty fine level", empty),
     ] {
-        for c in [Centring::Cell, Centring::Face(0), Centring::Face(1)] {
+        for (c, bc) in [Centring::Cell, Centring::Face(0), Centring::Face(2)]
+            .into_iter()
+            .flat_map(|c| bcs.iter().map(move |bc| (c, *bc)))
+        {
             let b = 3.0 * g.dx[0] * g.dx[0];
             let params = CompositeParams {
                 tol: 1e-13,
@@ -444,7 +498,7 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
             diff.axpby(1.0, -1.0, &v);
             let e = mg.op().norm_inf(&diff) / mg.op().norm_inf(&v);
             println!(
-                "{name} {c:?}: max |u_composite - u_level| / max |u_level| = {e:.2e} \
+                "{name} {c:?} {bc:?}: max |u_composite - u_level| / max |u_level| = {e:.2e} \
                  ({} and {} cycles)",
                 st.cycles, st1.cycles
             );
@@ -452,4 +506,165 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
         }
     }
     assert!(worst <= 1e-12, "{worst}");
+}
+
+/// Cost of the composite Helmholtz V-cycle on the bench's tube hierarchy (base 40 x 40 x 50,
+/// one 2 x 2 x 2 level of 36 x 36 x 100 fine cells in two boxes), x faces, Dirichlet sides,
+/// one thread: ns per cell (both levels) per cycle over 4 cycles, best of 5, and the cycles
+/// to 1e-10, at `b / h_f^2` = 0.05 and 10. Ignored by default (`-- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn composite_helmholtz_vcycle_cost() {
+    use bolus_amr::geom::chop;
+    let g = Geometry::new(
+        [40, 40, 50],
+        [-4.0, -4.0, 0.0],
+        [4.0, 4.0, 10.0],
+        [false; 3],
+    );
+    let r = IntVect::splat(2);
+    let fine = chop(
+        &[ibox([11, 11, 0], [28, 28, 49]).refine(r)],
+        [36, 36, 50],
+        1,
+    );
+    let h = PatchHierarchy {
+        levels: vec![
+            PatchLevel::chopped(g.clone(), [40, 20, 50], 1),
+            PatchLevel::new(g.refine(r), fine),
+        ],
+        ratios: vec![r],
+    };
+    let cells: usize = h.levels.iter().map(|l| l.num_cells()).sum();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        for bh2 in [0.05, 10.0] {
+            let b = b_for(&h, bh2);
+            let params = CompositeParams {
+                tol: 1e-10,
+                ..CompositeParams::helmholtz()
+            };
+            let mut s = CompositeHelmholtz::new(
+                &h,
+                Centring::Face(0),
+                1.0,
+                b,
+                [BcKind::Dirichlet; 6],
+                params,
+            );
+            let grid = s.grid().clone();
+            let res = random_levels(&grid);
+            let mut u = grid.new_levels();
+            let st = s.solve_add(&mut u, &res);
+            let mut best = f64::INFINITY;
+            for _ in 0..5 {
+                let t0 = std::time::Instant::now();
+                s.mg.solve_cycles(&mut u, &res, 4);
+                best = best.min(t0.elapsed().as_secs_f64() * 1e9 / cells as f64 / 4.0);
+            }
+            println!(
+                "b/h_f^2 = {bh2}: {cells} cells, {best:.1} ns/cell/cycle, {} cycles to 1e-10 \
+                 (mean rate {:.3})",
+                st.cycles,
+                st.mean_rate()
+            );
+        }
+    });
+}
+
+/// `CfStencil::apply_near` (the solver's fill before `restrict_to_points`) sets exactly the
+/// coarse-fine ghosts within one point of the valid box, edges and corners included, to the
+/// values `apply` gives them, and leaves the second layer alone; two fine boxes that touch,
+/// faces and cells, two ghost layers.
+#[test]
+fn cf_stencil_near_ghosts_are_the_first_layer_of_the_full_fill() {
+    let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
+    let cl = PatchLevel::chopped(g, [8; 3], 1);
+    let r = IntVect::splat(2);
+    let fl = PatchLevel::new(
+        cl.geom.refine(r),
+        vec![
+            ibox([4, 4, 4], [7, 11, 11]).refine(r),
+            ibox([8, 4, 4], [11, 9, 11]).refine(r),
+        ],
+    );
+    for c in [Centring::Cell, Centring::Face(1)] {
+        let mut coarse = LevelData::new(&cl, c, 2);
+        set_all(&mut coarse, exact);
+        let mut fine = LevelData::new(&fl, c, 2);
+        set_all(&mut fine, exact);
+        fine.par_for_each(|_, _, a| {
+            let v = *a.valid();
+            for p in a.gbox().iter() {
+                if !v.contains(p) {
+                    a.set(p[0], p[1], p[2], f64::NAN);
+                }
+            }
+        });
+        fine.exchange();
+        let st = CfStencil::build(&fl, 2, &cl, 2, r, c);
+        let (mut full, mut near) = (fine.clone(), fine.clone());
+        st.apply(&mut full, Some(&coarse));
+        st.apply_near(&mut near, Some(&coarse));
+        let (mut first, mut second) = (0, 0);
+        for p in 0..fl.num_patches() {
+            let (a, b, o) = (full.patch(p), near.patch(p), fine.patch(p));
+            let v = *a.valid();
+            for pt in a.gbox().iter() {
+                let (x, y) = (a.get(pt[0], pt[1], pt[2]), b.get(pt[0], pt[1], pt[2]));
+                // a coarse-fine ghost: no patch holds it, so the exchange left it NaN
+                let cf_ghost = o.get(pt[0], pt[1], pt[2]).is_nan() && !x.is_nan();
+                if v.grow(1).contains(pt) {
+                    assert!(
+                        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                        "{c:?} {pt:?}: {x} vs {y}"
+                    );
+                    first += usize::from(cf_ghost);
+                } else if cf_ghost {
+                    assert!(y.is_nan(), "{c:?} {pt:?}: a second-layer ghost was set");
+                    second += 1;
+                }
+            }
+        }
+        println!("{c:?}: {first} first-layer ghosts set as apply sets them, {second} deeper left");
+        assert!(first > 0 && second > 0);
+    }
+}
+
+/// The composite Helmholtz solve is bitwise the same in rayon pools of 1 and 2 threads, with
+/// level 0 in one patch (its multigrid's BiCGStab adds patch sums in rayon's order) and the
+/// finer levels in several.
+#[test]
+fn composite_helmholtz_is_the_same_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut h = three_levels();
+            h.levels[0] = PatchLevel::chopped(h.levels[0].geom.clone(), [16; 3], 1);
+            let d = BcKind::Dirichlet;
+            let bc = [d, BcKind::Neumann, d, d, BcKind::Extrapolate, d];
+            let params = CompositeParams {
+                tol: 1e-10,
+                ..CompositeParams::helmholtz()
+            };
+            let mut s =
+                CompositeHelmholtz::new(&h, Centring::Face(1), 1.0, b_for(&h, 5.0), bc, params);
+            let grid = s.grid().clone();
+            let res = random_levels(&grid);
+            let mut u = grid.new_levels();
+            let st = s.solve_add(&mut u, &res);
+            assert!(st.converged);
+            u.iter()
+                .flat_map(|l| l.arrays().iter().flat_map(|a| a.data().to_vec()))
+                .map(f64::to_bits)
+                .collect::<Vec<u64>>()
+        })
+    };
+    assert!(run(1) == run(2));
 }

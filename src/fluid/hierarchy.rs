@@ -595,7 +595,7 @@ impl HierarchyNavierStokes {
         let t0 = std::time::Instant::now();
         self.guess.apply(&mut self.phi, t, dt);
         let poisson = self.project(dt);
-        for (pi, div) in self.pi.iter_mut().zip(self.mg.last_divergence()) {
+        for (pi, div) in self.pi.iter_mut().zip(self.mg.op.last_divergence()) {
             pi.axpby(1.0, -b / dt, div);
         }
         let project_seconds = t0.elapsed().as_secs_f64();

@@ -50,7 +50,7 @@ impl HelmholtzGrid {
     /// [`super::CompositeHelmholtz::new`]).
     ///
     /// # Panics
-    /// When `bc` disagrees with the periodicity, a ratio is not 1 or 2 per direction, a fine
+    /// When `a = 0` and no side is Dirichlet (singular), `bc` disagrees with the periodicity, a ratio is not 1 or 2 per direction, a fine
     /// box is not aligned to its ratio, or a coarse-fine stencil cannot be built (levels not
     /// properly nested).
     pub fn new(
@@ -62,6 +62,13 @@ impl HelmholtzGrid {
         ngrow: i64,
     ) -> Self {
         assert!(ngrow >= 1, "composite Helmholtz: ghost width {ngrow}");
+        // with a = 0 and no Dirichlet side the constants are a null space, and the operator
+        // (not conservative) has no volume-weighted left null vector that a mean removal
+        // could make the right side orthogonal to
+        assert!(
+            a != 0.0 || bc.iter().any(|k| k.is_dirichlet()),
+            "composite Helmholtz: a = 0 without a Dirichlet side is singular (use CompositeMg)"
+        );
         let n = hier.num_levels();
         assert_eq!(hier.ratios.len() + 1, n, "one ratio per level above 0");
         assert!(
@@ -155,10 +162,6 @@ impl HelmholtzGrid {
     pub fn coeffs(&self, l: usize) -> Coeffs {
         Coeffs::new(self.a, self.b, self.hier.levels[l].geom.dx)
     }
-    /// True when the constants are the null space (`a = 0`, no Dirichlet side).
-    pub fn is_singular(&self) -> bool {
-        self.a == 0.0 && !self.bc.contains(&BcKind::Dirichlet)
-    }
     /// Zeroed data on level `l` in the solver's layout (`ngrow` ghosts).
     pub fn new_data(&self, l: usize) -> LevelData {
         LevelData::new(&self.hier.levels[l], self.centring, self.ngrow)
@@ -169,7 +172,8 @@ impl HelmholtzGrid {
     }
     /// `1 / diag` on the unknowns of level `l`: `diag = a + 2 b sum_d h_d^-2`, plus the side
     /// rule's dependence of the ghost on the point (`HelmholtzOp`'s: cell Dirichlet
-    /// `+2 b/h^2`, cell Neumann `-b/h^2`, Extrapolate `-2 b/h^2`), plus `-b w / h_d^2` for
+    /// `+2 b/h^2`, cell DirichletAverages `+5/2 b/h^2`, cell Neumann `-b/h^2`, Extrapolate
+    /// `-2 b/h^2`), plus `-b w / h_d^2` for
     /// each coarse-fine ghost beside the point whose stencil gives it the weight `w`.
     fn build_inv_diag(&self, l: usize) -> LevelData {
         let lev = self.level(l).clone();
@@ -181,6 +185,7 @@ impl HelmholtzGrid {
             let w = k.bd[d];
             match (bc[Side { dir: d, high }.index()], c.is_node(d)) {
                 (BcKind::Dirichlet, false) => 2.0 * w,
+                (BcKind::DirichletAverages, false) => 2.5 * w,
                 (BcKind::Neumann, false) => -w,
                 (BcKind::Extrapolate, _) => -2.0 * w,
                 _ => 0.0,
@@ -228,7 +233,9 @@ impl HelmholtzGrid {
     }
     /// Fill `u`'s ghosts on level `l` by the homogeneous rules: exchange, the coarse-fine
     /// ghosts from `coarse` (`None`: zero; `faces`: only the face ghosts a 7-point stencil
-    /// reads, else edges and corners too, which `restrict_to_points` reads), the sides.
+    /// reads, else the whole first layer, edges and corners included, which
+    /// `restrict_to_points` reads; deeper coarse-fine ghosts are not filled, the solver reads
+    /// none), the sides.
     pub fn fill_ghosts(
         &self,
         l: usize,
@@ -244,7 +251,7 @@ impl HelmholtzGrid {
             if faces {
                 cf.apply_faces(u, coarse);
             } else {
-                cf.apply(u, coarse);
+                cf.apply_near(u, coarse);
             }
         }
         u.fill_boundary(&self.fills[l]);
@@ -297,38 +304,6 @@ impl HelmholtzGrid {
             })
             .fold(0.0, f64::max)
     }
-    /// `(sum V_l v, sum V_l)` over the composite unknowns, patch sums in patch order.
-    pub fn sum_and_volume(&self, v: &[LevelData]) -> (f64, f64) {
-        let mut tot = (0.0, 0.0);
-        for (l, vl) in v.iter().enumerate() {
-            let vol = self.level(l).geom.cell_volume();
-            let m = &self.covered[l];
-            let unknown = &self.unknown[l];
-            let parts: Vec<(f64, f64)> = vl
-                .arrays()
-                .par_iter()
-                .zip(m.arrays())
-                .enumerate()
-                .map(|(p, (a, ma))| {
-                    let (mut s, mut n) = (0.0, 0.0);
-                    for ub in &unknown[p] {
-                        for pt in ub.iter() {
-                            if ma.get(pt[0], pt[1], pt[2]) == 0.0 {
-                                s += a.get(pt[0], pt[1], pt[2]);
-                                n += 1.0;
-                            }
-                        }
-                    }
-                    (s, n)
-                })
-                .collect();
-            for (s, n) in parts {
-                tot.0 += vol * s;
-                tot.1 += vol * n;
-            }
-        }
-        tot
-    }
 }
 
 /// The unknown points of `level` in centring `c`: its domain minus the node planes on
@@ -337,10 +312,10 @@ pub fn unknown_box(level: &PatchLevel, c: Centring, bc: [BcKind; 6]) -> IBox {
     let mut u = level.domain(c);
     for d in 0..3 {
         if c.is_node(d) {
-            if bc[2 * d] == BcKind::Dirichlet {
+            if bc[2 * d].is_dirichlet() {
                 u.lo[d] += 1;
             }
-            if matches!(bc[2 * d + 1], BcKind::Dirichlet | BcKind::Periodic) {
+            if bc[2 * d + 1].is_dirichlet() || bc[2 * d + 1] == BcKind::Periodic {
                 u.hi[d] -= 1;
             }
         }
