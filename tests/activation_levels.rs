@@ -220,6 +220,6 @@ fn an_activated_tube_contracts_the_same_on_one_level_and_on_two() {
     assert!(rel < BOUND, "contraction differs by {rel:.3e} of itself");
 }
 
-/// Bound on the relative difference of the mid-section contraction: twice the 2.9e-3 measured
+/// Bound on the relative difference of the mid-section contraction: twice the 2.95e-3 measured
 /// (docs/amr.md, "Activation on a hierarchy", says where the difference comes from).
 const BOUND: f64 = 6e-3;

@@ -127,10 +127,14 @@ fn bad_amr_values_name_key_value_and_range() {
 }
 
 #[test]
-fn explicit_viscosity_bounds_the_finest_level() {
+fn beyond_the_explicit_margin_only_ratios_above_2_are_refused() {
     // two 2x2x2 levels: h = 0.1 finest, dt = 1e-4 from stiffness, nu = 1:
-    // nu dt sum 2/h^2 = 1e-4 * 600 = 0.06 > 0.05
-    let e = error_of_with("max_levels = 2\nratio = [2, 2, 2]", &[]);
+    // nu dt sum 2/h^2 = 1e-4 * 600 = 0.06 > 0.05, which Crank–Nicolson runs
+    let c = amr_config("max_levels = 2\nratio = [2, 2, 2]", &[]).unwrap();
+    assert!(c.viscous_number() > super::EXPLICIT_VISCOUS_MAX);
+    assert!(c.amr.crank_nicolson_possible());
+    // ratio 4 has explicit viscosity only: refused, naming time.dt
+    let e = error_of_with("max_levels = 2\nratio = [4, 4, 4]", &[]);
     assert!(
         e.contains("time.dt") && e.contains("explicit viscosity"),
         "{e}"
