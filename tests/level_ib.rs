@@ -710,3 +710,94 @@ fn tags_of_a_node_periods_away_are_those_of_its_image() {
         );
     }
 }
+
+/// On one level the level-aware transfer is the single-level one (issue 13: the uniform grid
+/// as the one-level hierarchy): random nodes on a level of 8 patches with a wall, a traction
+/// side and a periodic direction, every node at scale 1; the spread force densities and the
+/// interpolated velocities of `LevelIb` against `IbTransfer`, relative to their largest value.
+#[test]
+fn one_level_transfer_is_the_single_level_transfer() {
+    use bolus::ib::IbTransfer;
+    use bolus_amr::{Centring, LevelData};
+    let g = Geometry::new([16, 16, 8], [0.0; 3], [1.0, 1.0, 0.5], [false, false, true]);
+    let level = PatchLevel::chopped(g.clone(), [8, 8, 4], 4);
+    let bc = FluidBc {
+        sides: [
+            SideBc::Wall,
+            SideBc::Traction { backflow: 0.0 },
+            SideBc::Wall,
+            SideBc::Wall,
+            SideBc::Periodic,
+            SideBc::Periodic,
+        ],
+    };
+    let mut rng = Rng(0x0ddb_a11_5eed);
+    let n = 500;
+    let xs: Vec<[f64; 3]> = (0..n)
+        .map(|_| [rng.uniform(), rng.uniform(), 0.5 * rng.uniform()])
+        .collect();
+    let fs: Vec<[f64; 3]> = (0..n)
+        .map(|_| {
+            [
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+            ]
+        })
+        .collect();
+    let single = IbTransfer::new(level.clone(), bc.clone(), Kernel::Ib4);
+    let hier = PatchHierarchy {
+        levels: vec![level.clone()],
+        ratios: Vec::new(),
+    };
+    let one = LevelIb::new(hier, bc, Kernel::Ib4);
+    let width = vec![g.dx; n];
+    let place = one.place(&xs, &width);
+    assert!(place.level.iter().all(|&l| l == 0));
+    // spreading
+    let mut g1 = [0, 1, 2].map(|d| LevelData::new(&level, Centring::Face(d), 0));
+    single.spread(&xs, &fs, &mut g1);
+    let g2 = one.spread(&place, &xs, &fs);
+    let (mut worst, mut top) = (0.0f64, 0.0f64);
+    for d in 0..3 {
+        // point by point: the two carry different ghost widths
+        for p in 0..g1[d].num_patches() {
+            let (a, b) = (g1[d].patch(p), g2[0][d].patch(p));
+            for q in g1[d].owned_points(p) {
+                let (x, y) = (a.get(q[0], q[1], q[2]), b.get(q[0], q[1], q[2]));
+                top = top.max(x.abs());
+                worst = worst.max((x - y).abs());
+            }
+        }
+    }
+    // interpolation of a random field with its ghosts filled as a step leaves them
+    let mut u = [0, 1, 2].map(|d| LevelData::new(&level, Centring::Face(d), 2));
+    for (d, ud) in u.iter_mut().enumerate() {
+        ud.par_for_each(|p, _, a| {
+            for q in a.valid().iter() {
+                a.set(q[0], q[1], q[2], hash01(0, d, q) + 0.1 * p as f64);
+            }
+        });
+    }
+    bolus::fluid::navier_stokes::fill_velocity(&mut u, &one.bc, 1.0, 0.0, None);
+    let v1 = single.interpolate(&u, &xs);
+    let v2 = one.interpolate(&place, std::slice::from_ref(&u), &xs);
+    let (mut worst_i, mut top_i) = (0.0f64, 0.0f64);
+    for (a, b) in v1.iter().zip(&v2) {
+        for d in 0..3 {
+            top_i = top_i.max(a[d].abs());
+            worst_i = worst_i.max((a[d] - b[d]).abs());
+        }
+    }
+    println!(
+        "one level against IbTransfer: spread {:.3e}, interpolation {:.3e} (relative)",
+        worst / top,
+        worst_i / top_i
+    );
+    assert!(worst <= 1e-13 * top, "spread differs by {:e}", worst / top);
+    assert!(
+        worst_i <= 1e-13 * top_i,
+        "interpolation differs by {:e}",
+        worst_i / top_i
+    );
+}
