@@ -731,7 +731,7 @@ fn one_level_transfer_is_the_single_level_transfer() {
             SideBc::Periodic,
         ],
     };
-    let mut rng = Rng(0x0ddb_a11_5eed);
+    let mut rng = Rng(0x00dd_ba11_5eed);
     let n = 500;
     let xs: Vec<[f64; 3]> = (0..n)
         .map(|_| [rng.uniform(), rng.uniform(), 0.5 * rng.uniform()])

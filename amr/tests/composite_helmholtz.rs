@@ -515,26 +515,7 @@ fn one_level_composite_helmholtz_is_the_level_solver() {
 #[test]
 #[ignore]
 fn composite_helmholtz_vcycle_cost() {
-    use bolus_amr::geom::chop;
-    let g = Geometry::new(
-        [40, 40, 50],
-        [-4.0, -4.0, 0.0],
-        [4.0, 4.0, 10.0],
-        [false; 3],
-    );
-    let r = IntVect::splat(2);
-    let fine = chop(
-        &[ibox([11, 11, 0], [28, 28, 49]).refine(r)],
-        [36, 36, 50],
-        1,
-    );
-    let h = PatchHierarchy {
-        levels: vec![
-            PatchLevel::chopped(g.clone(), [40, 20, 50], 1),
-            PatchLevel::new(g.refine(r), fine),
-        ],
-        ratios: vec![r],
-    };
+    let h = bolus_amr::composite::layouts::tube_hierarchy();
     let cells: usize = h.levels.iter().map(|l| l.num_cells()).sum();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

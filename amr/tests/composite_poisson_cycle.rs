@@ -4,41 +4,14 @@
 mod reference_mg;
 
 use bolus_amr::composite::checks::dirichlet_high_x;
-use bolus_amr::composite::layouts::{self, ibox, random_cells};
+use bolus_amr::composite::layouts::{self, random_cells};
 use bolus_amr::composite::{CompositeGrid, CompositeMg, CompositeParams};
-use bolus_amr::geom::chop;
-use bolus_amr::mg::BcKind;
-use bolus_amr::{Geometry, IntVect, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The hierarchy of `bolus bench --only composite` (the cubic pair's at t = 0): base 40 x 40 x
-/// 50 on `[-4, 4]^2 x [0, 10]` in boxes of 40 x 20 x 50, one 2 x 2 x 2 level over the
-/// 18 x 18 x 50 coarse cells around the tube in two boxes; Dirichlet on the four sides,
-/// Neumann at z = 0, 10.
+/// The hierarchy of `bolus bench --only composite` with its pressure sides.
 fn tube_grid() -> Arc<CompositeGrid> {
-    let g = Geometry::new(
-        [40, 40, 50],
-        [-4.0, -4.0, 0.0],
-        [4.0, 4.0, 10.0],
-        [false; 3],
-    );
-    let r = IntVect::splat(2);
-    let fine = chop(
-        &[ibox([11, 11, 0], [28, 28, 49]).refine(r)],
-        [36, 36, 50],
-        1,
-    );
-    let h = PatchHierarchy {
-        levels: vec![
-            PatchLevel::chopped(g.clone(), [40, 20, 50], 1),
-            PatchLevel::new(g.refine(r), fine),
-        ],
-        ratios: vec![r],
-    };
-    let d = BcKind::Dirichlet;
-    let n = BcKind::Neumann;
-    Arc::new(CompositeGrid::with_bc(h, [d, d, d, d, n, n]))
+    Arc::new(bolus_amr::composite::layouts::tube_grid())
 }
 
 /// ns per cell (both levels) per composite V-cycle on the bench hierarchy, one thread, for the

@@ -364,33 +364,15 @@ impl HierarchyNavierStokes {
         for l in 0..self.num_levels() {
             for d in 0..3 {
                 let reg = &self.regions[l][d];
-                let (en, eo) = (&self.e_new[l][d], &self.e_old[l][d]);
-                let fo = force.map(|f| &f[l][d]);
-                self.u[l][d].par_for_each(|p, _, a| {
-                    let r = reg[p];
-                    if r.is_empty() {
-                        return;
-                    }
-                    let (ea, oa) = (en.patch(p), eo.patch(p));
-                    let fa = fo.map(|f| f.patch(p));
-                    let nx = r.len(0) as usize;
-                    for k in r.lo[2]..=r.hi[2] {
-                        for j in r.lo[1]..=r.hi[1] {
-                            let (i0, ie) = (a.idx(r.lo[0], j, k), ea.idx(r.lo[0], j, k));
-                            let en = &ea.data()[ie..ie + nx];
-                            let eo = &oa.data()[ie..ie + nx];
-                            let f = fa.map(|f| {
-                                let i = f.idx(r.lo[0], j, k);
-                                &f.data()[i..i + nx]
-                            });
-                            let row = &mut a.data_mut()[i0..i0 + nx];
-                            for m in 0..nx {
-                                let g = f.map_or(0.0, |f| f[m] / rho);
-                                row[m] += dt * (1.5 * en[m] - 0.5 * eo[m] + g);
-                            }
-                        }
-                    }
-                });
+                let ab2 = Ab2 {
+                    new: &self.e_new[l][d],
+                    old: &self.e_old[l][d],
+                    sign: 1.0,
+                    force: force.map(|f| &f[l][d]),
+                    rho,
+                    dt,
+                };
+                ab2.rows(&mut self.u[l][d], None, |p| reg[p]);
                 add_gradient(&self.pi[l], &mut self.u[l][d], d, -dt, |p| reg[p]);
             }
         }
@@ -532,35 +514,16 @@ impl HierarchyNavierStokes {
         for l in 0..self.num_levels() {
             for d in 0..3 {
                 let reg = &self.regions[l][d];
-                let (u, nn, no) = (&self.u[l][d], &self.e_new[l][d], &self.e_old[l][d]);
-                let fo = force.map(|f| &f[l][d]);
-                self.rhs[d][l].par_for_each(|p, _, a| {
-                    let r = reg[p];
-                    if r.is_empty() {
-                        return;
-                    }
-                    let (ua, na, oa) = (u.patch(p), nn.patch(p), no.patch(p));
-                    let fa = fo.map(|f| f.patch(p));
-                    let nx = r.len(0) as usize;
-                    for k in r.lo[2]..=r.hi[2] {
-                        for j in r.lo[1]..=r.hi[1] {
-                            let (iu, ie) = (ua.idx(r.lo[0], j, k), na.idx(r.lo[0], j, k));
-                            let ia = a.idx(r.lo[0], j, k);
-                            let uu = &ua.data()[iu..iu + nx];
-                            let en = &na.data()[ie..ie + nx];
-                            let eo = &oa.data()[ie..ie + nx];
-                            let f = fa.map(|f| {
-                                let i = f.idx(r.lo[0], j, k);
-                                &f.data()[i..i + nx]
-                            });
-                            let row = &mut a.data_mut()[ia..ia + nx];
-                            for m in 0..nx {
-                                let g = f.map_or(0.0, |f| f[m] / rho);
-                                row[m] = uu[m] + dt * (-(1.5 * en[m] - 0.5 * eo[m]) + g);
-                            }
-                        }
-                    }
-                });
+                let u = &self.u[l][d];
+                let ab2 = Ab2 {
+                    new: &self.e_new[l][d],
+                    old: &self.e_old[l][d],
+                    sign: -1.0,
+                    force: force.map(|f| &f[l][d]),
+                    rho,
+                    dt,
+                };
+                ab2.rows(&mut self.rhs[d][l], Some(u), |p| reg[p]);
                 add_laplacian(u, &mut self.rhs[d][l], b, |p| reg[p]);
                 add_gradient(&self.pi[l], &mut self.rhs[d][l], d, -dt, |p| reg[p]);
             }
@@ -657,6 +620,62 @@ impl HierarchyNavierStokes {
         }
         st
     }
+}
+
+/// The explicit Adams–Bashforth part of a step for one component on one level:
+/// `dt (sign (3/2 E^n - 1/2 E^{n-1}) + f / rho)`, with `E` the explicit terms (length/time²)
+/// and `f` the force density (force per volume).
+struct Ab2<'a> {
+    new: &'a LevelData,
+    old: &'a LevelData,
+    sign: f64,
+    force: Option<&'a LevelData>,
+    rho: f64,
+    dt: f64,
+}
+
+impl Ab2<'_> {
+    /// `out = base + dt (sign (3/2 E^n - 1/2 E^{n-1}) + f / rho)` on `region(p)` of every
+    /// patch (`base = None`: `out` itself, updated in place).
+    fn rows(
+        &self,
+        out: &mut LevelData,
+        base: Option<&LevelData>,
+        region: impl Fn(usize) -> IBox + Sync,
+    ) {
+        let (dt, rho, sign) = (self.dt, self.rho, self.sign);
+        out.par_for_each(|p, _, a| {
+            let r = region(p);
+            if r.is_empty() {
+                return;
+            }
+            let (na, oa) = (self.new.patch(p), self.old.patch(p));
+            let fa = self.force.map(|f| f.patch(p));
+            let ba = base.map(|b| b.patch(p));
+            let nx = r.len(0) as usize;
+            for k in r.lo[2]..=r.hi[2] {
+                for j in r.lo[1]..=r.hi[1] {
+                    let ie = na.idx(r.lo[0], j, k);
+                    let (en, eo) = (&na.data()[ie..ie + nx], &oa.data()[ie..ie + nx]);
+                    let f = fa.map(|f| row_of(f, r.lo[0], j, k, nx));
+                    let b = ba.map(|b| row_of(b, r.lo[0], j, k, nx));
+                    let ia = a.idx(r.lo[0], j, k);
+                    let row = &mut a.data_mut()[ia..ia + nx];
+                    for m in 0..nx {
+                        let g = f.map_or(0.0, |f| f[m] / rho);
+                        let start = b.map_or(row[m], |b| b[m]);
+                        row[m] = start + dt * (sign * (1.5 * en[m] - 0.5 * eo[m]) + g);
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// The `nx` values of `a` from `(i, j, k)` along x.
+fn row_of(a: &bolus_amr::FArray, i: i64, j: i64, k: i64, nx: usize) -> &[f64] {
+    let s = a.idx(i, j, k);
+    &a.data()[s..s + nx]
 }
 
 /// Per component, one right-side array (no ghosts) per level of `hier`.

@@ -47,6 +47,40 @@ pub fn ibox(lo: [i64; 3], hi: [i64; 3]) -> IBox {
 /// The projection layout: 16^3 base on the unit cube in patches of 8^3; level 1 (ratio 2) an
 /// interior box and a box on the high x and low z sides; level 2 (ratio 2) a box inside each,
 /// the second on the same two sides.
+/// The cubic adaptive-vs-uniform pair's hierarchy at t = 0 (`bolus bench --only composite`
+/// and the composite cost tests): base 40 x 40 x 50 on `[-4, 4]^2 x [0, 10]` in boxes of
+/// 40 x 20 x 50, one level refined 2 x 2 x 2 over the 18 x 18 x 50 coarse cells around the tube
+/// in two boxes of 36 x 36 x 50 (the boxes `bolus run` builds there).
+pub fn tube_hierarchy() -> PatchHierarchy {
+    let g = Geometry::new(
+        [40, 40, 50],
+        [-4.0, -4.0, 0.0],
+        [4.0, 4.0, 10.0],
+        [false; 3],
+    );
+    let r = IntVect::splat(2);
+    let fine = chop(
+        &[ibox([11, 11, 0], [28, 28, 49]).refine(r)],
+        [36, 36, 50],
+        1,
+    );
+    PatchHierarchy {
+        levels: vec![
+            PatchLevel::chopped(g.clone(), [40, 20, 50], 1),
+            PatchLevel::new(g.refine(r), fine),
+        ],
+        ratios: vec![r],
+    }
+}
+
+/// [`tube_hierarchy`]'s composite grid with the pressure's sides of the pair: Dirichlet on the
+/// four traction sides, Neumann on the walls z = 0, 10.
+pub fn tube_grid() -> CompositeGrid {
+    let d = BcKind::Dirichlet;
+    let n = BcKind::Neumann;
+    CompositeGrid::with_bc(tube_hierarchy(), [d, d, d, d, n, n])
+}
+
 pub fn projection_hierarchy() -> PatchHierarchy {
     let g = Geometry::new([16; 3], [0.0; 3], [1.0; 3], [false; 3]);
     let r = IntVect::splat(2);

@@ -38,6 +38,26 @@ pub const ES_ORDER_MIN: f64 = 1.8;
 /// --quick`), so the quick twin asks for 1.7 and the full pair for 1.8.
 pub const ES_ORDER_MIN_QUICK: f64 = 1.7;
 
+/// The error table of two-level Ethier–Steinman runs.
+fn es_table(runs: &[es_two_level::TwoLevelRun]) -> String {
+    let mut text = String::from(
+        "    N  steps   err_u_linf    err_u_l2    err_p_l2   err_p_linf  max_rel_div\n",
+    );
+    for r in runs {
+        text += &format!(
+            "{:>5} {:>6} {:>12.4e} {:>11.4e} {:>11.4e} {:>12.4e} {:>12.2e}\n",
+            r.n,
+            r.steps,
+            r.errors.u_linf,
+            r.errors.u_l2,
+            r.errors.p_l2,
+            r.errors.p_linf,
+            r.max_rel_div
+        );
+    }
+    text
+}
+
 fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
 }
@@ -115,19 +135,7 @@ pub fn report(quick: bool) -> super::Report {
         es_two_level::T_END,
         es_two_level::VISCOUS_NUMBER
     );
-    text += "    N  steps   err_u_linf    err_u_l2    err_p_l2   err_p_linf  max_rel_div\n";
-    for r in &runs {
-        text += &format!(
-            "{:>5} {:>6} {:>12.4e} {:>11.4e} {:>11.4e} {:>12.4e} {:>12.2e}\n",
-            r.n,
-            r.steps,
-            r.errors.u_linf,
-            r.errors.u_l2,
-            r.errors.p_l2,
-            r.errors.p_linf,
-            r.max_rel_div
-        );
-    }
+    text += &es_table(&runs);
     text += &format!(
         "  orders: u_linf {ou:.3} (>= {omin}), p_l2 {op:.3} (>= {omin}), p_linf {opi:.3}\n"
     );
@@ -152,19 +160,7 @@ pub fn report(quick: bool) -> super::Report {
         "Ethier-Steinman, 2 levels, Crank-Nicolson viscosity, dt = {} / N (proportional to h):\n",
         es_two_level::CN_DT_N
     );
-    text += "    N  steps   err_u_linf    err_u_l2    err_p_l2   err_p_linf  max_rel_div\n";
-    for r in &cn {
-        text += &format!(
-            "{:>5} {:>6} {:>12.4e} {:>11.4e} {:>11.4e} {:>12.4e} {:>12.2e}\n",
-            r.n,
-            r.steps,
-            r.errors.u_linf,
-            r.errors.u_l2,
-            r.errors.p_l2,
-            r.errors.p_linf,
-            r.max_rel_div
-        );
-    }
+    text += &es_table(&cn);
     text += &format!("  orders: u_linf {ou_cn:.3} (>= {omin}), p_l2 {op_cn:.3} (>= {omin})\n");
 
     let a = adjoint::adjoint_figures();
