@@ -39,3 +39,57 @@ pub(super) fn fluid_step(n: i64, quick: bool) -> StepTimes {
         pois_cycles: st.poisson.cycles,
     }
 }
+
+/// The uniform grid as the one-level hierarchy (issue 13): `HierarchyNavierStokes::step` with
+/// Crank–Nicolson viscosity on one level against `NavierStokes::step`, both on the n^3
+/// Ethier–Steinman problem with its dt, after their first steps, timed alternately (single,
+/// hierarchy, single, ...) so both see the same machine: ns per cell per step (min of each,
+/// median of each) and the ratio of the medians, hierarchy over single.
+pub(super) fn one_level_step(n: i64, quick: bool) -> OneLevelTimes {
+    use crate::fluid::hierarchy::HierarchyNavierStokes;
+    use crate::fluid::ViscousScheme;
+    let (mut single, _es, _steps, dt) = ethier_steinman::setup(n, 32, FluidParams::default());
+    let hier = bolus_amr::PatchHierarchy {
+        levels: vec![single.level.clone()],
+        ratios: Vec::new(),
+    };
+    let params = FluidParams {
+        viscous: ViscousScheme::CrankNicolson,
+        ..single.params.clone()
+    };
+    let mut one = HierarchyNavierStokes::new(hier, single.bc.clone(), params);
+    one.set_velocity(
+        &crate::analytic::ethier_steinman::EthierSteinman::default(),
+        0.0,
+    );
+    single.step(dt, None);
+    one.step(dt, None);
+    let cells = (n * n * n) as f64;
+    let k = if quick || n >= 128 { 3 } else { 6 };
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for _ in 0..k {
+        let t0 = Instant::now();
+        single.step(dt, None);
+        a.push(t0.elapsed().as_secs_f64() * 1e9 / cells);
+        let t0 = Instant::now();
+        one.step(dt, None);
+        b.push(t0.elapsed().as_secs_f64() * 1e9 / cells);
+    }
+    let (single_min, single_median) = min_med(a);
+    let (one_min, one_median) = min_med(b);
+    OneLevelTimes {
+        single_min,
+        single_median,
+        one_min,
+        one_median,
+        ratio: one_median / single_median,
+    }
+}
+
+pub(super) struct OneLevelTimes {
+    pub(super) single_min: f64,
+    pub(super) single_median: f64,
+    pub(super) one_min: f64,
+    pub(super) one_median: f64,
+    pub(super) ratio: f64,
+}
