@@ -33,17 +33,18 @@ use std::time::{Duration, Instant};
 pub use summary::{PhaseSeconds, RunSummary, StructureSummary};
 
 /// The solver parameters of `cfg`: density, viscosity and the multigrid settings (shared by the
-/// pressure and the three velocity Helmholtz solves), and the viscous scheme of a hierarchy:
-/// explicit within its margin (`nu dt sum_d 2 / h_d^2 <= EXPLICIT_VISCOUS_MAX` on the finest
-/// level: no Helmholtz solves), Crank–Nicolson beyond it (`docs/amr.md`, "Crank–Nicolson
-/// viscosity on the hierarchy"); the rest are the solver's defaults.
+/// pressure and the three velocity Helmholtz solves), and the viscous scheme of a hierarchy
+/// (`[solver] viscous`; `auto`: explicit within its margin `nu dt sum_d 2 / h_d^2 <=
+/// EXPLICIT_VISCOUS_MAX` on the finest level, no Helmholtz solves, Crank–Nicolson beyond it:
+/// `docs/amr.md`, "Crank–Nicolson viscosity on the hierarchy"); the rest are the solver's
+/// defaults.
 pub fn fluid_params(cfg: &Config) -> FluidParams {
-    let viscous = if cfg.amr.max_levels > 1
-        && cfg.viscous_number() <= crate::io::config::EXPLICIT_VISCOUS_MAX
-    {
-        ViscousScheme::Explicit
-    } else {
-        ViscousScheme::CrankNicolson
+    use crate::io::config::{ViscousChoice, EXPLICIT_VISCOUS_MAX};
+    let within = cfg.viscous_number() <= EXPLICIT_VISCOUS_MAX;
+    let viscous = match cfg.solver.viscous {
+        ViscousChoice::Auto if cfg.amr.max_levels > 1 && within => ViscousScheme::Explicit,
+        ViscousChoice::Explicit => ViscousScheme::Explicit,
+        ViscousChoice::Auto | ViscousChoice::CrankNicolson => ViscousScheme::CrankNicolson,
     };
     FluidParams {
         viscous,

@@ -142,6 +142,42 @@ fn beyond_the_explicit_margin_only_ratios_above_2_are_refused() {
 }
 
 #[test]
+fn solver_viscous_is_read_and_checked() {
+    use super::ViscousChoice;
+    let c = amr_config("max_levels = 2\nratio = [2, 2, 2]", &[]).unwrap();
+    assert_eq!(c.solver.viscous, ViscousChoice::Auto);
+    for (name, want) in [
+        ("crank-nicolson", ViscousChoice::CrankNicolson),
+        ("explicit", ViscousChoice::Explicit),
+    ] {
+        let set = format!("solver.viscous=\"{name}\"");
+        let c = amr_config("max_levels = 2\nratio = [2, 2, 2]", &[&set]).unwrap();
+        assert_eq!(c.solver.viscous, want);
+    }
+    // an unknown name, explicit on one level, Crank–Nicolson on a ratio of 4: each refused
+    // naming the key
+    for (amr, set, needle) in [
+        ("max_levels = 2", "solver.viscous=\"implicit\"", "must be"),
+        (
+            "max_levels = 1",
+            "solver.viscous=\"explicit\"",
+            "hierarchies only",
+        ),
+        (
+            "max_levels = 2\nratio = [4, 4, 4]",
+            "solver.viscous=\"crank-nicolson\"",
+            "ratios of 1 and 2",
+        ),
+    ] {
+        let e = error_of_with(amr, &["fluid.viscosity=0.001", set]);
+        assert!(
+            e.contains("solver.viscous") && e.contains(needle),
+            "{amr} {set}: {e}"
+        );
+    }
+}
+
+#[test]
 fn vorticity_and_lumen_tags_are_read_and_checked() {
     let c = with_amr("max_levels = 2\nvorticity_tag = 0.05\nlumen_cells = 4").unwrap();
     assert_eq!(c.amr.vorticity_tag, Some(0.05));

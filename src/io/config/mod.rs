@@ -234,7 +234,42 @@ pub struct Output {
     pub every: u64,
 }
 
-/// `[solver]`: the pressure multigrid.
+/// `[solver] viscous`: how a hierarchy advances the viscous term (docs/amr.md, "Time step on
+/// the hierarchy").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ViscousChoice {
+    /// Explicit within the margin `nu dt sum_d 2 / h_d^2 <= EXPLICIT_VISCOUS_MAX`,
+    /// Crank–Nicolson beyond it; a single level is always Crank–Nicolson.
+    #[default]
+    Auto,
+    /// Crank–Nicolson on every level (ratios of at most 2).
+    CrankNicolson,
+    /// Explicit (Adams–Bashforth) on every level: hierarchies only, stable to 1/2.
+    Explicit,
+}
+
+impl ViscousChoice {
+    /// The config's name of the choice.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViscousChoice::Auto => "auto",
+            ViscousChoice::CrankNicolson => "crank-nicolson",
+            ViscousChoice::Explicit => "explicit",
+        }
+    }
+    /// The choice of a config name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        [
+            ViscousChoice::Auto,
+            ViscousChoice::CrankNicolson,
+            ViscousChoice::Explicit,
+        ]
+        .into_iter()
+        .find(|c| c.name() == s)
+    }
+}
+
+/// `[solver]`: the multigrid settings and the viscous scheme.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solver {
     /// Stop when the residual norm falls below this times the initial one.
@@ -245,6 +280,8 @@ pub struct Solver {
     pub pre: usize,
     /// Red-black Gauss-Seidel sweeps after prolongation.
     pub post: usize,
+    /// The viscous scheme of a hierarchy.
+    pub viscous: ViscousChoice,
 }
 
 /// Where [`Config::dt`] comes from.

@@ -176,8 +176,48 @@ fn cross_checks(cfg: &Config) -> (Vec<KeyError>, Vec<String>) {
             });
         }
     }
+    let choice = cfg.solver.viscous;
+    let vn = cfg.viscous_number();
+    if choice == ViscousChoice::Explicit && cfg.amr.max_levels <= 1 {
+        errors.push(KeyError {
+            key: "solver.viscous".into(),
+            value: Some("\"explicit\"".into()),
+            message: "explicit viscosity runs on hierarchies only ([amr] max_levels > 1); a \
+                      single level is Crank–Nicolson: use \"auto\" or \"crank-nicolson\""
+                .into(),
+        });
+    }
+    if choice == ViscousChoice::Explicit && vn > 0.5 {
+        errors.push(KeyError {
+            key: "solver.viscous".into(),
+            value: Some("\"explicit\"".into()),
+            message: format!(
+                "explicit viscosity is unstable beyond nu dt sum_d 2 / h_d^2 = 1/2 (it is \
+                 {vn:.3}): use \"auto\" or \"crank-nicolson\", or a smaller time.dt"
+            ),
+        });
+    } else if choice == ViscousChoice::Explicit && vn > super::EXPLICIT_VISCOUS_MAX {
+        warnings.push(format!(
+            "solver.viscous = \"explicit\" at nu dt sum_d 2 / h_d^2 = {vn:.3}, beyond the \
+             margin {} (stable to 1/2; \"auto\" would take Crank–Nicolson)",
+            super::EXPLICIT_VISCOUS_MAX
+        ));
+    }
     if cfg.amr.max_levels > 1
-        && cfg.viscous_number() > super::EXPLICIT_VISCOUS_MAX
+        && choice == ViscousChoice::CrankNicolson
+        && !cfg.amr.crank_nicolson_possible()
+    {
+        errors.push(KeyError {
+            key: "solver.viscous".into(),
+            value: Some("\"crank-nicolson\"".into()),
+            message: "the composite Helmholtz takes refinement ratios of 1 and 2 only: use \
+                      \"explicit\" or ratios of 2"
+                .into(),
+        });
+    }
+    if cfg.amr.max_levels > 1
+        && choice == ViscousChoice::Auto
+        && vn > super::EXPLICIT_VISCOUS_MAX
         && !cfg.amr.crank_nicolson_possible()
     {
         let nu = cfg.kinematic_viscosity();
@@ -805,7 +845,12 @@ fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) ->
 }
 
 fn solver_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Solver> {
-    let sec = Section::new(ctx, "solver", v, &["tolerance", "max_cycles", "smoothing"]);
+    let sec = Section::new(
+        ctx,
+        "solver",
+        v,
+        &["tolerance", "max_cycles", "smoothing", "viscous"],
+    );
     let tolerance = opt(ctx, &sec, "tolerance", 1e-10, |ctx, k, v| {
         quantity(
             ctx,
@@ -836,11 +881,21 @@ fn solver_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Solver> {
             }
         }
     });
+    let viscous = opt(ctx, &sec, "viscous", ViscousChoice::Auto, |ctx, k, v| {
+        let what = "\"auto\", \"crank-nicolson\" or \"explicit\" (docs/config.md, [solver])";
+        let s = string(ctx, k, v, what)?;
+        let c = ViscousChoice::from_name(s);
+        if c.is_none() {
+            ctx.error(k, Some(v), format!("must be {what}"));
+        }
+        c
+    });
     let [pre, post] = smoothing?;
     Some(Solver {
         tolerance: tolerance?,
         max_cycles: max_cycles? as usize,
         pre: pre as usize,
         post: post as usize,
+        viscous: viscous?,
     })
 }
