@@ -240,3 +240,62 @@ fn blow_up_is_an_error_naming_step_and_cfl() {
     eprintln!("{msg}");
     assert!(msg.contains("step") && msg.contains("CFL"), "{msg}");
 }
+
+/// The uniform grid as the one-level hierarchy (issue 13): the hierarchy IB integrator on one
+/// level (level-aware transfer at scale 1, Crank–Nicolson fluid) against `IbIntegrator` on the
+/// same level, a stretched ring contracting between walls for 25 steps. They differ only in
+/// their solvers' iterates and the order of floating-point sums, so the node positions agree
+/// to round-off of the distance the nodes travel.
+#[test]
+fn one_level_hierarchy_ib_step_is_the_single_level_step() {
+    use bolus::fluid::hierarchy::HierarchyNavierStokes;
+    use bolus::ib::hierarchy_integrator::HierarchyIbIntegrator;
+    use bolus::ib::{Interaction, LevelIb};
+    use bolus_amr::PatchHierarchy;
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    pool.install(|| {
+        let s = ring(64, 0.25, 20.0, 0.8);
+        let single_fluid = fluid(false);
+        let level = single_fluid.level.clone();
+        let (bc, params) = (single_fluid.bc.clone(), single_fluid.params.clone());
+        let mut single = IbIntegrator::new(single_fluid, s.clone(), Kernel::Ib4).unwrap();
+        let hier = PatchHierarchy {
+            levels: vec![level.clone()],
+            ratios: Vec::new(),
+        };
+        let n = s.n_nodes();
+        let inter = Interaction {
+            level: vec![0; n],
+            leak: vec![false; n],
+            width: vec![level.geom.dx; n],
+        };
+        let fl = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
+        let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
+        let mut one = HierarchyIbIntegrator::new(fl, transfer, s, inter, None).unwrap();
+        let x0 = single.x.clone();
+        let dt = 2e-3;
+        for _ in 0..25 {
+            single.step(dt).unwrap();
+            one.step(dt).unwrap();
+        }
+        let travelled = x0
+            .iter()
+            .zip(&single.x)
+            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        let diff = single
+            .x
+            .iter()
+            .zip(&one.x)
+            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        println!(
+            "one level against IbIntegrator: node positions {diff:.3e} (travelled {travelled:.3e})"
+        );
+        assert!(travelled > 1e-3, "the ring did not move ({travelled:e})");
+        assert!(
+            diff <= 1e-12 * travelled.max(1.0),
+            "positions differ by {diff:e}"
+        );
+    });
+}

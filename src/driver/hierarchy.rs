@@ -146,9 +146,6 @@ impl Simulation for HierarchyIbSim {
             Err(IbError::NonFinite { .. }) => return Err(StepFailure::NonFinite),
             Err(e) => return Err(StepFailure::Error(e.into())),
         };
-        if !self.0.x.iter().flatten().all(|v| v.is_finite()) {
-            return Err(StepFailure::NonFinite);
-        }
         self.2 += st.fluid.project_seconds;
         if let Some(l) = self.1.as_mut() {
             l.advance(prescribed_inflow(&self.0.fluid.bc, &self.0.fluid.u[0]), dt);
@@ -220,6 +217,9 @@ pub fn hierarchy_ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunS
         Some(Box::new(setup.rule)),
     )
     .context("coupling the structure to the hierarchy")?;
+    it.node_tolerance = cfg.ib.node_tolerance;
+    it.inside(&it.x)
+        .context("coupling the structure to the hierarchy")?;
     it.tags = setup.tags.clone();
     let mut sim = HierarchyIbSim(it, lumen, 0.0);
     let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;

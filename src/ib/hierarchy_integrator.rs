@@ -11,7 +11,7 @@
 //! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
-use super::integrator::{axpy, IbError, IbTimers};
+use super::integrator::{axpy, clamp_inside, nan_max, norm, IbError, IbTimers};
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
@@ -48,6 +48,12 @@ pub struct HierarchyIbIntegrator {
     /// step (placement and binning), `interp` the two interpolations, `regrid` the check
     /// after each step and any rebuild.
     pub timers: IbTimers,
+    /// How far a node may lie outside a non-periodic side, in cells of level 0: within it the
+    /// node is clamped onto the side for the transfer, beyond it the step fails with
+    /// [`IbError::NodeOutside`] (as on one level, [`super::IbIntegrator::node_tolerance`]).
+    pub node_tolerance: f64,
+    /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
+    pub last_finite: (f64, f64),
 }
 
 /// Re-evaluate the interaction levels once a node has moved this fraction of the finest
@@ -99,6 +105,8 @@ impl HierarchyIbIntegrator {
             tags: Vec::new(),
             step: 0,
             timers: IbTimers::default(),
+            node_tolerance: 1.0,
+            last_finite: (0.0, 0.0),
             structure,
         })
     }
@@ -109,9 +117,10 @@ impl HierarchyIbIntegrator {
         let mut tm = self.timers;
         let t = self.time;
         let width = self.interaction.width.clone();
+        let xn_in = self.inside(&self.x)?;
         let t0 = Instant::now();
-        let place_n = self.transfer.place(&self.x, &width);
-        let bins_n = self.transfer.bin(&place_n, &self.x);
+        let place_n = self.transfer.place(&xn_in, &width);
+        let bins_n = self.transfer.bin(&place_n, &xn_in);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
         let un = self
@@ -119,20 +128,16 @@ impl HierarchyIbIntegrator {
             .interpolate_binned(&place_n, &bins_n, &self.fluid.u);
         tm.interp += t0.elapsed();
         let xh = axpy(&self.x, 0.5 * dt, &un);
+        let xh_in = self.inside(&xh)?;
         let t0 = Instant::now();
         let energy = self
             .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
-        let max_force = self
-            .core
-            .forces()
-            .iter()
-            .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
-            .fold(0.0, f64::max);
+        let max_force = self.core.forces().iter().map(norm).fold(0.0, nan_max);
         let t0 = Instant::now();
-        let place_h = self.transfer.place(&xh, &width);
-        let bins_h = self.transfer.bin(&place_h, &xh);
+        let place_h = self.transfer.place(&xh_in, &width);
+        let bins_h = self.transfer.bin(&place_h, &xh_in);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
         let g = self
@@ -153,13 +158,12 @@ impl HierarchyIbIntegrator {
         }
         let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
         tm.interp += t0.elapsed();
-        let max_node_speed = ubar
-            .iter()
-            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-            .fold(0.0, f64::max);
+        let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
         self.x = axpy(&self.x, dt, &ubar);
         self.time = t + dt;
         self.step += 1;
+        self.check_finite(max_node_speed, fluid.cfl)?;
+        self.inside(&self.x)?;
         tm.steps += 1;
         tm.bin_calls += 2;
         tm.spread_calls += 1;
@@ -175,6 +179,43 @@ impl HierarchyIbIntegrator {
             energy,
             max_force,
             regridded,
+        })
+    }
+
+    /// Positions for the transfer, clamped within [`node_tolerance`](Self::node_tolerance)
+    /// cells of level 0 onto a non-periodic side ([`clamp_inside`]).
+    pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {
+        let g = &self.fluid.hier.levels[0].geom;
+        clamp_inside(g, self.node_tolerance, xs, self.step, self.time)
+    }
+
+    /// Largest fluid velocity component over every level (NaN once any value is NaN).
+    pub fn max_fluid_velocity(&self) -> f64 {
+        self.fluid
+            .u
+            .iter()
+            .flatten()
+            .map(|u| u.max_abs())
+            .fold(0.0, nan_max)
+    }
+
+    /// A non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
+    /// velocity and CFL (as on one level).
+    fn check_finite(&mut self, max_node_speed: f64, cfl: f64) -> Result<(), IbError> {
+        let umax = self.max_fluid_velocity();
+        let nodes_ok = self.x.iter().flatten().all(|v| v.is_finite());
+        if nodes_ok && self.fluid.is_finite() && cfl.is_finite() {
+            self.last_finite = (umax, cfl);
+            return Ok(());
+        }
+        Err(IbError::NonFinite {
+            step: self.step,
+            time: self.time,
+            max_velocity: umax,
+            max_node_speed,
+            cfl,
+            last_velocity: self.last_finite.0,
+            last_cfl: self.last_finite.1,
         })
     }
 

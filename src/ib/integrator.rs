@@ -292,35 +292,52 @@ impl IbIntegrator {
 
     /// Positions for the transfer: nodes within `node_tolerance` cells outside a non-periodic
     /// side are clamped onto it (the state keeps the unclamped value); beyond is an
-    /// [`IbError::NodeOutside`].
+    /// [`IbError::NodeOutside`] ([`clamp_inside`]).
     pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {
-        let g = &self.fluid.level.geom;
-        let hi = g.prob_hi();
-        let tol = self.node_tolerance;
-        let mut out = xs.to_vec();
-        for (k, y) in out.iter_mut().enumerate() {
-            for d in 0..3 {
-                if g.periodic[d] {
-                    continue;
-                }
-                let (lo, up) = (g.prob_lo[d], hi[d]);
-                if !(y[d] >= lo - tol * g.dx[d] && y[d] <= up + tol * g.dx[d]) {
-                    return Err(IbError::NodeOutside {
-                        node: k,
-                        x: xs[k],
-                        dir: d,
-                        lo,
-                        hi: up,
-                        tolerance: tol,
-                        step: self.step,
-                        time: self.time,
-                    });
-                }
-                y[d] = y[d].clamp(lo, up);
-            }
-        }
-        Ok(out)
+        clamp_inside(
+            &self.fluid.level.geom,
+            self.node_tolerance,
+            xs,
+            self.step,
+            self.time,
+        )
     }
+}
+
+/// `xs` for the transfer on the domain of `g`: a node within `tol` cells outside a
+/// non-periodic side is clamped onto it; one beyond is an [`IbError::NodeOutside`] naming
+/// `step` and `time`.
+pub fn clamp_inside(
+    g: &bolus_amr::Geometry,
+    tol: f64,
+    xs: &[[f64; 3]],
+    step: u64,
+    time: f64,
+) -> Result<Vec<[f64; 3]>, IbError> {
+    let hi = g.prob_hi();
+    let mut out = xs.to_vec();
+    for (k, y) in out.iter_mut().enumerate() {
+        for d in 0..3 {
+            if g.periodic[d] {
+                continue;
+            }
+            let (lo, up) = (g.prob_lo[d], hi[d]);
+            if !(y[d] >= lo - tol * g.dx[d] && y[d] <= up + tol * g.dx[d]) {
+                return Err(IbError::NodeOutside {
+                    node: k,
+                    x: xs[k],
+                    dir: d,
+                    lo,
+                    hi: up,
+                    tolerance: tol,
+                    step,
+                    time,
+                });
+            }
+            y[d] = y[d].clamp(lo, up);
+        }
+    }
+    Ok(out)
 }
 
 /// `x + a v` per node.
@@ -331,12 +348,12 @@ pub(crate) fn axpy(x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-fn norm(v: &[f64; 3]) -> f64 {
+pub(crate) fn norm(v: &[f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 /// `max` that keeps a NaN once seen.
-fn nan_max(m: f64, v: f64) -> f64 {
+pub(crate) fn nan_max(m: f64, v: f64) -> f64 {
     if m.is_nan() || v.is_nan() {
         f64::NAN
     } else {
