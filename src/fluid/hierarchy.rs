@@ -51,6 +51,8 @@ pub struct HierarchyNavierStokes {
     helm_dt: f64,
     rhs: [Vec<LevelData>; 3],
     res: [Vec<LevelData>; 3],
+    /// The composite divergence of [`max_rel_div`](Self::max_rel_div), kept between steps.
+    div_work: Vec<LevelData>,
     /// Per level, component and patch: the faces a step updates (the patch's faces minus
     /// Dirichlet boundary planes and periodic high images).
     regions: Vec<[Vec<IBox>; 3]>,
@@ -157,6 +159,7 @@ impl HierarchyNavierStokes {
             "periodicity mismatch"
         );
         let layout = Layout::new(&hier, &bc, &params);
+        let div_work = layout.mg.grid.new_cells();
         HierarchyNavierStokes {
             mg: layout.mg,
             phi: layout.phi,
@@ -174,6 +177,7 @@ impl HierarchyNavierStokes {
             helm_dt: f64::NAN,
             rhs: components(&hier),
             res: components(&hier),
+            div_work,
             time: 0.0,
             step: 0,
             filled_at: None,
@@ -198,6 +202,7 @@ impl HierarchyNavierStokes {
         self.helm.clear();
         self.helm_dt = f64::NAN;
         let layout = Layout::new(&new, &self.bc, &self.params);
+        self.div_work = layout.mg.grid.new_cells();
         self.mg = layout.mg;
         self.phi = layout.phi;
         self.guess.reset();
@@ -339,17 +344,11 @@ impl HierarchyNavierStokes {
     fn step_explicit(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
         let t = self.time;
         let nu = self.nu();
-        let kappa = self.params.kappa;
         let rho = self.params.rho;
-        if self.filled_at != Some((self.step, t)) {
-            self.fill_velocity_ghosts(t);
-        }
-        self.sharpen_covered(t);
-        self.fill_pressure_ghosts();
+        self.convect_at_start(t);
         for l in 0..self.num_levels() {
             for d in 0..3 {
                 let reg = &self.regions[l][d];
-                convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
                 self.e_new[l][d].scale(-1.0);
                 add_laplacian(&self.u[l][d], &mut self.e_new[l][d], nu, |p| reg[p]);
             }
@@ -432,6 +431,23 @@ impl HierarchyNavierStokes {
         self.step += 1;
         st
     }
+    /// Step 1 of both schemes: the ghosts of `u^n` at `t` (unless the last fill was of this
+    /// state), covered faces at the finer level's point values, the pressure's ghosts, and
+    /// the convection `N(u^n)` into `e_new` on every level.
+    fn convect_at_start(&mut self, t: f64) {
+        let kappa = self.params.kappa;
+        if self.filled_at != Some((self.step, t)) {
+            self.fill_velocity_ghosts(t);
+        }
+        self.sharpen_covered(t);
+        self.fill_pressure_ghosts();
+        for l in 0..self.num_levels() {
+            for d in 0..3 {
+                let reg = &self.regions[l][d];
+                convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
+            }
+        }
+    }
     /// `e_old <- N(u)` of the current velocity (ghosts as the last fill left them).
     fn convect_into_old(&mut self) {
         let kappa = self.params.kappa;
@@ -478,21 +494,10 @@ impl HierarchyNavierStokes {
         first: First,
     ) -> HierarchyStepStats {
         let t = self.time;
-        let kappa = self.params.kappa;
         let rho = self.params.rho;
         let b = 0.5 * self.nu() * dt;
         // 1. ghosts at t^n, covered faces at the fine point values, N^n
-        if self.filled_at != Some((self.step, t)) {
-            self.fill_velocity_ghosts(t);
-        }
-        self.sharpen_covered(t);
-        self.fill_pressure_ghosts();
-        for l in 0..self.num_levels() {
-            for d in 0..3 {
-                let reg = &self.regions[l][d];
-                convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
-            }
-        }
+        self.convect_at_start(t);
         match first {
             First::No => {}
             First::Euler => {
@@ -586,10 +591,10 @@ impl HierarchyNavierStokes {
         }
     }
     /// Composite `max |D_c u| h_min / max |u|` (`h_min` of the finest level).
-    pub fn max_rel_div(&self) -> f64 {
+    pub fn max_rel_div(&mut self) -> f64 {
         let grid = &self.mg.grid;
-        let mut div = grid.new_cells();
-        composite_divergence(grid, &self.u, &mut div);
+        let div = &mut self.div_work;
+        composite_divergence(grid, &self.u, div);
         let umax = self
             .u
             .iter()
@@ -598,7 +603,7 @@ impl HierarchyNavierStokes {
         if umax == 0.0 {
             return 0.0;
         }
-        composite_max_abs(grid, &div) * self.hier.finest().geom.h_min() / umax
+        composite_max_abs(grid, div) * self.hier.finest().geom.h_min() / umax
     }
     /// `dt sum_d max |u_d| / h_d` with the finest level's spacing.
     pub fn cfl(&self, dt: f64) -> f64 {

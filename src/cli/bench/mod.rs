@@ -186,14 +186,15 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
                 let r = pool.install(|| step::one_level_step(n, a.quick));
                 if text {
                     println!(
-                        "step   {n}^3 threads {t}, alternately: NavierStokes {:.1} ns/cell/step (median {:.1}), one-level hierarchy {:.1} (median {:.1}); ratio of medians {:.3}",
-                        r.single_min, r.single_median, r.one_min, r.one_median, r.ratio
+                        "step   {n}^3 threads {t}, alternately: NavierStokes {:.1} ns/cell/step (median {:.1}), one-level hierarchy {:.1} (median {:.1}); ratio of medians {:.3}; cycles (helmholtz x, y, z, pressure) {:?} / {:?}",
+                        r.single_min, r.single_median, r.one_min, r.one_median, r.ratio, r.cycles.0, r.cycles.1
                     );
                 }
                 one_level.push(json!({"n": n, "threads": t,
                     "single_ns_per_cell": r.single_min, "single_ns_per_cell_median": r.single_median,
                     "one_level_ns_per_cell": r.one_min, "one_level_ns_per_cell_median": r.one_median,
-                    "ratio_of_medians": r.ratio}));
+                    "ratio_of_medians": r.ratio, "cycles_single": r.cycles.0,
+                    "cycles_one_level": r.cycles.1}));
             }
         }
     }

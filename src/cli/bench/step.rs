@@ -67,13 +67,24 @@ pub(super) fn one_level_step(n: i64, quick: bool) -> OneLevelTimes {
     let cells = (n * n * n) as f64;
     let k = if quick || n >= 128 { 3 } else { 6 };
     let (mut a, mut b) = (Vec::new(), Vec::new());
+    let mut cycles = ([0; 4], [0; 4]);
     for _ in 0..k {
         let t0 = Instant::now();
-        single.step(dt, None);
+        let st = single.step(dt, None);
         a.push(t0.elapsed().as_secs_f64() * 1e9 / cells);
         let t0 = Instant::now();
-        one.step(dt, None);
+        let sh = one.step(dt, None);
         b.push(t0.elapsed().as_secs_f64() * 1e9 / cells);
+        cycles = (
+            [0, 1, 2, 3].map(|d| match d {
+                3 => st.poisson.cycles,
+                _ => st.helmholtz[d].cycles,
+            }),
+            [0, 1, 2, 3].map(|d| match d {
+                3 => sh.poisson.cycles,
+                _ => sh.helmholtz[d].cycles,
+            }),
+        );
     }
     let (single_min, single_median) = min_med(a);
     let (one_min, one_median) = min_med(b);
@@ -83,6 +94,7 @@ pub(super) fn one_level_step(n: i64, quick: bool) -> OneLevelTimes {
         one_min,
         one_median,
         ratio: one_median / single_median,
+        cycles,
     }
 }
 
@@ -92,4 +104,7 @@ pub(super) struct OneLevelTimes {
     pub(super) one_min: f64,
     pub(super) one_median: f64,
     pub(super) ratio: f64,
+    /// V-cycles of the last step, Helmholtz x, y, z and pressure: single, one-level hierarchy
+    /// (composite cycles).
+    pub(super) cycles: ([usize; 4], [usize; 4]),
 }
