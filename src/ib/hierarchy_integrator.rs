@@ -11,7 +11,7 @@
 //! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
-use super::integrator::{axpy, clamp_inside, nan_max, norm, IbError, IbTimers};
+use super::integrator::{axpy, check_inside, clamp_inside, nan_max, norm, IbError, IbTimers};
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::hierarchy::{HierarchyNavierStokes, HierarchyStepStats};
@@ -163,7 +163,8 @@ impl HierarchyIbIntegrator {
         self.time = t + dt;
         self.step += 1;
         self.check_finite(max_node_speed, fluid.cfl)?;
-        self.inside(&self.x)?;
+        let g = &self.fluid.hier.levels[0].geom;
+        check_inside(g, self.node_tolerance, &self.x, self.step, self.time)?;
         tm.steps += 1;
         tm.bin_calls += 2;
         tm.spread_calls += 1;

@@ -287,7 +287,8 @@ impl IbIntegrator {
     /// An error if a node is more than [`IbIntegrator::node_tolerance`] cells outside a
     /// non-periodic side.
     fn check_inside(&self, xs: &[[f64; 3]]) -> Result<(), IbError> {
-        self.inside(xs).map(|_| ())
+        let g = &self.fluid.level.geom;
+        check_inside(g, self.node_tolerance, xs, self.step, self.time)
     }
 
     /// Positions for the transfer: nodes within `node_tolerance` cells outside a non-periodic
@@ -306,7 +307,7 @@ impl IbIntegrator {
 
 /// `xs` for the transfer on the domain of `g`: a node within `tol` cells outside a
 /// non-periodic side is clamped onto it; one beyond is an [`IbError::NodeOutside`] naming
-/// `step` and `time`.
+/// `step` and `time` ([`check_inside`]).
 pub fn clamp_inside(
     g: &bolus_amr::Geometry,
     tol: f64,
@@ -314,18 +315,36 @@ pub fn clamp_inside(
     step: u64,
     time: f64,
 ) -> Result<Vec<[f64; 3]>, IbError> {
+    check_inside(g, tol, xs, step, time)?;
     let hi = g.prob_hi();
-    let mut out = xs.to_vec();
-    for (k, y) in out.iter_mut().enumerate() {
-        for d in 0..3 {
-            if g.periodic[d] {
-                continue;
-            }
+    Ok(xs
+        .iter()
+        .map(|x| {
+            std::array::from_fn(|d| match g.periodic[d] {
+                true => x[d],
+                false => x[d].clamp(g.prob_lo[d], hi[d]),
+            })
+        })
+        .collect())
+}
+
+/// An [`IbError::NodeOutside`] for the first node of `xs` more than `tol` cells of `g`
+/// outside a non-periodic side (nothing allocated: the end-of-step check).
+pub fn check_inside(
+    g: &bolus_amr::Geometry,
+    tol: f64,
+    xs: &[[f64; 3]],
+    step: u64,
+    time: f64,
+) -> Result<(), IbError> {
+    let hi = g.prob_hi();
+    for (k, x) in xs.iter().enumerate() {
+        for d in (0..3).filter(|&d| !g.periodic[d]) {
             let (lo, up) = (g.prob_lo[d], hi[d]);
-            if !(y[d] >= lo - tol * g.dx[d] && y[d] <= up + tol * g.dx[d]) {
+            if !(x[d] >= lo - tol * g.dx[d] && x[d] <= up + tol * g.dx[d]) {
                 return Err(IbError::NodeOutside {
                     node: k,
-                    x: xs[k],
+                    x: *x,
                     dir: d,
                     lo,
                     hi: up,
@@ -334,10 +353,9 @@ pub fn clamp_inside(
                     time,
                 });
             }
-            y[d] = y[d].clamp(lo, up);
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// `x + a v` per node.

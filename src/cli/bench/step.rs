@@ -3,6 +3,7 @@
 use super::min_med;
 use crate::fluid::FluidParams;
 use crate::verify::ethier_steinman;
+use bolus_amr::mg::SolveStats;
 use std::time::Instant;
 
 pub(super) struct StepTimes {
@@ -75,15 +76,11 @@ pub(super) fn one_level_step(n: i64, quick: bool) -> OneLevelTimes {
         let t0 = Instant::now();
         let sh = one.step(dt, None);
         b.push(t0.elapsed().as_secs_f64() * 1e9 / cells);
+        let of =
+            |h: &[SolveStats; 3], p: &SolveStats| [h[0].cycles, h[1].cycles, h[2].cycles, p.cycles];
         cycles = (
-            [0, 1, 2, 3].map(|d| match d {
-                3 => st.poisson.cycles,
-                _ => st.helmholtz[d].cycles,
-            }),
-            [0, 1, 2, 3].map(|d| match d {
-                3 => sh.poisson.cycles,
-                _ => sh.helmholtz[d].cycles,
-            }),
+            of(&st.helmholtz, &st.poisson),
+            of(&sh.helmholtz, &sh.poisson),
         );
     }
     let (single_min, single_median) = min_med(a);

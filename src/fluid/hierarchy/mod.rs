@@ -1,15 +1,19 @@
 //! Incompressible Navier–Stokes on a patch hierarchy: one time step for all levels
 //! (`docs/amr.md`, "Time step on the hierarchy").
 
+mod ab2;
+mod crank_nicolson;
+
 use super::advection::convection;
 use super::bc::{
     fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, VelocityProfile,
     WallGhost,
 };
 use super::mac::add_gradient;
-use super::navier_stokes::{First, FluidParams, ViscousScheme};
+use super::navier_stokes::{FluidParams, ViscousScheme};
 use super::viscous::add_laplacian;
 use super::warm_start::IncrementGuess;
+use ab2::Ab2;
 use bolus_amr::composite::inner::composite_max_abs;
 use bolus_amr::composite::ops::composite_divergence;
 use bolus_amr::composite::{
@@ -53,6 +57,9 @@ pub struct HierarchyNavierStokes {
     res: [Vec<LevelData>; 3],
     /// The composite divergence of [`max_rel_div`](Self::max_rel_div), kept between steps.
     div_work: Vec<LevelData>,
+    /// A one-cell array that stands in for a velocity component while the component's levels
+    /// are lent to a composite solver as one slice (Crank–Nicolson).
+    spare: LevelData,
     /// Per level, component and patch: the faces a step updates (the patch's faces minus
     /// Dirichlet boundary planes and periodic high images).
     regions: Vec<[Vec<IBox>; 3]>,
@@ -178,6 +185,7 @@ impl HierarchyNavierStokes {
             rhs: components(&hier),
             res: components(&hier),
             div_work,
+            spare: spare(),
             time: 0.0,
             step: 0,
             filled_at: None,
@@ -401,36 +409,6 @@ impl HierarchyNavierStokes {
             project_seconds,
         }
     }
-    /// The Crank–Nicolson step (`docs/amr.md`, "Crank–Nicolson viscosity on the hierarchy"),
-    /// with the single level's start: the first step repeated `init_iterations` times.
-    fn step_crank_nicolson(
-        &mut self,
-        dt: f64,
-        force: Option<&[[LevelData; 3]]>,
-    ) -> HierarchyStepStats {
-        self.build_helmholtz(dt);
-        if self.step == 0 && self.params.init_iterations > 1 {
-            let u0 = self.u.clone();
-            let mut st = self.cn_core(dt, force, First::Euler);
-            for _ in 1..self.params.init_iterations {
-                // e_old <- N(u^1) of the previous attempt; restart from u^0 with its pi^{1/2}
-                self.convect_into_old();
-                for (u, u0) in self.u.iter_mut().zip(&u0) {
-                    for (a, b) in u.iter_mut().zip(u0) {
-                        a.assign(b);
-                    }
-                }
-                self.time -= dt;
-                self.fill_velocity_ghosts(self.time);
-                st = self.cn_core(dt, force, First::Midpoint);
-            }
-            self.step += 1;
-            return st;
-        }
-        let st = self.cn_core(dt, force, First::No);
-        self.step += 1;
-        st
-    }
     /// Step 1 of both schemes: the ghosts of `u^n` at `t` (unless the last fill was of this
     /// state), covered faces at the finer level's point values, the pressure's ghosts, and
     /// the convection `N(u^n)` into `e_new` on every level.
@@ -446,139 +424,6 @@ impl HierarchyNavierStokes {
                 let reg = &self.regions[l][d];
                 convection(&self.u[l], d, kappa, &mut self.e_new[l][d], |p| reg[p]);
             }
-        }
-    }
-    /// `e_old <- N(u)` of the current velocity (ghosts as the last fill left them).
-    fn convect_into_old(&mut self) {
-        let kappa = self.params.kappa;
-        let t = self.time;
-        self.fill_velocity_ghosts(t);
-        self.sharpen_covered(t);
-        for l in 0..self.num_levels() {
-            for d in 0..3 {
-                let reg = &self.regions[l][d];
-                convection(&self.u[l], d, kappa, &mut self.e_old[l][d], |p| reg[p]);
-            }
-        }
-    }
-    /// The composite Helmholtz `1 - (nu dt / 2) L` of each component for `dt`.
-    fn build_helmholtz(&mut self, dt: f64) {
-        if self.helm_dt == dt && self.helm.len() == 3 {
-            return;
-        }
-        let b = 0.5 * self.nu() * dt;
-        let params = CompositeParams {
-            tol: self.params.mg.tol,
-            ..CompositeParams::helmholtz()
-        };
-        self.helm = (0..3)
-            .map(|d| {
-                let kinds = self.bc.velocity_kinds(d);
-                CompositeHelmholtz::new(
-                    &self.hier,
-                    Centring::Face(d),
-                    1.0,
-                    b,
-                    kinds,
-                    params.clone(),
-                )
-            })
-            .collect();
-        self.helm_dt = dt;
-    }
-    /// One Crank–Nicolson step from `t = self.time` (the step counter is the caller's).
-    fn cn_core(
-        &mut self,
-        dt: f64,
-        force: Option<&[[LevelData; 3]]>,
-        first: First,
-    ) -> HierarchyStepStats {
-        let t = self.time;
-        let rho = self.params.rho;
-        let b = 0.5 * self.nu() * dt;
-        // 1. ghosts at t^n, covered faces at the fine point values, N^n
-        self.convect_at_start(t);
-        match first {
-            First::No => {}
-            First::Euler => {
-                for (o, n) in self.e_old.iter_mut().zip(&self.e_new) {
-                    for d in 0..3 {
-                        o[d].assign(&n[d]);
-                    }
-                }
-            }
-            First::Midpoint => {
-                for (o, n) in self.e_old.iter_mut().zip(&self.e_new) {
-                    for d in 0..3 {
-                        o[d].axpby(-1.0, 2.0, &n[d]);
-                    }
-                }
-            }
-        }
-        // 2. r = u^n + b L u^n + dt (-(3/2 N^n - 1/2 N^{n-1}) - G pi + f / rho)
-        for l in 0..self.num_levels() {
-            for d in 0..3 {
-                let reg = &self.regions[l][d];
-                let u = &self.u[l][d];
-                let ab2 = Ab2 {
-                    new: &self.e_new[l][d],
-                    old: &self.e_old[l][d],
-                    sign: -1.0,
-                    force: force.map(|f| &f[l][d]),
-                    rho,
-                    dt,
-                };
-                ab2.rows(&mut self.rhs[d][l], Some(u), |p| reg[p]);
-                add_laplacian(u, &mut self.rhs[d][l], b, |p| reg[p]);
-                add_gradient(&self.pi[l], &mut self.rhs[d][l], d, -dt, |p| reg[p]);
-            }
-        }
-        std::mem::swap(&mut self.e_old, &mut self.e_new);
-        // 3. u*: ghosts and covered faces at t^{n+1} (BCM after the first step), the composite
-        // residual and the homogeneous correction
-        let bcm = self.params.bcm_correction && (self.step > 0 || matches!(first, First::Midpoint));
-        self.fill_ghosts_at(t + dt, bcm);
-        self.sharpen_covered_at(t + dt, bcm);
-        let mut helmholtz: [SolveStats; 3] = Default::default();
-        let dummy = placeholder();
-        for (d, stats) in helmholtz.iter_mut().enumerate() {
-            let mut col: Vec<LevelData> = self
-                .u
-                .iter_mut()
-                .map(|u| std::mem::replace(&mut u[d], dummy.clone()))
-                .collect();
-            self.helm[d].residual_prefilled(&col, &self.rhs[d], &mut self.res[d]);
-            *stats = self.helm[d].solve_add(&mut col, &self.res[d]);
-            for (u, c) in self.u.iter_mut().zip(col) {
-                u[d] = c;
-            }
-        }
-        // 4. projection; pi^{n+1/2} = pi^{n-1/2} + phi' / dt - b D_c u* / dt
-        for u in &mut self.u {
-            for (d, ud) in u.iter_mut().enumerate() {
-                set_normal_planes(ud, d, &self.bc, t + dt);
-                ud.exchange();
-            }
-        }
-        let t0 = std::time::Instant::now();
-        self.guess.apply(&mut self.phi, t, dt);
-        let poisson = self.project(dt);
-        for (pi, div) in self.pi.iter_mut().zip(self.mg.op.last_divergence()) {
-            pi.axpby(1.0, -b / dt, div);
-        }
-        let project_seconds = t0.elapsed().as_secs_f64();
-        // 5. average down, ghosts at t^{n+1}
-        self.average_down_all();
-        self.time = t + dt;
-        self.filled_at = None;
-        self.fill_ghosts_at(self.time, false);
-        self.filled_at = Some((self.step + 1, self.time));
-        HierarchyStepStats {
-            helmholtz,
-            poisson,
-            max_rel_div: self.max_rel_div(),
-            cfl: self.cfl(dt),
-            project_seconds,
         }
     }
     /// Pressure ghosts on every level: exchange, the cached quadratic coarse-fine stencil, and
@@ -627,62 +472,6 @@ impl HierarchyNavierStokes {
     }
 }
 
-/// The explicit Adams–Bashforth part of a step for one component on one level:
-/// `dt (sign (3/2 E^n - 1/2 E^{n-1}) + f / rho)`, with `E` the explicit terms (length/time²)
-/// and `f` the force density (force per volume).
-struct Ab2<'a> {
-    new: &'a LevelData,
-    old: &'a LevelData,
-    sign: f64,
-    force: Option<&'a LevelData>,
-    rho: f64,
-    dt: f64,
-}
-
-impl Ab2<'_> {
-    /// `out = base + dt (sign (3/2 E^n - 1/2 E^{n-1}) + f / rho)` on `region(p)` of every
-    /// patch (`base = None`: `out` itself, updated in place).
-    fn rows(
-        &self,
-        out: &mut LevelData,
-        base: Option<&LevelData>,
-        region: impl Fn(usize) -> IBox + Sync,
-    ) {
-        let (dt, rho, sign) = (self.dt, self.rho, self.sign);
-        out.par_for_each(|p, _, a| {
-            let r = region(p);
-            if r.is_empty() {
-                return;
-            }
-            let (na, oa) = (self.new.patch(p), self.old.patch(p));
-            let fa = self.force.map(|f| f.patch(p));
-            let ba = base.map(|b| b.patch(p));
-            let nx = r.len(0) as usize;
-            for k in r.lo[2]..=r.hi[2] {
-                for j in r.lo[1]..=r.hi[1] {
-                    let ie = na.idx(r.lo[0], j, k);
-                    let (en, eo) = (&na.data()[ie..ie + nx], &oa.data()[ie..ie + nx]);
-                    let f = fa.map(|f| row_of(f, r.lo[0], j, k, nx));
-                    let b = ba.map(|b| row_of(b, r.lo[0], j, k, nx));
-                    let ia = a.idx(r.lo[0], j, k);
-                    let row = &mut a.data_mut()[ia..ia + nx];
-                    for m in 0..nx {
-                        let g = f.map_or(0.0, |f| f[m] / rho);
-                        let start = b.map_or(row[m], |b| b[m]);
-                        row[m] = start + dt * (sign * (1.5 * en[m] - 0.5 * eo[m]) + g);
-                    }
-                }
-            }
-        });
-    }
-}
-
-/// The `nx` values of `a` from `(i, j, k)` along x.
-fn row_of(a: &bolus_amr::FArray, i: i64, j: i64, k: i64, nx: usize) -> &[f64] {
-    let s = a.idx(i, j, k);
-    &a.data()[s..s + nx]
-}
-
 /// Per component, one right-side array (no ghosts) per level of `hier`.
 fn components(hier: &PatchHierarchy) -> [Vec<LevelData>; 3] {
     [0, 1, 2].map(|d| {
@@ -693,9 +482,8 @@ fn components(hier: &PatchHierarchy) -> [Vec<LevelData>; 3] {
     })
 }
 
-/// A one-cell array that stands in for a velocity component while the component's levels are
-/// lent to a composite solver as one slice.
-fn placeholder() -> LevelData {
+/// The one-cell stand-in of [`HierarchyNavierStokes::spare`].
+fn spare() -> LevelData {
     let geom = Geometry::new([1, 1, 1], [0.0; 3], [1.0; 3], [false; 3]);
     let level = PatchLevel::new(geom.clone(), vec![geom.domain]);
     LevelData::new(&level, Centring::Cell, 0)
