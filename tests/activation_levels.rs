@@ -6,9 +6,7 @@
 //! `h` around the tube, every node interacting with the fine level).
 
 use bolus::fiber::{ActivationProfile, ActivationWave, MuscleActivation, Structure};
-use bolus::fluid::hierarchy::HierarchyNavierStokes;
 use bolus::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
-use bolus::ib::hierarchy_integrator::HierarchyIbIntegrator;
 use bolus::ib::{IbIntegrator, Interaction, Kernel, LevelIb};
 use bolus::model::convert::FAMILY_CIRCUMFERENTIAL;
 use bolus::model::{generate_tube, tube_structure, TubeMesh, TubeSpec, TubeStructureOptions};
@@ -105,13 +103,13 @@ fn geometry(h: f64) -> Geometry {
 /// The uniform integrator at `H`.
 fn uniform() -> IbIntegrator {
     let level = PatchLevel::chopped(geometry(H), [16, 16, 16], 4);
-    let ns = NavierStokes::new(level, bc(), params());
-    IbIntegrator::new(ns, tube().0, Kernel::Ib4).expect("the tube fits the box")
+    let ns = NavierStokes::on_level(level, bc(), params());
+    IbIntegrator::on_level(ns, tube().0, Kernel::Ib4, 1.0).expect("the tube fits the box")
 }
 
 /// The two-level integrator: base `2 H`, the fine box `[-1.5, 1.5]^2 x [0, 2]` at `H`, every
 /// node on level 1 with the fine kernel width.
-fn two_level() -> HierarchyIbIntegrator {
+fn two_level() -> IbIntegrator {
     let g0 = geometry(2.0 * H);
     let base = PatchLevel::chopped(g0.clone(), [8, 8, 8], 4);
     let r = IntVect::splat(2);
@@ -129,9 +127,9 @@ fn two_level() -> HierarchyIbIntegrator {
         leak: vec![false; n],
         width: vec![[H; 3]; n],
     };
-    let fluid = HierarchyNavierStokes::new(hier.clone(), bc(), params());
+    let fluid = NavierStokes::new(hier.clone(), bc(), params());
     let transfer = LevelIb::new(hier, bc(), Kernel::Ib4);
-    HierarchyIbIntegrator::new(fluid, transfer, s, inter, None).expect("the tube is valid")
+    IbIntegrator::new(fluid, transfer, s, inter, None).expect("the tube is valid")
 }
 
 /// The rest length `(1 - a(z, t)) r0` (docs/fibers.md, "Force laws and energies") at time

@@ -3,11 +3,11 @@
 //! layout (docs/amr.md, "Time step on the hierarchy").
 
 use bolus::analytic::ethier_steinman::EthierSteinman;
-use bolus::fluid::hierarchy::HierarchyNavierStokes;
+use bolus::fluid::NavierStokes;
 use bolus::verify::amr::es_two_level;
 use bolus_amr::{IBox, IntVect, PatchHierarchy, PatchLevel};
 
-fn es_fluid(n: i64) -> (HierarchyNavierStokes, EthierSteinman) {
+fn es_fluid(n: i64) -> (NavierStokes, EthierSteinman) {
     es_two_level::fluid(es_two_level::hierarchy(n))
 }
 

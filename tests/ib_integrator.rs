@@ -22,17 +22,17 @@ fn fluid(periodic: bool) -> NavierStokes {
         mu: 0.1,
         ..FluidParams::default()
     };
-    NavierStokes::new(level, bc, params)
+    NavierStokes::on_level(level, bc, params)
 }
 
 fn umax(ns: &NavierStokes) -> f64 {
-    (0..3).map(|d| ns.u[d].max_abs()).fold(0.0, f64::max)
+    (0..3).map(|d| ns.u[0][d].max_abs()).fold(0.0, f64::max)
 }
 
 /// `sum over faces of u dV` per component (owned faces: each periodic face once).
 fn momentum(ns: &NavierStokes) -> [f64; 3] {
-    let dv = ns.level.geom.cell_volume();
-    std::array::from_fn(|d| ns.u[d].sum() * dv)
+    let dv = ns.hier.levels[0].geom.cell_volume();
+    std::array::from_fn(|d| ns.u[0][d].sum() * dv)
 }
 
 fn centroid(x: &[[f64; 3]]) -> [f64; 3] {
@@ -68,7 +68,7 @@ fn structure_at_rest_stays_at_rest() {
         }
     }
     let x0 = s.nodes.clone();
-    let mut ib = IbIntegrator::new(fluid(false), s, Kernel::Ib4).unwrap();
+    let mut ib = IbIntegrator::on_level(fluid(false), s, Kernel::Ib4, 1.0).unwrap();
     for _ in 0..10 {
         let st = ib.step(1e-3).unwrap();
         assert_eq!(st.max_force, 0.0);
@@ -99,7 +99,8 @@ fn ring(n: usize, r: f64, k: f64, stretch: f64) -> Structure {
 #[test]
 fn free_ring_conserves_momentum_and_contracts_symmetrically() {
     let (n, r0) = (64, 0.25);
-    let mut ib = IbIntegrator::new(fluid(true), ring(n, r0, 20.0, 0.8), Kernel::Ib4).unwrap();
+    let mut ib =
+        IbIntegrator::on_level(fluid(true), ring(n, r0, 20.0, 0.8), Kernel::Ib4, 1.0).unwrap();
     let c0 = centroid(&ib.x);
     let dt = 2e-3;
     let (mut f_dt, mut p_max, mut c_max) = (0.0f64, 0.0f64, 0.0f64);
@@ -115,7 +116,7 @@ fn free_ring_conserves_momentum_and_contracts_symmetrically() {
         p_max = p.iter().fold(p_max, |m, v| m.max(v.abs()));
         let c = centroid(&ib.x);
         c_max = (0..3).fold(c_max, |m, d| m.max((c[d] - c0[d]).abs()));
-        assert!(st.cfl < 0.5, "CFL {}", st.cfl);
+        assert!(st.fluid.cfl < 0.5, "CFL {}", st.fluid.cfl);
     }
     let radius: f64 =
         ib.x.iter()
@@ -152,7 +153,7 @@ fn stretched_spring_pair_closes_about_a_fixed_midpoint() {
         ..Default::default()
     };
     s.springs.push(Spring::new(0, 1, 5.0, 0.1));
-    let mut ib = IbIntegrator::new(fluid(true), s, Kernel::Ib4).unwrap();
+    let mut ib = IbIntegrator::on_level(fluid(true), s, Kernel::Ib4, 1.0).unwrap();
     let mut d_prev = 0.3;
     let mut m_max = 0.0f64;
     for _ in 0..25 {
@@ -173,7 +174,7 @@ fn node_leaving_the_domain_is_an_error() {
         nodes: vec![[0.5, 0.5, 0.5], [1.2, 0.5, 0.5]],
         ..Default::default()
     };
-    let err = IbIntegrator::new(fluid(false), s, Kernel::Ib4)
+    let err = IbIntegrator::on_level(fluid(false), s, Kernel::Ib4, 1.0)
         .err()
         .expect("node outside the walls");
     let msg = format!("{err:#}");
@@ -191,7 +192,7 @@ fn node_tolerance_is_in_cells_and_configurable() {
         nodes: vec![[0.5, 0.5, 0.5], [0.5, x_out, 0.5]],
         ..Default::default()
     };
-    let err = IbIntegrator::new(fluid(false), s.clone(), Kernel::Ib4)
+    let err = IbIntegrator::on_level(fluid(false), s.clone(), Kernel::Ib4, 1.0)
         .err()
         .expect("1.5 cells out with tolerance 1");
     match &err {
@@ -211,12 +212,12 @@ fn node_tolerance_is_in_cells_and_configurable() {
         format!("{err}").contains("more than 1 cells outside"),
         "{err}"
     );
-    let mut ib = IbIntegrator::with_tolerance(fluid(false), s.clone(), Kernel::Ib4, 2.0).unwrap();
+    let mut ib = IbIntegrator::on_level(fluid(false), s.clone(), Kernel::Ib4, 2.0).unwrap();
     let clamped = ib.inside(&ib.x).unwrap();
     assert_eq!(clamped[1][1], 1.0);
     assert_eq!(ib.x[1][1], x_out, "the state keeps the unclamped position");
     ib.step(1e-3).unwrap();
-    assert!(IbIntegrator::with_tolerance(fluid(false), s, Kernel::Ib4, 1.49).is_err());
+    assert!(IbIntegrator::on_level(fluid(false), s, Kernel::Ib4, 1.49).is_err());
 }
 
 /// A much too stiff spring at a large step blows up; the step reports it instead of
@@ -228,7 +229,7 @@ fn blow_up_is_an_error_naming_step_and_cfl() {
         ..Default::default()
     };
     s.springs.push(Spring::new(0, 1, 1e8, 0.1));
-    let mut ib = IbIntegrator::new(fluid(true), s, Kernel::Ib4).unwrap();
+    let mut ib = IbIntegrator::on_level(fluid(true), s, Kernel::Ib4, 1.0).unwrap();
     let mut err = None;
     for _ in 0..200 {
         if let Err(e) = ib.step(1e-2) {
@@ -239,63 +240,4 @@ fn blow_up_is_an_error_naming_step_and_cfl() {
     let msg = err.expect("the run should blow up");
     eprintln!("{msg}");
     assert!(msg.contains("step") && msg.contains("CFL"), "{msg}");
-}
-
-/// The uniform grid as the one-level hierarchy (issue 13): the hierarchy IB integrator on one
-/// level (level-aware transfer at scale 1, Crank–Nicolson fluid) against `IbIntegrator` on the
-/// same level, a stretched ring contracting between walls for 25 steps. They differ only in
-/// their solvers' iterates and the order of floating-point sums, so the node positions agree
-/// to round-off of the distance the nodes travel.
-#[test]
-fn one_level_hierarchy_ib_step_is_the_single_level_step() {
-    use bolus::fluid::hierarchy::HierarchyNavierStokes;
-    use bolus::ib::hierarchy_integrator::HierarchyIbIntegrator;
-    use bolus::ib::{Interaction, LevelIb};
-    use bolus_amr::PatchHierarchy;
-    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
-    pool.install(|| {
-        let s = ring(64, 0.25, 20.0, 0.8);
-        let single_fluid = fluid(false);
-        let level = single_fluid.level.clone();
-        let (bc, params) = (single_fluid.bc.clone(), single_fluid.params.clone());
-        let mut single = IbIntegrator::new(single_fluid, s.clone(), Kernel::Ib4).unwrap();
-        let hier = PatchHierarchy {
-            levels: vec![level.clone()],
-            ratios: Vec::new(),
-        };
-        let n = s.n_nodes();
-        let inter = Interaction {
-            level: vec![0; n],
-            leak: vec![false; n],
-            width: vec![level.geom.dx; n],
-        };
-        let fl = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
-        let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
-        let mut one = HierarchyIbIntegrator::new(fl, transfer, s, inter, None).unwrap();
-        let x0 = single.x.clone();
-        let dt = 2e-3;
-        for _ in 0..25 {
-            single.step(dt).unwrap();
-            one.step(dt).unwrap();
-        }
-        let travelled = x0
-            .iter()
-            .zip(&single.x)
-            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max);
-        let diff = single
-            .x
-            .iter()
-            .zip(&one.x)
-            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max);
-        println!(
-            "one level against IbIntegrator: node positions {diff:.3e} (travelled {travelled:.3e})"
-        );
-        assert!(travelled > 1e-3, "the ring did not move ({travelled:e})");
-        assert!(
-            diff <= 1e-12 * travelled.max(1.0),
-            "positions differ by {diff:e}"
-        );
-    });
 }

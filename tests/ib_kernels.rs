@@ -4,7 +4,7 @@
 use bolus::fluid::bc::VelocityGhosts;
 use bolus::fluid::FluidBc;
 use bolus::ib::boundary::{ghost_rule, transpose_boundary, zero_dirichlet_planes, IbGhostFill};
-use bolus::ib::{DeltaKernel, IbTransfer, Kernel, ALL_KERNELS};
+use bolus::ib::{DeltaKernel, Kernel, LevelIb, Placement, ALL_KERNELS};
 use bolus::verify::{self, kernels};
 use bolus_amr::geom::Centring;
 use bolus_amr::ghost::{outside_region, Side};
@@ -91,18 +91,29 @@ fn kernels_fill(a: &mut LevelData, seed: u64) {
     a.exchange();
 }
 
+/// The level-aware transfer on the one-level hierarchy of `level`, and the placement of `xs`
+/// at kernel scale 1.
+fn one_level(
+    level: &std::sync::Arc<bolus_amr::PatchLevel>,
+    bc: bolus::fluid::FluidBc,
+    k: Kernel,
+    xs: &[[f64; 3]],
+) -> (LevelIb, Placement) {
+    let ib = LevelIb::new(bolus_amr::PatchHierarchy::single(level.clone()), bc, k);
+    let place = ib.place(xs, &vec![level.geom.dx; xs.len()]);
+    (ib, place)
+}
+
 /// A constant force density spread from a uniform lattice of nodes integrates to the total
 /// force, and interpolating a constant field away from walls returns it.
 #[test]
 fn spread_conserves_force_interior() {
     let bc = kernels::mixed_bc();
     let level = kernels::mixed_level(true);
-    let ib = IbTransfer::new(level.clone(), bc, Kernel::Ib4);
     let xs = vec![[8.3, 7.1, 8.9], [5.0, 0.2, 9.0]];
     let fs = vec![[1.0, -2.0, 0.5], [0.25, 0.5, -1.0]];
-    let mut g: [LevelData; 3] =
-        std::array::from_fn(|d| LevelData::new(&level, Centring::Face(d), 1));
-    ib.spread(&xs, &fs, &mut g);
+    let (ib, place) = one_level(&level, bc, Kernel::Ib4, &xs);
+    let g = ib.spread(&place, &xs, &fs).swap_remove(0);
     let vol = level.geom.cell_volume();
     for d in 0..3 {
         let total: f64 = fs.iter().map(|f| f[d]).sum();
@@ -113,7 +124,7 @@ fn spread_conserves_force_interior() {
     for (d, ud) in u.iter_mut().enumerate() {
         ud.set_val(d as f64 + 1.0);
     }
-    let uk = ib.interpolate(&u, &xs);
+    let uk = ib.interpolate(&place, &[u], &xs);
     for uv in &uk {
         for (d, v) in uv.iter().enumerate() {
             assert!((v - (d as f64 + 1.0)).abs() < 1e-13, "{uk:?}");
@@ -128,14 +139,12 @@ fn normal_force_on_wall_node_is_dropped() {
     let bc = kernels::mixed_bc();
     let level = kernels::mixed_level(true);
     for k in ALL_KERNELS {
-        let ib = IbTransfer::new(level.clone(), bc.clone(), k);
         // x low is a wall: the node sits on its plane
         let xs = vec![[0.0, 5.3, 7.7]];
-        let mut g: [LevelData; 3] =
-            std::array::from_fn(|d| LevelData::new(&level, Centring::Face(d), 1));
-        ib.spread(&xs, &[[1.0, 0.0, 0.0]], &mut g);
+        let (ib, place) = one_level(&level, bc.clone(), k, &xs);
+        let g = ib.spread(&place, &xs, &[[1.0, 0.0, 0.0]]).swap_remove(0);
         assert!(g[0].max_abs() < 1e-15, "{}: {}", k.name(), g[0].max_abs());
-        ib.spread(&xs, &[[0.0, 1.0, 0.0]], &mut g);
+        let g = ib.spread(&place, &xs, &[[0.0, 1.0, 0.0]]).swap_remove(0);
         assert!(g[1].max_abs() > 1e-3, "{}", k.name());
     }
 }
@@ -227,44 +236,42 @@ fn plane_boundary_fill_matches_pointwise_rule() {
     }
 }
 
-/// `bin_nodes`: every node once, in the patch owning its cell, at its located position, sorted
-/// by (cell, node) within the patch; `spread`/`interpolate` equal their binned forms.
+/// `LevelIb::bin` on one level: every node once, in the patch owning its cell, at its
+/// position in the domain, in node order within the patch; `spread`/`interpolate` equal their
+/// binned forms bit for bit.
 #[test]
-fn bins_cover_every_node_sorted_by_cell() {
+fn bins_cover_every_node_in_its_patch() {
     let bc = kernels::mixed_bc();
     let level = kernels::mixed_level(true);
-    let ib = IbTransfer::new(level.clone(), bc, Kernel::Ib4);
     let (xs, fs) = kernels::random_nodes(&level.geom, 3000, 5);
-    let bins = ib.bin_nodes(&xs);
-    assert_eq!(bins.offsets.len(), level.num_patches() + 1);
+    let (ib, place) = one_level(&level, bc, Kernel::Ib4, &xs);
+    let bins = ib.bin(&place, &xs);
+    assert_eq!(bins.len(), 1);
+    assert_eq!(bins[0].len(), level.num_patches());
     let mut seen = vec![false; xs.len()];
-    for (p, (nodes, pos)) in bins.patches().enumerate() {
+    for (p, nodes) in bins[0].iter().enumerate() {
         let b = level.boxes()[p];
         let mut last = None;
-        for (&k, y) in nodes.iter().zip(pos) {
+        for &(k, y) in nodes {
             assert!(!seen[k], "node {k} twice");
             seen[k] = true;
-            let (yl, c) = ib.locate(xs[k]);
-            assert_eq!(*y, yl);
+            let (yl, c) = bolus::ib::locate(&level.geom, xs[k]);
+            assert_eq!(y, yl);
             assert!(b.contains(c), "node {k} in patch {p}");
-            let cell =
-                (c[0] - b.lo[0]) + b.len(0) * ((c[1] - b.lo[1]) + b.len(1) * (c[2] - b.lo[2]));
-            if let Some(l) = last {
-                assert!((cell, k) > l, "not sorted");
-            }
-            last = Some((cell, k));
+            assert!(last.is_none_or(|l| k > l), "not in node order");
+            last = Some(k);
         }
     }
     assert!(seen.iter().all(|&s| s));
-    let mut g1: [LevelData; 3] =
-        std::array::from_fn(|d| LevelData::new(&level, Centring::Face(d), 1));
-    let mut g2 = g1.clone();
-    ib.spread(&xs, &fs, &mut g1);
-    ib.spread_binned(&bins, &fs, &mut g2);
+    let g1 = ib.spread(&place, &xs, &fs);
+    let g2 = ib.spread_binned(&place, &bins, &fs);
     for d in 0..3 {
-        for (a, b) in g1[d].arrays().iter().zip(g2[d].arrays()) {
+        for (a, b) in g1[0][d].arrays().iter().zip(g2[0][d].arrays()) {
             assert_eq!(a.data(), b.data());
         }
     }
-    assert_eq!(ib.interpolate(&g1, &xs), ib.interpolate_binned(&g1, &bins));
+    assert_eq!(
+        ib.interpolate(&place, &g1, &xs),
+        ib.interpolate_binned(&place, &bins, &g1)
+    );
 }

@@ -261,9 +261,9 @@ fn cavity_re100_reaches_the_symmetric_3d_steady_state() {
         "domain.max_box_size=8".into(),
     ])
     .unwrap();
-    let (mut ns, _) = bolus::driver::setup(&cfg);
+    let (mut ns, _) = bolus::driver::setup(&cfg).unwrap();
     let dt = cfg.dt();
-    let mut prev = ns.u.clone();
+    let mut prev = ns.u[0].clone();
     let mut change = f64::INFINITY;
     let mut steps = 0;
     while change > 1e-6 && steps < 1500 {
@@ -274,25 +274,25 @@ fn cavity_re100_reaches_the_symmetric_3d_steady_state() {
             // max |du/dt| relative to the lid speed 1
             change = (0..3)
                 .map(|d| {
-                    let mut du = ns.u[d].clone();
+                    let mut du = ns.u[0][d].clone();
                     du.axpby(1.0, -1.0, &prev[d]);
                     du.max_abs() / (20.0 * dt)
                 })
                 .fold(0.0, f64::max);
-            prev = ns.u.clone();
+            prev = ns.u[0].clone();
         }
     }
     assert!(change <= 1e-6, "not steady after {steps} steps: {change:e}");
 
     // symmetry y -> 1 - y: u_x, u_z even, u_y odd
-    let umax = (0..3).map(|d| ns.u[d].max_abs()).fold(0.0, f64::max);
+    let umax = (0..3).map(|d| ns.u[0][d].max_abs()).fold(0.0, f64::max);
     let mut asym: f64 = 0.0;
     for d in 0..3 {
         let c = Centring::Face(d);
-        let dom = ns.level.geom.domain.convert(c);
+        let dom = ns.hier.levels[0].geom.domain.convert(c);
         for q in dom.iter() {
             let m = q.with(1, dom.lo[1] + dom.hi[1] - q[1]);
-            let (a, b) = (at(&ns.u[d], q), at(&ns.u[d], m));
+            let (a, b) = (at(&ns.u[0][d], q), at(&ns.u[0][d], m));
             let s = if d == 1 { a + b } else { a - b };
             asym = asym.max(s.abs());
         }
@@ -303,8 +303,8 @@ fn cavity_re100_reaches_the_symmetric_3d_steady_state() {
     let i = n / 2;
     let line: Vec<f64> = (0..n)
         .map(|k| {
-            0.5 * (at(&ns.u[0], IntVect::new(i, n / 2 - 1, k))
-                + at(&ns.u[0], IntVect::new(i, n / 2, k)))
+            0.5 * (at(&ns.u[0][0], IntVect::new(i, n / 2 - 1, k))
+                + at(&ns.u[0][0], IntVect::new(i, n / 2, k)))
         })
         .collect();
     let (kmin, &umin) = line

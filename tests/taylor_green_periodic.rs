@@ -33,7 +33,7 @@ fn run(n: i64) -> bolus::verify::errors::Errors {
     let bc = FluidBc {
         sides: std::array::from_fn(|_| SideBc::Periodic),
     };
-    let mut ns = NavierStokes::new(
+    let mut ns = NavierStokes::on_level(
         level,
         bc,
         FluidParams {

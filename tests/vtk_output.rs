@@ -164,10 +164,10 @@ fn python_vtk_reads_two_level_example() {
 // ---- A three-level Navier–Stokes hierarchy through `HierarchyFields::outputs` ----
 
 use bolus::amr::{PatchHierarchy, TagSet};
-use bolus::fluid::hierarchy::HierarchyNavierStokes;
+use bolus::fluid::NavierStokes;
 use bolus::fluid::{FluidBc, FluidParams};
 use bolus::io::vtk::{
-    HierarchyFields, FLUID_VELOCITY, HIDDEN_CELL, PRESSURE, TAGS, VTK_GHOST_TYPE,
+    HierarchyFields, DIVERGENCE, FLUID_VELOCITY, HIDDEN_CELL, PRESSURE, TAGS, VTK_GHOST_TYPE,
 };
 use vtkio::model::IOBuffer;
 
@@ -185,7 +185,7 @@ const STALE: f64 = 1000.0;
 
 /// Base `[0,1] x [0,1] x [0,1]` with 8x8x4 cells (`dz = 2 dx`) in two patches; level 1 over
 /// coarse cells `[2,5]^2 x [0,3]`, level 2 over coarse cells `[3,4]^2 x [1,2]`, ratios `r`.
-fn three_level_ns(r: [IntVect; 2]) -> HierarchyNavierStokes {
+fn three_level_ns(r: [IntVect; 2]) -> NavierStokes {
     let g0 = Geometry::new([8, 8, 4], [0.0; 3], [1.0; 3], [false; 3]);
     let l0 = PatchLevel::new(
         g0.clone(),
@@ -207,7 +207,7 @@ fn three_level_ns(r: [IntVect; 2]) -> HierarchyNavierStokes {
         rho: RHO,
         ..FluidParams::default()
     };
-    let mut ns = HierarchyNavierStokes::new(hier, FluidBc::all_walls(), params);
+    let mut ns = NavierStokes::new(hier, FluidBc::all_walls(), params);
     let n = ns.num_levels();
     for l in 0..n {
         let lev = ns.hier.levels[l].clone();
@@ -450,7 +450,7 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
                 let n = b.num_pts();
                 assert_eq!(vti.get(LEVEL), &IOBuffer::I32(vec![l as i32; n]));
                 let names: Vec<&str> = vti.cell.iter().map(|a| a.0.as_str()).collect();
-                let mut want_names = vec![PRESSURE, FLUID_VELOCITY, PATCH_ID, LEVEL];
+                let mut want_names = vec![PRESSURE, DIVERGENCE, FLUID_VELOCITY, PATCH_ID, LEVEL];
                 if l < 2 {
                     want_names.push(TAGS);
                 }
@@ -494,11 +494,31 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
         // Covered coarse cells hold the mean of their children (read from the finer file)
         // and, the field being linear, its value at the coarse centre; the others kept the
         // stale offset.
+        // Walls all round fix no pressure level: the writer removes the composite mean of
+        // rho pi (a constant), which is added back here.
+        let rho_pi: Vec<bolus_amr::LevelData> = ns
+            .pi
+            .iter()
+            .map(|p| {
+                let mut q = p.clone();
+                q.scale(RHO);
+                q
+            })
+            .collect();
+        let shift = bolus_amr::composite::inner::composite_mean(ns.grid(), &rho_pi);
+        assert!(
+            shift.abs() > 1e-6,
+            "the test's pressure has a mean to remove"
+        );
+        let held = |b: &IOBuffer| -> Vec<f64> {
+            let v: Vec<f64> = b.cast_into().unwrap();
+            v.into_iter().map(|x| x + shift).collect()
+        };
         for l in 0..2 {
             let coarse = &ns.hier.levels[l];
             let fine = &ns.hier.levels[l + 1];
             let fbox = fine.boxes()[0];
-            let fp: Vec<f64> = levels[l + 1][0].get(PRESSURE).cast_into().unwrap();
+            let fp = held(levels[l + 1][0].get(PRESSURE));
             let fidx = |q: IntVect| {
                 let s = fbox.size();
                 ((q[0] - fbox.lo[0]) + s[0] * ((q[1] - fbox.lo[1]) + s[1] * (q[2] - fbox.lo[2])))
@@ -507,7 +527,7 @@ fn three_level_hierarchy_boxes_spacing_levels_tags_and_averages_read_back() {
             let covered = fbox.coarsen(r[l]);
             let (mut n_cov, mut n_free, mut n_exact) = (0, 0, 0);
             for (p, b) in coarse.boxes().iter().enumerate() {
-                let cp: Vec<f64> = levels[l][p].get(PRESSURE).cast_into().unwrap();
+                let cp = held(levels[l][p].get(PRESSURE));
                 for (k, q) in b.iter().enumerate() {
                     let exact = lin_p(coarse.geom.position(q, Centring::Cell));
                     if covered.contains(q) {

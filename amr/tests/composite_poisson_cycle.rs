@@ -69,6 +69,56 @@ fn composite_poisson_vcycle_cost() {
     });
 }
 
+/// On one level the composite solver is the level-0 multigrid with
+/// `CompositeParams::single_level` (`docs/amr.md`, "One level"): its residual history is the
+/// same bits as `Multigrid<HelmholtzOp>` (`a = 0, b = 1`, right side `-f`) on that level with
+/// those parameters, after 5 cycles and after a solve to 1e-10, and `phi` agrees to the
+/// round-off of the composite mean the composite solver removes once more (1e-14 of
+/// `max |phi|`).
+#[test]
+fn one_level_solve_is_the_level_multigrid() {
+    use bolus_amr::mg::{HelmholtzOp, Multigrid};
+    use bolus_amr::Centring;
+    let grid = Arc::new(CompositeGrid::new(layouts::cubic_hierarchy(1)));
+    let level = grid.level(0).clone();
+    let f = random_cells(&grid, 5);
+    for fixed in [Some(5), None] {
+        let params = CompositeParams {
+            single_level: bolus_amr::mg::MgParams {
+                tol: 1e-10,
+                ..CompositeParams::default().single_level
+            },
+            ..CompositeParams::default()
+        };
+        let mut a = CompositeMg::new(grid.clone(), params.clone());
+        let op = HelmholtzOp::new(level.clone(), Centring::Cell, 0.0, 1.0, grid.bc);
+        let mut b = Multigrid::new(op, params.single_level.clone());
+        let mut pa = random_cells(&grid, 6);
+        let mut pb = pa[0].clone();
+        let mut fb = f[0].clone();
+        fb.scale(-1.0);
+        let (sa, sb) = match fixed {
+            Some(k) => (
+                a.solve_cycles(&mut pa, &f, k),
+                b.solve_cycles(&mut pb, &fb, k),
+            ),
+            None => (a.solve(&mut pa, &f), b.solve(&mut pb, &fb)),
+        };
+        let ha: Vec<u64> = sa.history.iter().map(|x| x.to_bits()).collect();
+        let hb: Vec<u64> = sb.history.iter().map(|x| x.to_bits()).collect();
+        assert_eq!(ha, hb, "{fixed:?}: residual histories differ");
+        assert!(sa.cycles >= 5, "{fixed:?}: {} cycles", sa.cycles);
+        let mut d = pa[0].clone();
+        d.axpby(1.0, -1.0, &pb);
+        let rel = d.max_abs() / pb.max_abs();
+        println!(
+            "one level, {fixed:?}: {} cycles, phi differs by {rel:.2e}",
+            sa.cycles
+        );
+        assert!(rel <= 1e-14, "{fixed:?}: phi differs by {rel:e}");
+    }
+}
+
 /// The bits of every stored value (ghosts included) of every level.
 fn bits(v: &[bolus_amr::LevelData]) -> Vec<u64> {
     v.iter()
@@ -82,14 +132,14 @@ fn bits(v: &[bolus_amr::LevelData]) -> Vec<u64> {
 
 /// The composite Poisson V-cycle through the generic skeleton (`CompositeMg =
 /// AmrMg<PoissonOp>`) against the cycle as it was before (`reference_mg`, a verbatim copy in
-/// the test): on every layout of the composite checks (1 to 4 levels at ratio 2, ratio 4 with
+/// the test): on every layout of the composite checks (2 to 4 levels at ratio 2, ratio 4 with
 /// its coarsened copies, 2 x 2 x 1 to aspect 20, a Dirichlet side, a periodic seam, the
 /// bench's tube hierarchy) the residual history and every value of `phi` after 5 cycles,
 /// and after a solve to 1e-10 with one level-0 solve per cycle to its tolerance, are the same
 /// bits.
 #[test]
 fn generic_poisson_cycle_is_bitwise_the_previous_one() {
-    let mut cases: Vec<(String, CompositeGrid)> = (1..=4)
+    let mut cases: Vec<(String, CompositeGrid)> = (2..=4)
         .map(|n| {
             (
                 format!("{n} levels, ratio 2"),

@@ -14,7 +14,5 @@ pub mod tube;
 
 pub use lumen::{Lumen, LumenColumns};
 pub use pressure_cells::PressureCells;
-pub use section::{
-    measure, measure_hierarchy, measure_tube, momentum_residual, Section, SectionState, TubeNodes,
-};
+pub use section::{measure, measure_tube, momentum_residual, Section, SectionState, TubeNodes};
 pub use tube::{exact_pressure, TubeCase, TubeFigures};

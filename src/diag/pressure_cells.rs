@@ -1,7 +1,6 @@
 //! The pressure a tube measurement reads ([`super::measure`]): every cell of the composite
-//! grid once, from a uniform solver or a hierarchy.
+//! grid once.
 
-use crate::fluid::hierarchy::HierarchyNavierStokes;
 use crate::fluid::NavierStokes;
 use bolus_amr::{Centring, LevelData};
 
@@ -36,18 +35,8 @@ fn level_cells(
     }
 }
 
-impl PressureCells for NavierStokes {
-    fn for_each_cell(&self, f: &mut dyn FnMut([f64; 3], [f64; 3], f64)) {
-        level_cells(&self.pi, self.params.rho, None, f);
-    }
-    fn x_extent(&self) -> f64 {
-        let g = &self.level.geom;
-        g.domain.len(0) as f64 * g.dx[0]
-    }
-}
-
 /// The composite pressure: on each level the cells no finer level covers.
-impl PressureCells for HierarchyNavierStokes {
+impl PressureCells for NavierStokes {
     fn for_each_cell(&self, f: &mut dyn FnMut([f64; 3], [f64; 3], f64)) {
         let grid = self.grid();
         for (l, pi) in self.pi.iter().enumerate() {

@@ -1,11 +1,11 @@
 //! Mid-section measurements of a tube (docs/verification.md, "Dilation"): the inner
 //! displacement `U(r_i)`, the inner pressure, and the pressure/fiber force balance across the
-//! plane `y = c_y`, from the uniform or the hierarchy integrator ([`measure_tube`] over any
-//! [`PressureCells`]).
+//! plane `y = c_y`, from the IB integrator on one level or a hierarchy ([`measure_tube`] over
+//! any [`PressureCells`]).
 use super::pressure_cells::PressureCells;
 use crate::fiber::{image_near, spring_tension, Structure};
-use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
-use crate::ib::{DeltaKernel, IbIntegrator};
+use crate::ib::DeltaKernel;
+use crate::ib::IbIntegrator;
 use crate::model::convert::FAMILY_CIRCUMFERENTIAL;
 use crate::model::TubeMesh;
 
@@ -50,31 +50,10 @@ pub struct TubeNodes<'a> {
     pub rest: &'a [f64],
 }
 
-/// Measures the single-level `it`'s current state (positions `it.x`, pressure `it.fluid.pi`);
-/// `kernel_half_width` in cells of the grid.
-pub fn measure(
-    it: &IbIntegrator,
-    mesh: &TubeMesh,
-    sec: &Section,
-    kernel_half_width: f64,
-) -> SectionState {
-    let nodes = TubeNodes {
-        x: &it.x,
-        structure: &it.structure,
-        rest: it.core.rest_lengths(),
-    };
-    let w = kernel_half_width * it.fluid.level.geom.dx[0];
-    measure_tube(nodes, &it.fluid, mesh, sec, w)
-}
-
-/// Measures the hierarchy `it`'s current state: the composite pressure (each cell from the
-/// finest level covering it); the exclusion width `w` is the widest node kernel's support
-/// half-width in x (`half_width * max_k ell_x,k`).
-pub fn measure_hierarchy(
-    it: &HierarchyIbIntegrator,
-    mesh: &TubeMesh,
-    sec: &Section,
-) -> SectionState {
+/// Measures `it`'s current state: the composite pressure (each cell from the finest level
+/// covering it); the exclusion width `w` is the widest node kernel's support half-width in x
+/// (`half_width * max_k ell_x,k`; on one level `half_width * h`).
+pub fn measure(it: &IbIntegrator, mesh: &TubeMesh, sec: &Section) -> SectionState {
     let nodes = TubeNodes {
         x: &it.x,
         structure: &it.structure,
@@ -194,13 +173,13 @@ pub fn measure_tube(
 /// The steady-state residual of the paper's relaxation (docs/verification.md, "The paper's
 /// protocol: inflation, then relaxation", which stops below 1e-3): the inertial
 /// term against the pressure term, `rho max|u^{n+1} - u^n| / dt` over `max |G p|` (`p = rho
-/// pi`, `pi` the solver's kinematic pressure), with
-/// `u_old` the velocity before the last step of length `dt`. `G p` is taken on the faces
-/// between two cells of the same patch (every face but the patch-boundary ones).
-pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], dt: f64) -> f64 {
+/// pi`, `pi` the solver's kinematic pressure), over every level, with `u_old` the velocity
+/// (per level) before the last step of length `dt`. `G p` is taken on the faces between two
+/// cells of the same patch (every face but the patch-boundary ones).
+pub fn momentum_residual(it: &IbIntegrator, u_old: &[[bolus_amr::LevelData; 3]], dt: f64) -> f64 {
     let ns = &it.fluid;
     let mut du: f64 = 0.0;
-    for (u, o) in ns.u.iter().zip(u_old) {
+    for (u, o) in ns.u.iter().flatten().zip(u_old.iter().flatten()) {
         for q in 0..u.num_patches() {
             let (a, b) = (u.patch(q), o.patch(q));
             for c in u.owned_points(q) {
@@ -209,21 +188,22 @@ pub fn momentum_residual(it: &IbIntegrator, u_old: &[bolus_amr::LevelData; 3], d
         }
     }
     let dudt = du / dt;
-    let g = &ns.level.geom;
-    let p = &ns.pi;
     let mut gp: f64 = 0.0;
-    for q in 0..p.num_patches() {
-        let a = p.patch(q);
-        let b = p.owned(q)[0];
-        for c in b.iter() {
-            for d in 0..3 {
-                let mut m = [c[0], c[1], c[2]];
-                m[d] -= 1;
-                if m[d] < b.lo[d] {
-                    continue;
+    for p in &ns.pi {
+        let g = &p.level.geom;
+        for q in 0..p.num_patches() {
+            let a = p.patch(q);
+            let b = p.owned(q)[0];
+            for c in b.iter() {
+                for d in 0..3 {
+                    let mut m = [c[0], c[1], c[2]];
+                    m[d] -= 1;
+                    if m[d] < b.lo[d] {
+                        continue;
+                    }
+                    let v = (a.get(c[0], c[1], c[2]) - a.get(m[0], m[1], m[2])) / g.dx[d];
+                    gp = gp.max(v.abs());
                 }
-                let v = (a.get(c[0], c[1], c[2]) - a.get(m[0], m[1], m[2])) / g.dx[d];
-                gp = gp.max(v.abs());
             }
         }
     }

@@ -112,8 +112,21 @@ impl AmrRule {
         h.map(|h| self.regrid_displacement * h + step_displacement)
     }
 
-    /// The interaction of nodes at `x` (previous levels `prev` for the hysteresis).
+    /// The interaction of nodes at `x` (previous levels `prev` for the hysteresis). On one
+    /// level (no `[amr]`) every node spreads at scale 1 over the level's cells, the uniform
+    /// IB's kernel, with the leak flag still set where the nodes are sparser than half a cell:
+    /// the widened kernel of a flagged node is the remedy of the `[amr]` rule, which refines
+    /// instead where it can (`docs/ib.md`, "Interaction level").
     pub fn interaction(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
+        let mut inter = self.interaction_rule(s, x, prev);
+        if let [g] = self.geoms.as_slice() {
+            inter.width.iter_mut().for_each(|w| *w = g.dx);
+        }
+        inter
+    }
+
+    /// [`interaction`](Self::interaction) by the rule of `crate::ib::interaction` alone.
+    fn interaction_rule(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
         let spacing = node_spacing(s, x);
         let groups = match &s.surface_cells {
             Some(cells) => surface_groups(x.len(), cells),

@@ -295,16 +295,17 @@ mod tests {
         .map(String::from)
         .to_vec();
         let cfg = Config::from_str(&text, "cavity.toml", &o).unwrap();
-        let (mut ns, _) = crate::driver::setup(&cfg);
-        let g = ns.level.geom.clone();
+        let (mut ns, _) = crate::driver::setup(&cfg).unwrap();
+        let g = ns.hier.levels[0].geom.clone();
         let exact =
             |t: f64| u0 * Schedule::CosineDecay(tau).factor(t) * std::f64::consts::PI * r * r / 2.0;
         for t in [0.0, 0.1, 0.3] {
-            crate::fluid::bc::set_normal_planes(&mut ns.u[2], 2, &ns.bc, t);
+            crate::fluid::bc::set_normal_planes(&mut ns.u[0][2], 2, &ns.bc, t);
             let top = g.domain.hi[2] + 1;
             let mut sum = 0.0;
-            for p in 0..ns.u[2].num_patches() {
-                let a = ns.u[2].patch(p);
+            let uz = &ns.u[0][2];
+            for p in 0..uz.num_patches() {
+                let a = uz.patch(p);
                 let v = *a.valid();
                 if v.hi[2] != top {
                     continue;
@@ -345,10 +346,10 @@ mod tests {
         let bc = fluid_bc(&cfg);
         let init = Initial::of(&cfg, &bc);
         assert!(matches!(init, Initial::Extruded { face: 0, .. }));
-        let mut ns = crate::fluid::NavierStokes::new(cfg.level(), bc, Default::default());
+        let mut ns = crate::fluid::NavierStokes::on_level(cfg.level(), bc, Default::default());
         ns.set_velocity(&init, 0.0);
-        assert!(ns.u[0].max_abs() > 1.5);
-        assert_eq!(ns.u[1].max_abs(), 0.0);
+        assert!(ns.u[0][0].max_abs() > 1.5);
+        assert_eq!(ns.u[0][1].max_abs(), 0.0);
         assert!(ns.max_rel_div() < 1e-14, "{}", ns.max_rel_div());
         // a ramped inflow starts from rest; so does a duct whose sides are not all walls
         let ramped = duct(&["boundary.x_lo.ramp=1"]);

@@ -1,7 +1,10 @@
 //! Immersed-boundary runs: a config with a `[structure]` as an [`IbCase`] ([`ib_setup`]), and
 //! the run behind `bolus run` for it ([`ib_run`]), which uses the shared loop of the fluid runs
-//! and adds the structure's `.vtp` output and IB history columns.
+//! and adds the structure's `.vtp` output and IB history columns. One level or a hierarchy,
+//! one code path: a uniform grid is the one-level hierarchy.
 
+use super::amr::initial_hierarchy_of;
+use super::fluid::{figures, fluid_on};
 use super::output::{HistoryRow, IbColumns, RunOutput};
 use super::{
     run_loop, FluidState, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure,
@@ -9,10 +12,12 @@ use super::{
 };
 use crate::diag::{measure, Lumen, TubeCase};
 use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
-use crate::ib::DeltaKernel;
-use crate::ib::{IbError, IbIntegrator};
+use crate::fluid::prescribed_inflow;
+use crate::ib::IbIntegrator;
+use crate::ib::{IbError, LevelIb};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
+use crate::io::regrid_log::regrid_summary;
 use crate::io::vtk::StructureFrame;
 use crate::model::{generate_tube, tube_structure, TubeMesh};
 use anyhow::{Context, Result};
@@ -22,7 +27,8 @@ use std::time::Instant;
 /// An IB problem ready to step: the coupled integrator at `t = 0`, the generated tube (for
 /// `kind = "tube"`), the run's time step and a description of the initial fluid state.
 pub struct IbCase {
-    /// Fluid (as [`super::setup`] builds it for fluid runs), structure and transfer.
+    /// Fluid on the t = 0 hierarchy of the config (one level without `[amr]`), structure,
+    /// level-aware transfer and, with `[amr] max_levels > 1`, the regrid rule.
     pub integrator: IbIntegrator,
     /// The tube mesh, translated to the config's `center` and `z0` like the structure's
     /// nodes ([`TubeMesh::origin`]); `None` for IBAMR files.
@@ -33,10 +39,13 @@ pub struct IbCase {
     pub initial: String,
 }
 
-/// The IB problem of `cfg`, which must have a `[structure]`: the fluid exactly as
-/// [`super::setup`] builds it for a fluid run, the structure (a tube generated from the
-/// config and moved by `[center[0], center[1], z0]`, or IBAMR files read from
-/// `structure.files`), coupled through `ib.kernel` with `ib.node_tolerance`. Writes nothing.
+/// The IB problem of `cfg`, which must have a `[structure]`: the structure (a tube generated
+/// from the config and moved by `[center[0], center[1], z0]`, or IBAMR files read from
+/// `structure.files`), the t = 0 hierarchy its interaction levels and the fixed boxes ask
+/// for (`driver::amr`; one level without `[amr]`), the fluid on it as a fluid run builds it,
+/// coupled through the level-aware transfer (`ib.kernel`) with `ib.node_tolerance`; with
+/// `[amr] max_levels > 1` the hierarchy follows the nodes by the `[amr]` rule. Writes
+/// nothing.
 ///
 /// Fails when the IBAMR files are malformed (naming the file and line) or a node starts
 /// more than `ib.node_tolerance` cells outside a non-periodic side.
@@ -45,13 +54,22 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
         .structure
         .as_ref()
         .context("the config has no [structure]: not an IB run")?;
-    let (fluid, initial) = super::setup(cfg);
     let (structure, tube) = config_structure(spec)?;
-    let integrator =
-        IbIntegrator::with_tolerance(fluid, structure, cfg.ib.kernel, cfg.ib.node_tolerance)
-            .context("coupling the structure to the fluid")?;
+    let setup = initial_hierarchy_of(cfg, Some(&structure), tube.as_ref())?;
+    let (fluid, initial) = fluid_on(cfg, &setup);
+    let inter = setup
+        .interaction
+        .clone()
+        .context("a structure has interaction levels")?;
+    let transfer = LevelIb::new(setup.hierarchy.clone(), fluid.bc.clone(), cfg.ib.kernel);
+    let rule: Option<Box<dyn crate::ib::RegridStrategy>> =
+        (cfg.amr.max_levels > 1).then(|| Box::new(setup.rule) as _);
+    let mut it = IbIntegrator::new(fluid, transfer, structure, inter, rule)
+        .and_then(|it| it.with_node_tolerance(cfg.ib.node_tolerance))
+        .context("coupling the structure to the fluid")?;
+    it.tags = setup.tags;
     Ok(IbCase {
-        integrator,
+        integrator: it,
         tube,
         dt: cfg.dt(),
         initial,
@@ -79,17 +97,22 @@ pub fn config_structure(spec: &StructureSpec) -> Result<(Structure, Option<TubeM
 /// energy.
 ///
 /// Positions `X` as stored (unwrapped in periodic directions); node velocities `U = J[X] u`
-/// interpolated from the current fluid velocity; forces `F(X, t)` from the force core (target
-/// damping sees `U`); per spring, with `l` the minimum-image length and `L` the rest length at
-/// `t` ([`crate::fiber::ForceCore::rest_lengths`]): `tension = f(l)` of the spring's law
+/// interpolated from the current fluid velocity by the level-aware transfer; forces
+/// `F(X, t)` from the force core (target damping sees `U`); per spring, with `l` the
+/// minimum-image length and `L` the rest length at `t`
+/// ([`crate::fiber::ForceCore::rest_lengths`]): `tension = f(l)` of the spring's law
 /// ([`spring_tension`], force units, 0 for a compressed tension-only spring) and
-/// `strain = l / L - 1` (NaN for `L = 0`). Recomputes the forces into the integrator's force
-/// core, which every step recomputes anyway.
+/// `strain = l / L - 1` (NaN for `L = 0`); per node its interaction level, leak flag and
+/// transfer level. Recomputes the forces into the integrator's force core, which every step
+/// recomputes anyway.
 pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
-    let x = it.x.clone();
-    let xin = it.inside(&x)?;
-    let velocity = it.transfer.interpolate(&it.fluid.u, &xin);
-    frame_of(&it.structure, &mut it.core, x, velocity, it.time)
+    let xin = it.inside(&it.x)?;
+    let place = it.transfer.place(&xin, &it.interaction.width);
+    let velocity = it.transfer.interpolate(&place, &it.fluid.u, &xin);
+    let (mut frame, energy) =
+        frame_of(&it.structure, &mut it.core, it.x.clone(), velocity, it.time)?;
+    frame.set_levels(&it.interaction, Some(&place));
+    Ok((frame, energy))
 }
 
 /// The frame of [`structure_frame`] for nodes at `x` with velocities `velocity`, at time `t`:
@@ -133,9 +156,6 @@ pub(crate) fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// The IB [`Simulation`] of the shared loop, and the leakage account of a tube run.
-struct IbSim(IbIntegrator, Option<Lumen>);
-
 /// The initial figures of history row 0 (no steps covered): the node speed, node CFL (at the
 /// run's `dt`, `h_min` the finest spacing) and largest force of `frame`.
 pub(crate) fn initial_columns(
@@ -168,75 +188,105 @@ pub(crate) fn lumen_of(
     }
 }
 
+/// The IB [`Simulation`] of the shared loop, the leakage account of a tube run, the seconds
+/// spent in the composite projection, and whether the config refines (`[amr] max_levels >
+/// 1`: `regrids.log`).
+struct IbSim {
+    it: IbIntegrator,
+    lumen: Option<Lumen>,
+    project_seconds: f64,
+    adaptive: bool,
+}
+
 impl Simulation for IbSim {
     fn fluid(&self) -> &dyn FluidState {
-        &self.0.fluid
+        &self.it.fluid
     }
     fn fluid_mut(&mut self) -> &mut dyn FluidState {
-        &mut self.0.fluid
+        &mut self.it.fluid
+    }
+    fn initial_regrid(&self) -> Option<String> {
+        self.adaptive
+            .then(|| regrid_summary(&self.it.fluid.hier, 0, self.it.time))
     }
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
-        let step = self.0.step(dt);
-        if let (Ok(_), Some(l)) = (&step, self.1.as_mut()) {
-            l.advance(self.0.fluid.prescribed_inflow(), dt);
+        let st = match self.it.step(dt) {
+            Ok(st) => st,
+            Err(IbError::NonFinite { .. }) => return Err(StepFailure::NonFinite),
+            Err(e) => return Err(StepFailure::Error(e.into())),
+        };
+        self.project_seconds += st.fluid.project_seconds;
+        if let Some(l) = self.lumen.as_mut() {
+            l.advance(
+                prescribed_inflow(&self.it.fluid.bc, &self.it.fluid.u[0]),
+                dt,
+            );
         }
-        match step {
-            Ok(st) => Ok(StepReport {
-                ib: Some(IbColumns {
-                    elastic_energy: st.energy,
-                    max_node_speed: st.max_node_speed,
-                    node_cfl: st.node_cfl,
-                    max_force: st.max_force,
-                    lumen: None,
-                }),
-                fluid: (&st.fluid).into(),
-                regrid: None,
+        let regrid = st
+            .regridded
+            .then(|| regrid_summary(&self.it.fluid.hier, self.it.step, self.it.time));
+        let h_min = self.it.fluid.hier.finest().geom.h_min();
+        Ok(StepReport {
+            fluid: figures(&st.fluid),
+            ib: Some(IbColumns {
+                elastic_energy: st.energy,
+                max_node_speed: st.max_node_speed,
+                node_cfl: dt * st.max_node_speed / h_min,
+                max_force: st.max_force,
+                lumen: None,
             }),
-            Err(IbError::NonFinite { .. }) => Err(StepFailure::NonFinite),
-            Err(e) => Err(StepFailure::Error(e.into())),
-        }
+            regrid,
+        })
     }
-    /// The grid and the structure frame of the current state; the row's `elastic_energy` is
-    /// the frame's, and row 0 (no steps covered) takes the initial state's node speed, node
-    /// CFL (at the run's `dt`) and force.
+    /// Every level of the fluid, and the structure frame ([`structure_frame`]); the row's
+    /// `elastic_energy` is the frame's, and row 0 (no steps covered) takes the initial
+    /// state's node speed, node CFL (at the run's `dt`) and force.
     fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
-        let (frame, energy) = structure_frame(&mut self.0)?;
-        let h_min = self.0.fluid.level.geom.h_min();
+        let (frame, energy) = structure_frame(&mut self.it)?;
+        let h_min = self.it.fluid.hier.finest().geom.h_min();
         let ib = row
             .ib
             .get_or_insert_with(|| initial_columns(&frame, energy, dt, h_min));
         ib.elastic_energy = energy;
-        ib.lumen = self.1.as_ref().map(|l| l.columns(&self.0.x));
-        output.write(&mut self.0.fluid, row, Some(&frame))?;
+        ib.lumen = self.lumen.as_ref().map(|l| l.columns(&self.it.x));
+        output.write(&self.it.fluid, &self.it.tags, row, Some(&frame))?;
         Ok(())
     }
 }
 
 /// Run the IB problem of the validated `cfg` (which has a `[structure]`) into `out`: the
-/// files of [`super::fluid_run`], plus per output step `<run.name>_<step>.vtp` (the structure,
-/// part 1 of the `.pvd` step) and the IB columns of `history.csv`. Everything is set up
+/// files of [`super::fluid_run`], plus per output step `<run.name>_<step>.vtp` (the structure
+/// with `interaction_level`, `leak_risk` and `transfer_level`, part 1 of the `.pvd` step)
+/// and the IB columns of `history.csv`; with `[amr]`, `regrids.log` with one
+/// [`regrid_summary`] line for the t = 0 hierarchy and each regrid. Everything is set up
 /// ([`ib_setup`]) before anything is written. Stops like a fluid run on a non-finite or
 /// unstable step, and with an error naming the node and its position when a node leaves the
-/// domain; the last good output stays.
+/// domain; the last good output stays. A tube run's summary adds its mid-section figures
+/// (`TubeFigures`, the composite pressure).
 pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
-    let it = &case.integrator;
-    let lumen = lumen_of(cfg, case.tube.as_ref(), &it.x, it.fluid.prescribed_inflow());
-    let mut sim = IbSim(case.integrator, lumen);
+    let it = case.integrator;
+    let q0 = prescribed_inflow(&it.fluid.bc, &it.fluid.u[0]);
+    let lumen = lumen_of(cfg, case.tube.as_ref(), &it.x, q0);
+    let mut sim = IbSim {
+        it,
+        lumen,
+        project_seconds: 0.0,
+        adaptive: cfg.amr.max_levels > 1,
+    };
     let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
-    let structure = structure_summary(&sim.0.structure, &totals);
-    let tube = match (&sim.1, &cfg.structure) {
+    let structure = structure_summary(&sim.it.structure, &totals);
+    let tube = match (&sim.lumen, &cfg.structure) {
         (Some(l), Some(StructureSpec::Tube(t))) => {
             let tc = TubeCase::of(t);
-            let hw = sim.0.transfer.kernel.half_width();
-            let state = measure(&sim.0, &l.mesh, &tc.section, hw);
-            let c = l.columns(&sim.0.x);
+            let state = measure(&sim.it, &l.mesh, &tc.section);
+            let c = l.columns(&sim.it.x);
             Some(tc.figures(&state, l.volume0, c.volume, c.inflow))
         }
         _ => None,
     };
-    let phases = PhaseSeconds::of(&sim.0.timers, None);
+    let phases = PhaseSeconds::of(&sim.it.timers, Some(sim.project_seconds));
     Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
 }
 

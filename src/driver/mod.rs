@@ -1,26 +1,26 @@
 //! The simulation driver behind `bolus run`: a validated [`Config`] in, a fluid or
 //! immersed-boundary run with its output directory out. See `docs/running.md`.
 //!
-//! [`run`] picks the problem: [`fluid_run`] without a `[structure]`, [`ib::ib_run`] with one,
-//! and with `[amr]` (more than one level) their hierarchy twins in [`hierarchy`]. All build
-//! level 0 from the config, map the faces' conditions onto the solver's
-//! ([`bc::fluid_bc`]), set the initial velocity ([`bc::Initial`]), and hand a [`Simulation`]
-//! to one shared loop that steps to `time.t_end`, watches every step for instability
+//! [`run`] picks the problem: [`fluid_run`] without a `[structure]`, [`ib::ib_run`] with one.
+//! Both run on the config's t = 0 hierarchy ([`amr`]; a uniform grid is its one level), map
+//! the faces' conditions onto the solver's ([`bc::fluid_bc`]), set the initial velocity
+//! ([`bc::Initial`]), and hand a [`Simulation`] to one shared loop that steps to `time.t_end`, watches every step for instability
 //! ([`monitor::Watch`]), writes VTK steps, a `.pvd` series and `history.csv`
 //! ([`output::RunOutput`]) and prints progress.
 
 pub mod amr;
 pub mod bc;
-pub mod hierarchy;
+pub mod fluid;
 pub mod ib;
 pub mod monitor;
 pub mod output;
 pub mod peak_memory;
 pub mod summary;
 
-pub use ib::{ib_setup, IbCase};
+pub use fluid::{fluid_run, setup};
+pub use ib::{ib_run, ib_setup, IbCase};
 
-use crate::fluid::{FluidParams, NavierStokes, StepStats, ViscousScheme};
+use crate::fluid::{FluidParams, ViscousScheme};
 use crate::io::atomic::write_atomic;
 use crate::io::config::Config;
 use crate::io::units::{format, Kind};
@@ -28,7 +28,6 @@ use anyhow::{bail, Context, Result};
 use bolus_amr::mg::MgParams;
 use output::{HistoryRow, IbColumns, RunOutput};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 pub use summary::{PhaseSeconds, RunSummary, StructureSummary};
 
@@ -59,16 +58,6 @@ pub fn fluid_params(cfg: &Config) -> FluidParams {
         },
         ..FluidParams::default()
     }
-}
-
-/// The solver set up for `cfg` at `t = 0`, and a description of its initial velocity.
-pub fn setup(cfg: &Config) -> (NavierStokes, String) {
-    let shared = Arc::new(cfg.clone());
-    let bc = bc::fluid_bc(&shared);
-    let initial = bc::Initial::of(cfg, &bc);
-    let mut ns = NavierStokes::new(cfg.level(), bc, fluid_params(cfg));
-    ns.set_velocity(&initial, 0.0);
-    (ns, initial.describe())
 }
 
 /// Whether step `k` of `n` is written for `output.every = every` (step 0 is the initial state).
@@ -138,15 +127,12 @@ fn hms(s: f64) -> String {
 }
 
 /// Runs the validated `cfg` into `out`: an IB run ([`ib::ib_run`]) when it has a
-/// `[structure]`, else a fluid run ([`fluid_run`]); with `[amr] max_levels > 1` their hierarchy
-/// twins ([`hierarchy::hierarchy_ib_run`], [`hierarchy::hierarchy_fluid_run`]). Writes
-/// `<out>/summary.json` ([`RunSummary::to_json`]) at the end.
+/// `[structure]`, else a fluid run ([`fluid_run`]), each on one level or on the `[amr]`
+/// hierarchy. Writes `<out>/summary.json` ([`RunSummary::to_json`]) at the end.
 pub fn run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
-    let summary = match (cfg.amr.max_levels > 1, cfg.structure.is_some()) {
-        (false, true) => ib::ib_run(cfg, out, progress),
-        (false, false) => fluid_run(cfg, out, progress),
-        (true, true) => hierarchy::hierarchy_ib_run(cfg, out, progress),
-        (true, false) => hierarchy::hierarchy_fluid_run(cfg, out, progress),
+    let summary = match cfg.structure.is_some() {
+        true => ib::ib_run(cfg, out, progress),
+        false => fluid_run(cfg, out, progress),
     }?;
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary.to_json())? + "\n";
@@ -165,7 +151,7 @@ pub(crate) struct StepReport {
     pub regrid: Option<String>,
 }
 
-/// What the loop reads of one fluid step, uniform or hierarchy.
+/// What the loop reads of one fluid step.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct FluidFigures {
     /// `dt sum_d max |u_d| / h_d` after the step (finest spacing).
@@ -180,23 +166,6 @@ pub(crate) struct FluidFigures {
     pub unconverged: u64,
 }
 
-impl From<&StepStats> for FluidFigures {
-    fn from(st: &StepStats) -> Self {
-        FluidFigures {
-            cfl: st.cfl,
-            max_rel_div: st.max_rel_div,
-            pressure_cycles: st.poisson.cycles,
-            helmholtz_cycles: st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0),
-            unconverged: st
-                .helmholtz
-                .iter()
-                .chain([&st.poisson])
-                .filter(|s| !s.converged)
-                .count() as u64,
-        }
-    }
-}
-
 /// Why a step was not accepted.
 pub(crate) enum StepFailure {
     /// The state is no longer finite (the loop reports it like the watch's non-finite stop).
@@ -205,7 +174,7 @@ pub(crate) enum StepFailure {
     Error(anyhow::Error),
 }
 
-/// What the shared loop reads of a fluid state, uniform or on a hierarchy.
+/// What the shared loop reads of a fluid state.
 pub(crate) trait FluidState {
     /// Simulated time (time units).
     fn time(&self) -> f64;
@@ -219,27 +188,6 @@ pub(crate) trait FluidState {
     fn is_finite(&self) -> bool;
     /// Cells of each level, coarsest first (covered coarse cells included).
     fn level_cells(&self) -> Vec<u64>;
-}
-
-impl FluidState for NavierStokes {
-    fn time(&self) -> f64 {
-        self.time
-    }
-    fn cfl(&self, dt: f64) -> f64 {
-        NavierStokes::cfl(self, dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        NavierStokes::max_rel_div(self)
-    }
-    fn max_velocity(&self) -> f64 {
-        self.u.iter().map(|u| u.max_abs()).fold(0.0, f64::max)
-    }
-    fn is_finite(&self) -> bool {
-        NavierStokes::is_finite(self)
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        vec![self.level.geom.domain.num_pts() as u64]
-    }
 }
 
 /// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure,
@@ -256,45 +204,6 @@ pub(crate) trait Simulation {
     /// Writes the current (finite) state as output step `row.step` with its history row
     /// (`dt` is the run's time step, for figures of the initial state).
     fn write(&mut self, output: &mut RunOutput, row: HistoryRow, dt: f64) -> Result<()>;
-}
-
-/// The fluid-only [`Simulation`].
-struct FluidSim(NavierStokes);
-
-impl Simulation for FluidSim {
-    fn fluid(&self) -> &dyn FluidState {
-        &self.0
-    }
-    fn fluid_mut(&mut self) -> &mut dyn FluidState {
-        &mut self.0
-    }
-    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
-        Ok(StepReport {
-            fluid: (&self.0.step(dt, None)).into(),
-            ib: None,
-            regrid: None,
-        })
-    }
-    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
-        output.write(&mut self.0, row, None).map(|_| ())
-    }
-}
-
-/// Run the fluid problem of the validated `cfg`, writing into `out`; `progress` prints a line
-/// on stderr about every two seconds.
-///
-/// Writes `<out>/<run.name>.effective.toml` (the validated config), the initial state as step 0
-/// when `output.every > 0`, every `output.every`-th step and the last one, each as
-/// `<run.name>_<step>.vthb` with its `.vti` patches, and after each of them `<run.name>.pvd` and
-/// `history.csv`. Stops with an error naming the step, time, max velocity and CFL number when a
-/// step becomes non-finite or unstable ([`monitor`]); nothing is written from such a state, so
-/// the files of the last good output stay valid.
-pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
-    let start = Instant::now();
-    let (ns, initial) = setup(cfg);
-    let mut sim = FluidSim(ns);
-    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
-    Ok(totals.summary(&sim, start, None, None, None))
 }
 
 /// What the shared loop measured.

@@ -1,14 +1,12 @@
 //! What a run writes: VTK steps with their `.pvd` series, and `history.csv`.
 
-use crate::fluid::hierarchy::HierarchyNavierStokes;
-use crate::fluid::mac::divergence;
 use crate::fluid::NavierStokes;
 use crate::io::atomic::write_atomic;
 use crate::io::vtk::{
     write_step, write_structure_step, HierarchyFields, LevelOutput, PvdSeries, StructureFrame,
 };
 use anyhow::{Context, Result};
-use bolus_amr::{Centring, LevelData, TagSet};
+use bolus_amr::TagSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -135,47 +133,17 @@ impl RunOutput {
         self.dir.join("history.csv")
     }
 
-    /// Write the state of `ns` (which must be finite) as step `row.step`, and the
-    /// structure's `frame` when given, then add the step to the `.pvd` (the `.vthb` as part 0,
-    /// the `.vtp` as part 1) and `row` to `history.csv`. Every file is replaced atomically, the
-    /// `.vthb` after its patches and the `.pvd` after the `.vthb` and `.vtp`, so the series
-    /// only lists complete steps. Returns the `.vthb` path relative to the directory.
+    /// Write the state of `ns` (which must be finite) as step `row.step`: every level
+    /// (velocity, pressure and divergence, [`HierarchyFields`]) in one `.vthb` (and the `.vtm`
+    /// fallback of an anisotropic ratio, which the `.pvd` then lists), `tags[l]` (levels below
+    /// the finest, cells of level `l`) as level `l`'s `tags` array, and the structure's
+    /// `frame` when given; then add the step to the `.pvd` (the grid as part 0, the `.vtp` as
+    /// part 1) and `row` to `history.csv`. Every file is replaced atomically, the `.vthb`
+    /// after its patches and the `.pvd` after the `.vthb` and `.vtp`, so the series only
+    /// lists complete steps. Returns the grid file's path relative to the directory.
     pub fn write(
         &mut self,
-        ns: &mut NavierStokes,
-        row: HistoryRow,
-        frame: Option<&StructureFrame>,
-    ) -> Result<PathBuf> {
-        let level = ns.level.clone();
-        let rho = ns.params.rho;
-        // physical pressure p = rho pi (at t - dt/2), mean-free when nothing fixes its level
-        let mut p = if ns.bc.pressure_singular() {
-            ns.pressure_mean_free()
-        } else {
-            ns.pi.clone()
-        };
-        p.scale(rho);
-        for u in ns.u.iter_mut() {
-            u.exchange();
-        }
-        let mut div = LevelData::new(&level, Centring::Cell, 0);
-        divergence(&ns.u, &mut div);
-        let [u0, u1, u2] = &ns.u;
-        let fields = [LevelOutput::new(&level)
-            .vector("velocity", [u0, u1, u2])
-            .scalar("pressure", &p)
-            .scalar("divergence", &div)];
-        self.write_levels(&fields, ns.time, row, frame)
-    }
-
-    /// [`RunOutput::write`] for a hierarchy state: every level of `ns` (velocity and
-    /// pressure, `io::vtk::HierarchyFields`) in one `.vthb` (and the `.vtm` fallback of an
-    /// anisotropic ratio, which the `.pvd` then lists), the structure's `frame` as part 1;
-    /// `tags[l]` (levels below the finest, cells of level `l`) as level `l`'s `tags` array.
-    /// Returns the grid file's path relative to the directory.
-    pub fn write_hierarchy(
-        &mut self,
-        ns: &HierarchyNavierStokes,
+        ns: &NavierStokes,
         tags: &[TagSet],
         row: HistoryRow,
         frame: Option<&StructureFrame>,

@@ -1,361 +1,323 @@
 //! The explicit IB step: Griffith's midpoint scheme (IBAMR's MIDPOINT_RULE; docs/ib.md,
-//! "Time integration").
+//! "Time integration") on a patch hierarchy (docs/amr.md, "IB on the hierarchy"; a uniform
+//! grid is its one level), with level-aware spreading and interpolation, one time step for all
+//! levels, and regridding between steps.
 //!
 //! ```text
 //! X^{n+1/2} = X^n + dt/2 J[X^n] u^n
-//! F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}),   g = S[X^{n+1/2}] F^{n+1/2}
-//! u^{n+1}   = fluid step (u^n, g)
+//! F^{n+1/2} = F(X^{n+1/2}),   g = S[X^{n+1/2}] F^{n+1/2}     (composite force density)
+//! u^{n+1}   = hierarchy fluid step (u^n, g)
 //! X^{n+1}   = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2
 //! ```
-use super::{IbTransfer, Kernel};
-use crate::fiber::{ForceCore, ForceCoreError, Structure};
+//! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
+//! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
+//! a new hierarchy over the same level 0, and the fluid state moved onto it.
+use super::error::{check_inside, clamp_inside, IbError};
+use super::timers::IbTimers;
+use super::{Interaction, LevelIb, RegridStrategy};
+use crate::fiber::{ForceCore, Structure};
 use crate::fluid::{NavierStokes, StepStats};
-use bolus_amr::{Centring, LevelData};
-use std::time::{Duration, Instant};
+use bolus_amr::regrid::RegridTrigger;
+use bolus_amr::TagSet;
+use std::time::Instant;
+
+/// A fluid on a patch hierarchy, a fiber structure and the level-aware transfer between them,
+/// advanced together.
+pub struct IbIntegrator {
+    pub fluid: NavierStokes,
+    pub transfer: LevelIb,
+    pub structure: Structure,
+    pub core: ForceCore,
+    /// Node positions (unwrapped).
+    pub x: Vec<[f64; 3]>,
+    pub interaction: Interaction,
+    /// How to regrid; `None` keeps the hierarchy fixed.
+    pub rule: Option<Box<dyn RegridStrategy>>,
+    pub trigger: RegridTrigger,
+    /// Regrids done so far (trigger fired and the hierarchy rebuilt from the tags).
+    pub regrids: usize,
+    /// Of those, the ones whose boxes differed from the old ones (the others keep the state
+    /// where it is: nothing to move).
+    pub layout_changes: usize,
+    /// Node positions when the interaction levels were last evaluated.
+    inter_x: Vec<[f64; 3]>,
+    /// The refinement tags the current hierarchy was built from, one set per level below the
+    /// finest allowed (cells of that level): the t = 0 tags as the caller sets them, then
+    /// those of each regrid. Written as the `tags` cell array of the output.
+    pub tags: Vec<TagSet>,
+    pub time: f64,
+    pub step: u64,
+    /// Wall time by phase since construction: `bin` is the two `LevelIb::place` calls of a
+    /// step (placement and binning), `interp` the two interpolations, `regrid` the check
+    /// after each step and any rebuild.
+    pub timers: IbTimers,
+    /// How far a node may lie outside a non-periodic side, in cells of level 0: within it the
+    /// node is clamped onto the side for the transfer, beyond it the step fails with
+    /// [`IbError::NodeOutside`].
+    pub node_tolerance: f64,
+    /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
+    pub last_finite: (f64, f64),
+}
+
+/// Re-evaluate the interaction levels once a node has moved this fraction of the finest
+/// level's threshold spacing `min_d h_f[d] / 2` since their last evaluation (`maybe_regrid`).
+pub const INTERACTION_RECHECK: f64 = 0.025;
 
 /// What one IB step did.
 #[derive(Clone, Debug, Default)]
 pub struct IbStepStats {
-    /// `max_k |X_k^{n+1} - X_k^n| / dt`.
+    pub fluid: StepStats,
     pub max_node_speed: f64,
+    /// Elastic energy at `X^{n+1/2}` (energy units).
+    pub energy: f64,
     /// `max_k |F_k^{n+1/2}|` (force units).
     pub max_force: f64,
-    /// Elastic energy at `X^{n+1/2}`.
-    pub energy: f64,
-    /// Fluid CFL after the step, `dt sum_d max|u_d| / h_d`.
-    pub cfl: f64,
-    /// Node CFL, `dt max_node_speed / h_min`.
-    pub node_cfl: f64,
-    /// The fluid step's own statistics.
-    pub fluid: StepStats,
+    /// Whether the step ended with a regrid.
+    pub regridded: bool,
 }
 
-/// Wall time of [`IbIntegrator::step`] by phase, accumulated over the steps since the last
-/// [`reset`](IbTimers::reset). `total = force + bin + spread + fluid + interp + other`, where
-/// `other` (the remainder: node updates, clamping, copies of `u`, statistics and checks) is
-/// computed, not timed. Timing costs two `Instant::now()` per phase (tens of ns per step).
-///
-/// A step bins its nodes twice ([`IbTransfer::bin_nodes`](super::IbTransfer::bin_nodes), at
-/// `X^n` and at `X^{n+1/2}`); the spread and the two interpolations at `X^{n+1/2}` share one
-/// binning, so `spread` and `interp` exclude it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct IbTimers {
-    /// Steps timed.
-    pub steps: u64,
-    /// `ForceCore::compute`.
-    pub force: Duration,
-    /// `IbTransfer::bin_nodes` (two calls per step).
-    pub bin: Duration,
-    /// `IbTransfer::spread_binned` (one call per step).
-    pub spread: Duration,
-    /// `NavierStokes::step`.
-    pub fluid: Duration,
-    /// The two `IbTransfer::interpolate_binned` calls of a step.
-    pub interp: Duration,
-    /// Binnings timed (`2 steps`).
-    pub bin_calls: u64,
-    /// Spread calls timed (`steps`).
-    pub spread_calls: u64,
-    /// Interpolate calls timed (`2 steps`).
-    pub interp_calls: u64,
-    /// Regrid check and rebuild (hierarchy runs only: the interaction levels, the trigger,
-    /// and when it fires the new hierarchy and the moved fluid state).
-    pub regrid: Duration,
-    /// Of `regrid`, the rebuilds (new hierarchy, state moved onto it, solver rebuilt).
-    pub regrid_build: Duration,
-    /// Whole steps.
-    pub total: Duration,
-}
-
-impl IbTimers {
-    /// Zero every accumulator.
-    pub fn reset(&mut self) {
-        *self = IbTimers::default();
-    }
-    /// `total - force - bin - spread - fluid - interp - regrid` (zero if the parts exceed
-    /// the total).
-    pub fn other(&self) -> Duration {
-        self.total.saturating_sub(
-            self.force + self.bin + self.spread + self.fluid + self.interp + self.regrid,
-        )
-    }
-}
-
-/// Why an IB step (or the construction of an integrator) stopped.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum IbError {
-    /// The force core cannot be built for the structure or cannot run on it.
-    #[error("force core: {0}")]
-    Force(#[from] ForceCoreError),
-    /// `node_tolerance` is negative or not a number.
-    #[error("node tolerance must be >= 0 cells, got {0}")]
-    BadTolerance(f64),
-    /// A node is more than `tolerance` cells outside a non-periodic side of the domain.
-    #[error(
-        "IB node {node} at {x:?} left the domain (direction {dir}: [{lo}, {hi}], more than \
-         {tolerance} cells outside) at step {step}, t = {time}"
-    )]
-    NodeOutside {
-        node: usize,
-        x: [f64; 3],
-        dir: usize,
-        lo: f64,
-        hi: f64,
-        tolerance: f64,
-        step: u64,
-        time: f64,
-    },
-    /// The fluid or node state after a step is not finite.
-    #[error(
-        "non-finite state after IB step {step} (t = {time}): max fluid velocity {max_velocity:.3e} \
-         (finite values only), max node speed {max_node_speed:.3e}, CFL {cfl:.3e}; after the last \
-         finite step: max fluid velocity {last_velocity:.3e}, CFL {last_cfl:.3e}; the time step is \
-         probably too large for the structure's stiffness (see stiffness_dt)"
-    )]
-    NonFinite {
-        step: u64,
-        time: f64,
-        /// Largest finite fluid velocity component.
-        max_velocity: f64,
-        max_node_speed: f64,
-        cfl: f64,
-        /// Max fluid velocity and CFL after the last finite step.
-        last_velocity: f64,
-        last_cfl: f64,
-    },
-}
-
-/// The explicit stiffness limit `dt <= 0.2 h_min sqrt(rho / S_max)` (docs/ib.md, "Time
-/// integration": a CFL number of 0.2 for the fibers' elastic wave speed `sqrt(S / rho)`).
-pub fn stiffness_dt(h_min: f64, rho: f64, s_max: f64) -> f64 {
-    0.2 * h_min * (rho / s_max).sqrt()
-}
-
-/// A fluid, a fiber structure and the transfer between them, advanced together.
-pub struct IbIntegrator {
-    pub fluid: NavierStokes,
-    pub transfer: IbTransfer,
-    pub structure: Structure,
-    pub core: ForceCore,
-    /// Current node positions (not wrapped into periodic directions).
-    pub x: Vec<[f64; 3]>,
-    pub time: f64,
-    pub step: u64,
-    /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
-    pub last_finite: (f64, f64),
-    /// Wall time per phase of [`step`](Self::step), accumulated; reset it freely.
-    pub timers: IbTimers,
-    /// How far a node may lie outside a non-periodic side, in cells of that direction: within
-    /// it the node is clamped onto the side for the transfer, beyond it the step fails with
-    /// [`IbError::NodeOutside`].
-    pub node_tolerance: f64,
-    g: [LevelData; 3],
+fn levels_usize(v: &[u8]) -> Vec<usize> {
+    v.iter().map(|&l| l as usize).collect()
 }
 
 impl IbIntegrator {
-    /// Couples `fluid` with `structure` (starting at its `nodes`) through `kernel` at scale 1,
-    /// with a node tolerance of one cell.
-    pub fn new(fluid: NavierStokes, structure: Structure, kernel: Kernel) -> Result<Self, IbError> {
-        Self::with_tolerance(fluid, structure, kernel, 1.0)
-    }
-
-    /// [`IbIntegrator::new`] with a node tolerance of `node_tolerance` cells (>= 0).
-    pub fn with_tolerance(
+    /// Couples `fluid` with `structure` (nodes at their reference positions) through
+    /// `transfer`, whose hierarchy must be the fluid's, with the nodes' `interaction`.
+    pub fn new(
         fluid: NavierStokes,
+        transfer: LevelIb,
         structure: Structure,
-        kernel: Kernel,
-        node_tolerance: f64,
+        interaction: Interaction,
+        rule: Option<Box<dyn RegridStrategy>>,
     ) -> Result<Self, IbError> {
-        if node_tolerance.is_nan() || node_tolerance < 0.0 {
-            return Err(IbError::BadTolerance(node_tolerance));
-        }
-        let transfer = IbTransfer::new(fluid.level.clone(), fluid.bc.clone(), kernel);
         let core = ForceCore::new(&structure)?;
-        let g = [0, 1, 2].map(|d| LevelData::new(&fluid.level, Centring::Face(d), 0));
-        let it = IbIntegrator {
-            x: structure.nodes.clone(),
+        let x = structure.nodes.clone();
+        let trigger = RegridTrigger::new(&x, &levels_usize(&interaction.level));
+        Ok(IbIntegrator {
             time: fluid.time,
-            step: 0,
-            last_finite: (0.0, 0.0),
-            timers: IbTimers::default(),
-            node_tolerance,
             fluid,
             transfer,
-            structure,
             core,
-            g,
-        };
-        it.check_inside(&it.x)?;
-        Ok(it)
+            x,
+            interaction,
+            rule,
+            trigger,
+            regrids: 0,
+            layout_changes: 0,
+            inter_x: Vec::new(),
+            tags: Vec::new(),
+            step: 0,
+            timers: IbTimers::default(),
+            node_tolerance: 1.0,
+            last_finite: (0.0, 0.0),
+            structure,
+        })
     }
 
-    /// One midpoint step of length `dt`; its phases are added to [`timers`](Self::timers).
+    /// The integrator of a fluid on one level (a uniform grid): every node interacts with that
+    /// level at kernel scale 1 through `kernel`, no regridding, a node tolerance of
+    /// `node_tolerance` cells. Fails when the force core cannot be built, the tolerance is
+    /// negative or a node starts beyond it outside the domain.
+    pub fn on_level(
+        fluid: NavierStokes,
+        structure: Structure,
+        kernel: super::Kernel,
+        node_tolerance: f64,
+    ) -> Result<Self, IbError> {
+        assert_eq!(fluid.num_levels(), 1, "on_level: a one-level fluid");
+        let n = structure.n_nodes();
+        let dx = fluid.hier.levels[0].geom.dx;
+        let interaction = Interaction {
+            level: vec![0; n],
+            leak: vec![false; n],
+            width: vec![dx; n],
+        };
+        let transfer = LevelIb::new(fluid.hier.clone(), fluid.bc.clone(), kernel);
+        Self::new(fluid, transfer, structure, interaction, None)?
+            .with_node_tolerance(node_tolerance)
+    }
+
+    /// The integrator with a node tolerance of `tol` cells of level 0 (`>= 0`,
+    /// [`node_tolerance`](Self::node_tolerance)), its nodes checked against it.
+    pub fn with_node_tolerance(mut self, tol: f64) -> Result<Self, IbError> {
+        if tol.is_nan() || tol < 0.0 {
+            return Err(IbError::BadTolerance(tol));
+        }
+        self.node_tolerance = tol;
+        self.inside(&self.x)?;
+        Ok(self)
+    }
+
+    /// One midpoint step of length `dt`, then a regrid when the trigger fires.
     pub fn step(&mut self, dt: f64) -> Result<IbStepStats, IbError> {
         let t_step = Instant::now();
         let mut tm = self.timers;
-        let (t, xn) = (self.time, &self.x);
-        // 1. X^{n+1/2} = X^n + dt/2 J[X^n] u^n
-        let xn_in = self.inside(xn)?;
+        let t = self.time;
+        let width = self.interaction.width.clone();
+        let xn_in = self.inside(&self.x)?;
         let t0 = Instant::now();
-        let bins_n = self.transfer.bin_nodes(&xn_in);
+        let place_n = self.transfer.place(&xn_in, &width);
+        let bins_n = self.transfer.bin(&place_n, &xn_in);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        let un = self.transfer.interpolate_binned(&self.fluid.u, &bins_n);
+        let un = self
+            .transfer
+            .interpolate_binned(&place_n, &bins_n, &self.fluid.u);
         tm.interp += t0.elapsed();
-        let xh = axpy(xn, 0.5 * dt, &un);
-        // 2. F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2}), g = S[X^{n+1/2}] F^{n+1/2}
+        let xh = axpy(&self.x, 0.5 * dt, &un);
         let xh_in = self.inside(&xh)?;
         let t0 = Instant::now();
         let energy = self
             .core
             .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
-        let f = self.core.forces();
+        let max_force = self.core.forces().iter().map(norm).fold(0.0, nan_max);
         let t0 = Instant::now();
-        let bins_h = self.transfer.bin_nodes(&xh_in);
+        let place_h = self.transfer.place(&xh_in, &width);
+        let bins_h = self.transfer.bin(&place_h, &xh_in);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        self.transfer.spread_binned(&bins_h, f, &mut self.g);
+        let g = self
+            .transfer
+            .spread_binned(&place_h, &bins_h, self.core.forces());
         tm.spread += t0.elapsed();
-        // 3. the fluid step with g
         let u_old = self.fluid.u.clone();
         let t0 = Instant::now();
-        let fluid = self.fluid.step(dt, Some(&self.g));
+        let fluid = self.fluid.step(dt, Some(&g));
         tm.fluid += t0.elapsed();
-        // 4. X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2: J is linear, so one
-        // interpolation of the mean field
+        // X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2, one interpolation of the mean
         let t0 = Instant::now();
         let mut u_mid = u_old;
         for (m, u) in u_mid.iter_mut().zip(&self.fluid.u) {
-            m.axpby(0.5, 0.5, u);
+            for (a, b) in m.iter_mut().zip(u) {
+                a.axpby(0.5, 0.5, b);
+            }
         }
-        let ubar = self.transfer.interpolate_binned(&u_mid, &bins_h);
+        let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
         tm.interp += t0.elapsed();
+        let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
+        self.x = axpy(&self.x, dt, &ubar);
+        self.time = t + dt;
+        self.step += 1;
+        self.check_finite(max_node_speed, fluid.cfl)?;
+        let g = &self.fluid.hier.levels[0].geom;
+        check_inside(g, self.node_tolerance, &self.x, self.step, self.time)?;
+        tm.steps += 1;
         tm.bin_calls += 2;
         tm.spread_calls += 1;
         tm.interp_calls += 2;
-        let xnew = axpy(xn, dt, &ubar);
-
-        let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
-        let max_force = f.iter().map(norm).fold(0.0, nan_max);
-        let h_min = self.fluid.level.geom.h_min();
-        let stats = IbStepStats {
-            max_node_speed,
-            max_force,
-            energy,
-            cfl: self.fluid.cfl(dt),
-            node_cfl: dt * max_node_speed / h_min,
-            fluid,
-        };
-        self.x = xnew;
-        self.time = t + dt;
-        self.step += 1;
-        let checked = self
-            .check_finite(&stats)
-            .and_then(|()| self.check_inside(&self.x));
-        tm.steps += 1;
-        tm.total += t_step.elapsed();
         self.timers = tm;
-        checked.map(|()| stats)
+        let t0 = Instant::now();
+        let regridded = self.maybe_regrid(max_node_speed * dt);
+        self.timers.regrid += t0.elapsed();
+        self.timers.total += t_step.elapsed();
+        Ok(IbStepStats {
+            fluid,
+            max_node_speed,
+            energy,
+            max_force,
+            regridded,
+        })
     }
 
-    /// Non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
-    /// velocity and CFL.
-    fn check_finite(&mut self, st: &IbStepStats) -> Result<(), IbError> {
+    /// Positions for the transfer, clamped within [`node_tolerance`](Self::node_tolerance)
+    /// cells of level 0 onto a non-periodic side ([`clamp_inside`]).
+    pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {
+        let g = &self.fluid.hier.levels[0].geom;
+        clamp_inside(g, self.node_tolerance, xs, self.step, self.time)
+    }
+
+    /// Largest fluid velocity component over every level (NaN once any value is NaN).
+    pub fn max_fluid_velocity(&self) -> f64 {
+        self.fluid
+            .u
+            .iter()
+            .flatten()
+            .map(|u| u.max_abs())
+            .fold(0.0, nan_max)
+    }
+
+    /// A non-finite fluid or node state is an [`IbError::NonFinite`] naming step, time, max
+    /// velocity and CFL (as on one level).
+    fn check_finite(&mut self, max_node_speed: f64, cfl: f64) -> Result<(), IbError> {
         let umax = self.max_fluid_velocity();
         let nodes_ok = self.x.iter().flatten().all(|v| v.is_finite());
-        if nodes_ok && self.fluid.is_finite() && st.cfl.is_finite() {
-            self.last_finite = (umax, st.cfl);
+        if nodes_ok && self.fluid.is_finite() && cfl.is_finite() {
+            self.last_finite = (umax, cfl);
             return Ok(());
         }
         Err(IbError::NonFinite {
             step: self.step,
             time: self.time,
             max_velocity: umax,
-            max_node_speed: st.max_node_speed,
-            cfl: st.cfl,
+            max_node_speed,
+            cfl,
             last_velocity: self.last_finite.0,
             last_cfl: self.last_finite.1,
         })
     }
 
-    /// Largest fluid velocity component `max_d max |u_d|` (NaN once any value is NaN).
-    pub fn max_fluid_velocity(&self) -> f64 {
-        (0..3).map(|d| self.fluid.u[d].max_abs()).fold(0.0, nan_max)
-    }
-
-    /// An error if a node is more than [`IbIntegrator::node_tolerance`] cells outside a
-    /// non-periodic side.
-    fn check_inside(&self, xs: &[[f64; 3]]) -> Result<(), IbError> {
-        let g = &self.fluid.level.geom;
-        check_inside(g, self.node_tolerance, xs, self.step, self.time)
-    }
-
-    /// Positions for the transfer: nodes within `node_tolerance` cells outside a non-periodic
-    /// side are clamped onto it (the state keeps the unclamped value); beyond is an
-    /// [`IbError::NodeOutside`] ([`clamp_inside`]).
-    pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {
-        clamp_inside(
-            &self.fluid.level.geom,
-            self.node_tolerance,
-            xs,
-            self.step,
-            self.time,
-        )
-    }
-}
-
-/// `xs` for the transfer on the domain of `g`: a node within `tol` cells outside a
-/// non-periodic side is clamped onto it; one beyond is an [`IbError::NodeOutside`] naming
-/// `step` and `time` ([`check_inside`]).
-pub fn clamp_inside(
-    g: &bolus_amr::Geometry,
-    tol: f64,
-    xs: &[[f64; 3]],
-    step: u64,
-    time: f64,
-) -> Result<Vec<[f64; 3]>, IbError> {
-    check_inside(g, tol, xs, step, time)?;
-    let hi = g.prob_hi();
-    Ok(xs
-        .iter()
-        .map(|x| {
-            std::array::from_fn(|d| match g.periodic[d] {
-                true => x[d],
-                false => x[d].clamp(g.prob_lo[d], hi[d]),
-            })
-        })
-        .collect())
-}
-
-/// An [`IbError::NodeOutside`] for the first node of `xs` more than `tol` cells of `g`
-/// outside a non-periodic side (nothing allocated: the end-of-step check).
-pub fn check_inside(
-    g: &bolus_amr::Geometry,
-    tol: f64,
-    xs: &[[f64; 3]],
-    step: u64,
-    time: f64,
-) -> Result<(), IbError> {
-    let hi = g.prob_hi();
-    for (k, x) in xs.iter().enumerate() {
-        for d in (0..3).filter(|&d| !g.periodic[d]) {
-            let (lo, up) = (g.prob_lo[d], hi[d]);
-            if !(x[d] >= lo - tol * g.dx[d] && x[d] <= up + tol * g.dx[d]) {
-                return Err(IbError::NodeOutside {
-                    node: k,
-                    x: *x,
-                    dir: d,
-                    lo,
-                    hi: up,
-                    tolerance: tol,
-                    step,
-                    time,
-                });
-            }
+    /// Regrid when a node has moved `regrid_displacement` of a finest cell or its interaction
+    /// level (recomputed with hysteresis) changed; `step_displacement` is the farthest a node
+    /// moved in the last step (length), added to the tag buffer.
+    ///
+    /// The interaction levels are re-evaluated only once some node has moved
+    /// [`INTERACTION_RECHECK`] of `s_f = min_d h_f[d] / 2` since their last evaluation
+    /// (`h_f` the finest cells; `s_f` the spacing the finest level asks for, the smallest any
+    /// level does): a spacing then changes by at most twice that, 5 % of the smallest
+    /// threshold spacing, before it is seen, a quarter of the hysteresis band (1.8 to 2.2
+    /// around 2); a structure at rest costs nothing per step. A rebuild that yields the old
+    /// boxes keeps the state where it is.
+    fn maybe_regrid(&mut self, step_displacement: f64) -> bool {
+        let Some(rule) = &self.rule else {
+            return false;
+        };
+        let moved = self
+            .x
+            .iter()
+            .zip(&self.inter_x)
+            .map(|(a, b)| (0..3).map(|d| (a[d] - b[d]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        let fine_h = rule.finest_spacing();
+        let s_fine = 0.5 * fine_h.iter().copied().fold(f64::INFINITY, f64::min);
+        if self.inter_x.len() != self.x.len() || moved >= INTERACTION_RECHECK * s_fine {
+            let inter = rule.interaction(&self.structure, &self.x, Some(&self.interaction.level));
+            self.inter_x.clone_from(&self.x);
+            self.interaction = inter;
         }
+        let h = fine_h.map(|h| h * 2.0 * rule.regrid_displacement());
+        let levels = levels_usize(&self.interaction.level);
+        if !self.trigger.needs_regrid(&self.x, &levels, h) {
+            return false;
+        }
+        let t0 = std::time::Instant::now();
+        let base = self.fluid.hier.levels[0].clone();
+        let delta = rule.max_displacement(step_displacement);
+        let (hier, tags) =
+            rule.regrid(base, &self.x, &self.interaction, delta, Some(&self.fluid.u));
+        self.tags = tags;
+        let same = hier.num_levels() == self.fluid.hier.num_levels()
+            && hier
+                .levels
+                .iter()
+                .zip(&self.fluid.hier.levels)
+                .all(|(a, b)| a.boxes() == b.boxes());
+        if !same {
+            self.fluid.regrid(hier.clone());
+            self.transfer = LevelIb::new(hier, self.transfer.bc.clone(), self.transfer.kernel);
+            self.layout_changes += 1;
+        }
+        self.trigger.mark(&self.x, &levels);
+        self.regrids += 1;
+        self.timers.regrid_build += t0.elapsed();
+        true
     }
-    Ok(())
+}
+
+/// The explicit stiffness limit `dt <= 0.2 h_min sqrt(rho / S_max)` (docs/ib.md, "Time
+/// integration": a CFL number of 0.2 for the fibers' elastic wave speed `sqrt(S / rho)`).
+pub fn stiffness_dt(h_min: f64, rho: f64, s_max: f64) -> f64 {
+    0.2 * h_min * (rho / s_max).sqrt()
 }
 
 /// `x + a v` per node.

@@ -1,13 +1,12 @@
-//! The immersed-boundary coupling: delta kernels ([`kernel`]), force spreading ([`spread`]) and
-//! velocity interpolation ([`interp`]) on a level of patches, with the boundary treatment of
-//! [`boundary`] (docs/ib.md).
-//!
-//! [`IbTransfer`] holds what both operators share: the level, the fluid boundary conditions,
-//! the kernel and its scale. Spreading is the exact transpose of interpolation (up to the
-//! volume factor), including near physical boundaries and across patch edges.
+//! The immersed-boundary coupling (docs/ib.md): delta kernels ([`kernel`]), the per-patch
+//! spreading and interpolation kernels ([`spread`], [`interp`]) with the boundary treatment of
+//! [`boundary`], the level-aware transfer on a hierarchy ([`level_aware`]: a uniform grid is
+//! its one level), interaction levels and tags, and the IB integrator ([`integrator`]).
+//! Spreading is the exact transpose of interpolation (up to the volume factor), including
+//! near physical boundaries, across patch edges and across coarse-fine interfaces.
 
 pub mod boundary;
-pub mod hierarchy_integrator;
+pub mod error;
 pub mod integrator;
 pub mod interaction;
 pub mod interp;
@@ -17,54 +16,19 @@ pub mod regrid;
 pub mod spacing;
 pub mod spread;
 pub mod tagging;
+pub mod timers;
 
-pub use integrator::{stiffness_dt, IbError, IbIntegrator, IbStepStats, IbTimers};
+pub use error::IbError;
+pub use integrator::{stiffness_dt, IbIntegrator, IbStepStats};
 pub use interaction::{interaction_levels, Interaction, Layers, LevelRule};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, UnknownKernel, ALL_KERNELS};
 pub use level_aware::{LevelIb, Placement};
 pub use regrid::RegridStrategy;
 pub use spacing::{node_spacing, surface_groups};
 pub use tagging::tag_interaction_levels;
+pub use timers::IbTimers;
 
-use crate::fluid::FluidBc;
-use bolus_amr::{Geometry, IntVect, PatchLevel};
-use rayon::prelude::*;
-use std::sync::Arc;
-
-/// Nodes grouped by the patch owning their cell ([`IbTransfer::bin_nodes`]), flat: patch `p`
-/// holds entries `offsets[p] .. offsets[p + 1]`. Within a patch the entries are sorted by the
-/// linear index of the node's cell in the patch box (x fastest), ties by node index, so the
-/// nodes of one cell are adjacent and their stencils share cache lines. The order depends only
-/// on the positions, never on the thread count.
-#[derive(Clone, Debug, Default)]
-pub struct NodeBins {
-    /// Node index of each entry.
-    pub nodes: Vec<usize>,
-    /// Position of each entry moved into the domain (see [`IbTransfer::locate`]).
-    pub pos: Vec<[f64; 3]>,
-    /// `num_patches + 1` offsets into `nodes` and `pos`.
-    pub offsets: Vec<usize>,
-}
-
-impl NodeBins {
-    /// The entries of every patch: `(node indices, positions)`.
-    pub fn patches(&self) -> impl Iterator<Item = (&[usize], &[[f64; 3]])> + '_ {
-        self.offsets
-            .windows(2)
-            .map(|w| (&self.nodes[w[0]..w[1]], &self.pos[w[0]..w[1]]))
-    }
-    /// `v` (one entry per binned node) cut into the patches' runs.
-    pub fn split_mut<'a, T>(&self, mut v: &'a mut [T]) -> Vec<&'a mut [T]> {
-        assert_eq!(v.len(), self.nodes.len(), "one entry per binned node");
-        let mut out = Vec::with_capacity(self.offsets.len().saturating_sub(1));
-        for w in self.offsets.windows(2) {
-            let (head, tail) = v.split_at_mut(w[1] - w[0]);
-            out.push(head);
-            v = tail;
-        }
-        out
-    }
-}
+use bolus_amr::{Geometry, IntVect};
 
 /// How a node's 1-D stencils are computed: the first lattice point and the weights
 /// `w[m] = phi((i0 + m - t)/s)/s` of a point at continuous index `t` in direction `e`.
@@ -203,134 +167,9 @@ macro_rules! with_rule {
 }
 pub(crate) use with_rule;
 
-/// Spreading and interpolation between Lagrangian nodes and the MAC faces of one level.
-#[derive(Clone, Debug)]
-pub struct IbTransfer {
-    pub level: Arc<PatchLevel>,
-    pub bc: FluidBc,
-    pub kernel: Kernel,
-    /// Kernel scale per direction (`>= 1`): the kernel is spread over `s h` (docs/ib.md).
-    pub scale: [f64; 3],
-    /// Ghost width of the scratch arrays (`ceil(w s) + 1`).
-    pub ngrow: i64,
-}
-
-impl IbTransfer {
-    /// Transfer operators with kernel `kernel` at scale 1.
-    pub fn new(level: Arc<PatchLevel>, bc: FluidBc, kernel: Kernel) -> Self {
-        Self::with_scale(level, bc, kernel, [1.0; 3])
-    }
-    /// Transfer operators with the kernel spread over `scale[d] h_d` in direction `d`.
-    pub fn with_scale(
-        level: Arc<PatchLevel>,
-        bc: FluidBc,
-        kernel: Kernel,
-        scale: [f64; 3],
-    ) -> Self {
-        assert!(
-            scale.iter().all(|&s| s >= 1.0),
-            "kernel scale must be >= 1, got {scale:?}"
-        );
-        assert!(
-            level.covers_domain(),
-            "IB transfer needs a level covering the domain"
-        );
-        assert_eq!(
-            bc.periodic(),
-            level.geom.periodic,
-            "boundary conditions and level disagree on periodicity"
-        );
-        let ngrow = kernel::ghost_width(&kernel, scale);
-        for (d, &s) in scale.iter().enumerate() {
-            assert!(
-                level.geom.domain.len(d) as f64 > 2.0 * kernel.half_width() * s,
-                "domain narrower than the kernel support in direction {d}"
-            );
-        }
-        IbTransfer {
-            level,
-            bc,
-            kernel,
-            scale,
-            ngrow,
-        }
-    }
-
-    /// Node position `x` moved into the domain (periodic directions wrapped into
-    /// `[lo, hi)`), and the cell holding it. Panics for a node outside a non-periodic side
-    /// (beyond round-off).
-    pub fn locate(&self, x: [f64; 3]) -> ([f64; 3], IntVect) {
-        locate(&self.level.geom, x)
-    }
-
-    /// Every node located once ([`locate`](Self::locate)) and grouped by the patch owning its
-    /// cell, sorted by cell within a patch ([`NodeBins`]).
-    pub fn bin_nodes(&self, xs: &[[f64; 3]]) -> NodeBins {
-        let boxes = self.level.boxes();
-        assert!(
-            xs.len() < u32::MAX as usize,
-            "at most 2^32 - 1 nodes per transfer"
-        );
-        // (patch, cell index in the patch box, position), in node order; consecutive nodes
-        // are mostly in one patch, so each chunk tries the last patch found first
-        let loc = Locator::new(&self.level.geom);
-        let mut located: Vec<(u32, u32, [f64; 3])> = vec![(0, 0, [0.0; 3]); xs.len()];
-        located
-            .par_chunks_mut(4096)
-            .zip(xs.par_chunks(4096))
-            .for_each(|(out, xs)| {
-                let mut p = 0;
-                for (o, &x) in out.iter_mut().zip(xs) {
-                    let (y, c) = loc.locate(x);
-                    if !boxes[p].contains(c) {
-                        p = boxes
-                            .iter()
-                            .position(|b| b.contains(c))
-                            .expect("level covers the domain");
-                    }
-                    let b = &boxes[p];
-                    let cell = (c[0] - b.lo[0])
-                        + (b.hi[0] - b.lo[0] + 1)
-                            * ((c[1] - b.lo[1]) + (b.hi[1] - b.lo[1] + 1) * (c[2] - b.lo[2]));
-                    *o = (p as u32, cell as u32, y);
-                }
-            });
-        let mut offsets = vec![0usize; boxes.len() + 1];
-        for &(p, _, _) in &located {
-            offsets[p as usize + 1] += 1;
-        }
-        for p in 0..boxes.len() {
-            offsets[p + 1] += offsets[p];
-        }
-        // counting sort by patch (node order kept), then each patch sorted by (cell, node)
-        let mut keys = vec![0u64; xs.len()];
-        let mut next = offsets.clone();
-        for (k, &(p, cell, _)) in located.iter().enumerate() {
-            keys[next[p as usize]] = (u64::from(cell) << 32) | k as u64;
-            next[p as usize] += 1;
-        }
-        let mut runs = Vec::with_capacity(boxes.len());
-        let mut rest = &mut keys[..];
-        for w in offsets.windows(2) {
-            let (head, tail) = rest.split_at_mut(w[1] - w[0]);
-            runs.push(head);
-            rest = tail;
-        }
-        runs.par_iter_mut().for_each(|r| r.sort_unstable());
-        let nodes: Vec<usize> = keys
-            .iter()
-            .map(|&key| (key & 0xffff_ffff) as usize)
-            .collect();
-        let pos = nodes.iter().map(|&k| located[k].2).collect();
-        NodeBins {
-            nodes,
-            pos,
-            offsets,
-        }
-    }
-}
-
-/// See [`IbTransfer::locate`].
+/// Node position `x` moved into the domain of `g` (periodic directions wrapped into
+/// `[lo, hi)`), and the cell holding it. Panics for a node outside a non-periodic side
+/// (beyond round-off).
 pub fn locate(g: &Geometry, x: [f64; 3]) -> ([f64; 3], IntVect) {
     Locator::new(g).locate(x)
 }
@@ -361,7 +200,9 @@ impl Locator {
         }
     }
 
-    /// See [`IbTransfer::locate`].
+    /// Node position `x` moved into the domain of `g` (periodic directions wrapped into
+    /// `[lo, hi)`), and the cell holding it. Panics for a node outside a non-periodic side
+    /// (beyond round-off).
     #[inline]
     pub fn locate(&self, x: [f64; 3]) -> ([f64; 3], IntVect) {
         let mut y = x;

@@ -1,7 +1,8 @@
 //! Discrete divergence after projection: random fields and every step of the flow problems.
 
 use super::multigrid::random_fill;
-use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
+use crate::fluid::NavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc};
 use bolus_amr::{Geometry, PatchLevel};
 
 /// `max |D u| h / max |u|` after projecting a random face field on `n^3` cells with walls
@@ -16,8 +17,8 @@ pub fn random_projection(n: i64, periodic: bool) -> f64 {
     } else {
         FluidBc::all_walls()
     };
-    let mut ns = NavierStokes::new(level, bc, FluidParams::default());
-    for (d, u) in ns.u.iter_mut().enumerate() {
+    let mut ns = NavierStokes::on_level(level, bc, FluidParams::default());
+    for (d, u) in ns.u[0].iter_mut().enumerate() {
         random_fill(u, 11 + d as u64);
     }
     ns.project_velocity();

@@ -2,7 +2,8 @@
 //! "Square duct with a zero-traction outlet").
 
 use crate::analytic::Duct;
-use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc, VelocityProfile};
+use crate::fluid::NavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc, VelocityProfile};
 use bolus_amr::{Centring, Geometry, PatchLevel};
 use std::sync::Arc;
 
@@ -63,7 +64,7 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
         mu,
         ..FluidParams::default()
     };
-    let mut ns = NavierStokes::new(level.clone(), bc, params);
+    let mut ns = NavierStokes::on_level(level.clone(), bc, params);
     ns.set_velocity(inflow.as_ref(), 0.0);
     let h = 1.0 / n as f64;
     // CFL 0.4 on the peak velocity, and nu dt / h^2 <= 0.08 for the lagged traction coupling
@@ -73,7 +74,7 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     let mut steady = f64::NAN;
     for s in 0..steps {
         let last = s + 1 == steps;
-        let before = last.then(|| ns.u.clone());
+        let before = last.then(|| ns.u[0].clone());
         let st = ns.step(dt, None);
         max_div = max_div.max(st.max_rel_div);
         if let Some(b) = before {
@@ -84,9 +85,10 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     let nx = 6 * n;
     let mut psum = vec![0.0; nx as usize];
     let mut count = vec![0usize; nx as usize];
-    for p in 0..ns.pi.num_patches() {
-        for q in ns.pi.owned_points(p) {
-            psum[q[0] as usize] += ns.pi.patch(p).get(q[0], q[1], q[2]);
+    let pi = &ns.pi[0];
+    for p in 0..pi.num_patches() {
+        for q in pi.owned_points(p) {
+            psum[q[0] as usize] += pi.patch(p).get(q[0], q[1], q[2]);
             count[q[0] as usize] += 1;
         }
     }
@@ -107,10 +109,11 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     // flux through the face x = 3
     let imid = 3 * n;
     let mut q = 0.0;
-    for p in 0..ns.u[0].num_patches() {
-        for f in ns.u[0].owned_points(p) {
+    let ux = &ns.u[0][0];
+    for p in 0..ux.num_patches() {
+        for f in ux.owned_points(p) {
             if f[0] == imid {
-                q += ns.u[0].patch(p).get(f[0], f[1], f[2]) * h * h;
+                q += ux.patch(p).get(f[0], f[1], f[2]) * h * h;
             }
         }
     }
@@ -159,9 +162,9 @@ pub fn report(quick: bool) -> super::Report {
 /// `max |u - b| / max |u|` over the faces of every component in the middle third
 /// `2H <= x <= 4H`, where the figures are measured.
 fn middle_third_change(ns: &NavierStokes, b: &[bolus_amr::LevelData; 3]) -> f64 {
-    let g = &ns.level.geom;
+    let g = &ns.hier.levels[0].geom;
     let (mut change, mut umax) = (0.0f64, 0.0f64);
-    for (d, (u, b)) in ns.u.iter().zip(b).enumerate() {
+    for (d, (u, b)) in ns.u[0].iter().zip(b).enumerate() {
         let c = Centring::Face(d);
         for p in 0..u.num_patches() {
             let (a, o) = (u.patch(p), b.patch(p));

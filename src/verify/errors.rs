@@ -1,6 +1,7 @@
 //! Error norms of a Navier–Stokes state against an exact solution.
 
-use crate::fluid::{NavierStokes, VelocityProfile};
+use crate::fluid::NavierStokes;
+use crate::fluid::VelocityProfile;
 use bolus_amr::{Centring, IBox, LevelData};
 
 /// An exact solution: velocity (through [`VelocityProfile`], whose face averages are the
@@ -29,14 +30,24 @@ pub struct LevelView<'a> {
     pub covered: Vec<IBox>,
 }
 
-/// Error norms of a single-level state (see [`Errors`]).
+/// Error norms of the state of `ns` over its composite grid (see [`Errors`] and
+/// [`composite_errors`]; on one level, over the level).
 pub fn errors(ns: &NavierStokes, ex: &dyn Exact, dt: f64) -> Errors {
-    let view = LevelView {
-        u: &ns.u,
-        pi: &ns.pi,
-        covered: Vec::new(),
-    };
-    composite_errors(&[view], ex, ns.time, dt)
+    let views: Vec<LevelView> = (0..ns.num_levels())
+        .map(|l| LevelView {
+            u: &ns.u[l],
+            pi: &ns.pi[l],
+            covered: match ns.hier.levels.get(l + 1) {
+                Some(f) => f
+                    .boxes()
+                    .iter()
+                    .map(|b| b.coarsen(ns.hier.ratios[l]))
+                    .collect(),
+                None => Vec::new(),
+            },
+        })
+        .collect();
+    composite_errors(&views, ex, ns.time, dt)
 }
 
 /// Error norms over the composite grid of `levels` (coarsest first) at time `t`: every point

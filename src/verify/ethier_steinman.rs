@@ -2,8 +2,9 @@
 //! velocity and pressure errors.
 
 use crate::analytic::ethier_steinman::EthierSteinman;
-use crate::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
-use bolus_amr::{Geometry, PatchLevel};
+use crate::fluid::NavierStokes;
+use crate::fluid::{FluidBc, FluidParams, SideBc};
+use bolus_amr::{Geometry, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 
 impl super::errors::Exact for EthierSteinman {
@@ -50,7 +51,7 @@ pub fn setup(
         sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
     };
     let mut ns = NavierStokes::new(
-        level,
+        PatchHierarchy::single(level),
         bc,
         FluidParams {
             mu: es.nu,
@@ -76,7 +77,7 @@ pub fn run(n: i64, max_box: i64, params: FluidParams) -> (EsRun, NavierStokes) {
     let r = EsRun {
         n,
         steps,
-        patches: ns.level.num_patches(),
+        patches: ns.hier.levels[0].num_patches(),
         err_u_linf: e.u_linf,
         err_u_l2: e.u_l2,
         err_p_l2: e.p_l2,
@@ -87,11 +88,13 @@ pub fn run(n: i64, max_box: i64, params: FluidParams) -> (EsRun, NavierStokes) {
     (r, ns)
 }
 
-/// `max |a - b|` over the owned velocity faces and pressure cells of two runs on different
-/// patch layouts of the same grid.
+/// `max |a - b|` over the owned velocity faces and pressure cells of level 0 of two runs on
+/// different patch layouts of the same grid.
 pub fn max_diff(a: &NavierStokes, b: &NavierStokes) -> f64 {
     let mut m: f64 = 0.0;
-    let pairs = (0..3).map(|d| (&a.u[d], &b.u[d])).chain([(&a.pi, &b.pi)]);
+    let pairs = (0..3)
+        .map(|d| (&a.u[0][d], &b.u[0][d]))
+        .chain([(&a.pi[0], &b.pi[0])]);
     for (x, y) in pairs {
         let mut gx = std::collections::HashMap::new();
         for p in 0..x.num_patches() {
@@ -154,7 +157,7 @@ pub fn report(quick: bool) -> super::Report {
     put("patch_split_max_diff", split);
     let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
     put("max_rel_div", div);
-    put("patches_split", many.level.num_patches() as f64);
+    put("patches_split", many.hier.levels[0].num_patches() as f64);
     let pass = ou_inf >= 1.8 && ou_l2 >= 1.8 && op_l2 >= 1.5 && split <= 1e-12 && div <= 1e-10;
     let mut text = String::from("Ethier-Steinman, [-1,1]^3, t = 0.1, dt = 0.2/N, nu = 1\n");
     text +=
@@ -191,7 +194,7 @@ pub fn report(quick: bool) -> super::Report {
     );
     text += &format!(
         "patch split {split_n}^3: 1 vs {} patches, 6 cycles per solve: max diff {split:.2e} (<= 1e-12)\n",
-        many.level.num_patches()
+        many.hier.levels[0].num_patches()
     );
     super::Report {
         name: "ethier-steinman".into(),

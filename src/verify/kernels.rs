@@ -3,9 +3,9 @@
 
 use super::multigrid::random_fill;
 use crate::fluid::{FluidBc, SideBc, UniformVelocity};
-use crate::ib::{DeltaKernel, IbTransfer, Kernel, Stencil1, ALL_KERNELS};
+use crate::ib::{DeltaKernel, Kernel, LevelIb, Stencil1, ALL_KERNELS};
 use bolus_amr::geom::Centring;
-use bolus_amr::{Geometry, LevelData, PatchLevel};
+use bolus_amr::{Geometry, LevelData, PatchHierarchy, PatchLevel};
 use serde_json::{json, Map, Value};
 use std::sync::Arc;
 
@@ -197,9 +197,10 @@ pub struct Pair {
     pub on_wall_normal: f64,
 }
 
-/// Interpolate a random face field and spread random forces with `ib`.
-pub fn pair(ib: &IbTransfer, n_inner: usize) -> Pair {
-    let level = &ib.level;
+/// Interpolate a random face field and spread random forces with `ib` on its one level,
+/// every node's kernel over `scale[d] h_d`.
+pub fn pair(ib: &LevelIb, scale: [f64; 3], n_inner: usize) -> Pair {
+    let level = &ib.hierarchy.levels[0];
     let g = &level.geom;
     let mut u: [LevelData; 3] =
         std::array::from_fn(|d| LevelData::new(level, Centring::Face(d), 1));
@@ -212,10 +213,19 @@ pub fn pair(ib: &IbTransfer, n_inner: usize) -> Pair {
         ud.exchange();
     }
     let (xs, fs) = random_nodes(g, n_inner, 7);
-    let uk = ib.interpolate(&u, &xs);
-    let mut gs: [LevelData; 3] =
-        std::array::from_fn(|d| LevelData::new(level, Centring::Face(d), 1));
-    ib.spread(&xs, &fs, &mut gs);
+    let width = vec![std::array::from_fn(|d| scale[d] * g.dx[d]); xs.len()];
+    let place = ib.place(&xs, &width);
+    let mut u = vec![u];
+    let uk = ib.interpolate(&place, &u, &xs);
+    let u = u.swap_remove(0);
+    // the spread density on the layout of `u` (the transfer's own arrays carry the kernel's
+    // ghost width)
+    let spread = ib.spread(&place, &xs, &fs).swap_remove(0);
+    let gs: [LevelData; 3] = std::array::from_fn(|d| {
+        let mut g = u[d].like();
+        g.copy_from_layout(&spread[d]);
+        g
+    });
     let lhs: f64 = uk
         .iter()
         .zip(&fs)
@@ -329,11 +339,11 @@ pub fn report(quick: bool) -> super::Report {
     let (mut adj, mut split_diff, mut thread_diff, mut on_wall) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut cfig = Vec::<Value>::new();
     for (k, s) in cases {
-        let ib8 = IbTransfer::with_scale(split.clone(), bc.clone(), k, s);
-        let ib1 = IbTransfer::with_scale(whole.clone(), bc.clone(), k, s);
-        let a = with_threads(2, || pair(&ib8, n_inner));
-        let b = with_threads(1, || pair(&ib8, n_inner));
-        let c = with_threads(2, || pair(&ib1, n_inner));
+        let ib8 = LevelIb::new(PatchHierarchy::single(split.clone()), bc.clone(), k);
+        let ib1 = LevelIb::new(PatchHierarchy::single(whole.clone()), bc.clone(), k);
+        let a = with_threads(2, || pair(&ib8, s, n_inner));
+        let b = with_threads(1, || pair(&ib8, s, n_inner));
+        let c = with_threads(2, || pair(&ib1, s, n_inner));
         let td = pair_diff(&a, &b);
         let sd = pair_diff(&a, &c);
         let e = a.adjoint_rel_err.max(c.adjoint_rel_err);

@@ -21,7 +21,9 @@ use std::sync::Arc;
 /// 4. `phi += e` on every level.
 ///
 /// Stops when `max |r| <= tol max |rhs|` over the composite unknowns (after removing the
-/// composite mean of `rhs` when the operator is singular).
+/// composite mean of `rhs` when the operator is singular). On a one-level hierarchy there is
+/// no cycle around level 0: the solve is the level-0 multigrid with
+/// [`CompositeParams::single_level`] ([`AmrLevelOp::solve_single_level`]).
 pub struct AmrMg<Op: AmrLevelOp> {
     pub grid: Arc<Op::Grid>,
     pub params: CompositeParams,
@@ -35,7 +37,11 @@ pub struct AmrMg<Op: AmrLevelOp> {
 impl<Op: AmrLevelOp> AmrMg<Op> {
     pub fn new(grid: Arc<Op::Grid>, params: CompositeParams) -> Self {
         let op = Op::build(grid.clone(), &params);
-        let n = op.num_levels();
+        // one level: the level-0 multigrid is the solver and holds its own work space
+        let n = match op.num_levels() {
+            1 => 0,
+            n => n,
+        };
         let new = |op: &Op| (0..n).map(|l| op.new_data(l)).collect::<Vec<_>>();
         AmrMg {
             e: new(&op),
@@ -69,6 +75,12 @@ impl<Op: AmrLevelOp> AmrMg<Op> {
         fixed: Option<usize>,
     ) -> SolveStats {
         assert_eq!(rhs.len(), self.op.num_levels());
+        if let ([phi], [rhs]) = (&mut *phi, rhs) {
+            let params = self.params.single_level.clone();
+            let st = self.op.solve_single_level(phi, rhs, &params, fixed);
+            self.op.finish(std::slice::from_mut(phi));
+            return st;
+        }
         for (dst, src) in self.f.iter_mut().zip(rhs) {
             copy_valid(dst, src);
         }

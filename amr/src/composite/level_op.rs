@@ -20,6 +20,7 @@
 
 use super::mg::CompositeParams;
 use crate::data::LevelData;
+use crate::mg::{MgParams, SolveStats};
 use std::sync::Arc;
 
 /// Who fills the ghosts an operator reads (module docs).
@@ -88,6 +89,16 @@ pub trait AmrLevelOp: Sized + Send + Sync {
     /// `A_0 cor = rhs` on level 0 from `cor = 0`: `cycles` V-cycles of the level-0 multigrid,
     /// or (`None`) to its tolerance.
     fn solve_level0(&mut self, cor: &mut LevelData, rhs: &LevelData, cycles: Option<usize>);
+    /// The whole solve on a one-level hierarchy: `A_0 phi = rhs` from the guess in `phi` by
+    /// the level-0 multigrid with `params` (to its tolerance, or exactly `fixed` V-cycles),
+    /// its residual norms those of `A_0`.
+    fn solve_single_level(
+        &mut self,
+        phi: &mut LevelData,
+        rhs: &LevelData,
+        params: &MgParams,
+        fixed: Option<usize>,
+    ) -> SolveStats;
     /// Max of `|v|` over the composite unknowns.
     fn norm_inf(&self, v: &[LevelData]) -> f64;
     /// True when the constants are the null space of the composite operator.

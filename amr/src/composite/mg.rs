@@ -29,6 +29,11 @@ pub struct CompositeParams {
     /// Level-0 V-cycles per composite cycle; `None`: solve each level-0 correction to
     /// `level0.tol`.
     pub level0_cycles: Option<usize>,
+    /// The solver of a one-level hierarchy, where the composite operator is the level
+    /// operator: the level-0 multigrid run with these parameters (tolerance, cycle limit,
+    /// sweeps, bottom solver) instead of composite cycles around it, so a uniform grid costs
+    /// what the single-level solver costs (`docs/amr.md`, "One level").
+    pub single_level: MgParams,
 }
 
 impl Default for CompositeParams {
@@ -45,6 +50,11 @@ impl Default for CompositeParams {
                 ..MgParams::default()
             },
             level0_cycles: Some(1),
+            single_level: MgParams {
+                tol: 1e-12,
+                max_cycles: 40,
+                ..MgParams::default()
+            },
         }
     }
 }

@@ -13,7 +13,7 @@ use super::ops::{average_down_cells, composite_residual, laplacian_level, prolon
 use crate::data::LevelData;
 use crate::geom::{Centring, IntVect};
 use crate::level::PatchLevel;
-use crate::mg::{BcKind, HelmholtzOp, HomogeneousFill, Multigrid};
+use crate::mg::{BcKind, HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
 use crate::transfer::{average_down, CfStencil, CoarseSums};
 use rayon::prelude::*;
 use std::ops::Not;
@@ -378,6 +378,21 @@ impl AmrLevelOp for PoissonOp {
                 self.mg0.solve_add(cor, &self.rhs0);
             }
         }
+    }
+    /// `-lap_h phi = -rhs` by the level-0 multigrid with `params`.
+    fn solve_single_level(
+        &mut self,
+        phi: &mut LevelData,
+        rhs: &LevelData,
+        params: &MgParams,
+        fixed: Option<usize>,
+    ) -> SolveStats {
+        self.rhs0.assign(rhs);
+        self.rhs0.scale(-1.0);
+        self.mg0.with_params(params, |mg| match fixed {
+            Some(k) => mg.solve_cycles(phi, &self.rhs0, k),
+            None => mg.solve(phi, &self.rhs0),
+        })
     }
     fn norm_inf(&self, v: &[LevelData]) -> f64 {
         composite_max_abs(&self.grid, v)

@@ -92,6 +92,14 @@ impl<Op: LevelOp> Multigrid<Op> {
     pub fn num_levels(&self) -> usize {
         self.ops.len()
     }
+    /// Runs `f` with the cycle parameters `params` in place of `self.params` (the coarsening,
+    /// fixed at construction by `min_unknowns`, stays).
+    pub fn with_params<R>(&mut self, params: &MgParams, f: impl FnOnce(&mut Self) -> R) -> R {
+        let saved = std::mem::replace(&mut self.params, params.clone());
+        let r = f(self);
+        self.params = saved;
+        r
+    }
     pub fn op(&self) -> &Op {
         &self.ops[0]
     }

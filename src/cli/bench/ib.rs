@@ -3,9 +3,9 @@
 //! ([`IbTimers`]), with ns per node per call of spreading and interpolation.
 
 use super::min_med;
-use crate::ib::{IbIntegrator, IbTimers};
+use crate::ib::IbIntegrator;
+use crate::ib::IbTimers;
 use crate::verify::dilation::ConfigCase;
-use bolus_amr::{Centring, LevelData};
 use serde_json::{json, Value};
 use std::time::{Duration, Instant};
 
@@ -81,8 +81,8 @@ pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
     };
     Ok(IbBench {
         nodes,
-        cells: ib.fluid.level.num_cells(),
-        patches: ib.fluid.level.num_patches(),
+        cells: ib.fluid.hier.num_cells(),
+        patches: ib.fluid.hier.levels[0].num_patches(),
         dt,
         steps,
         phases,
@@ -96,10 +96,10 @@ pub(super) fn ib_step(quick: bool) -> anyhow::Result<IbBench> {
 /// forces and velocity), ns per node per call, (min, median) over repeats.
 pub(super) struct TransferBench {
     pub(super) nodes: usize,
-    /// `spread(xs, ..)` and `interpolate(u, xs)`, binning included.
+    /// `spread` and `interpolate`, placement and binning included.
     pub(super) spread: (f64, f64),
     pub(super) interp: (f64, f64),
-    /// The parts: `bin_nodes`, `spread_binned`, `interpolate_binned`.
+    /// The parts: `place` with `bin`, `spread_binned`, `interpolate_binned`.
     pub(super) bin: (f64, f64),
     pub(super) spread_binned: (f64, f64),
     pub(super) interp_binned: (f64, f64),
@@ -111,7 +111,6 @@ pub(super) fn ib_transfer(quick: bool) -> anyhow::Result<TransferBench> {
     let reps = if quick { 5 } else { 15 };
     let xs = ib.x.clone();
     let fs = ib.core.forces().to_vec();
-    let mut g = [0, 1, 2].map(|d| LevelData::new(&ib.fluid.level, Centring::Face(d), 0));
     let n = xs.len() as f64;
     let time = |f: &mut dyn FnMut()| {
         f();
@@ -126,17 +125,26 @@ pub(super) fn ib_transfer(quick: bool) -> anyhow::Result<TransferBench> {
     };
     let tr = &ib.transfer;
     let u = &ib.fluid.u;
-    let spread = time(&mut || tr.spread(&xs, &fs, &mut g));
+    let width = &ib.interaction.width;
+    let spread = time(&mut || {
+        let place = tr.place(&xs, width);
+        std::hint::black_box(tr.spread(&place, &xs, &fs));
+    });
     let interp = time(&mut || {
-        std::hint::black_box(tr.interpolate(u, &xs));
+        let place = tr.place(&xs, width);
+        std::hint::black_box(tr.interpolate(&place, u, &xs));
     });
-    let bins = tr.bin_nodes(&xs);
+    let place = tr.place(&xs, width);
+    let bins = tr.bin(&place, &xs);
     let bin = time(&mut || {
-        std::hint::black_box(tr.bin_nodes(&xs));
+        let place = tr.place(&xs, width);
+        std::hint::black_box(tr.bin(&place, &xs));
     });
-    let spread_binned = time(&mut || tr.spread_binned(&bins, &fs, &mut g));
+    let spread_binned = time(&mut || {
+        std::hint::black_box(tr.spread_binned(&place, &bins, &fs));
+    });
     let interp_binned = time(&mut || {
-        std::hint::black_box(tr.interpolate_binned(u, &bins));
+        std::hint::black_box(tr.interpolate_binned(&place, &bins, u));
     });
     Ok(TransferBench {
         nodes: xs.len(),

@@ -47,8 +47,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<i64>,
     /// Only these parts: vcycle, split, step, composite, ib, transfer, triad,
-    /// memory (comma separated; default all); `step-one-level` (only when named) times the
-    /// one-level hierarchy step against the single-level one, alternately.
+    /// memory (comma separated; default all).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Triad array size in MiB (each of the three arrays); default 256 (quick: 64).
@@ -125,7 +124,6 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
     let mut vc = Vec::new();
     let mut split = Vec::new();
     let mut steps = Vec::new();
-    let mut one_level = Vec::new();
     for &n in &sizes {
         for &t in &a.threads {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
@@ -182,28 +180,11 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
                     "ns_per_cell_median": r.median, "first_step_ns_per_cell": r.first,
                     "helmholtz_cycles": r.helm_cycles, "poisson_cycles": r.pois_cycles}));
             }
-            if a.only.iter().any(|p| p == "step-one-level") {
-                let r = pool.install(|| step::one_level_step(n, a.quick));
-                if text {
-                    println!(
-                        "step   {n}^3 threads {t}, alternately: NavierStokes {:.1} ns/cell/step (median {:.1}), one-level hierarchy {:.1} (median {:.1}); ratio of medians {:.3}; cycles (helmholtz x, y, z, pressure) {:?} / {:?}",
-                        r.single_min, r.single_median, r.one_min, r.one_median, r.ratio, r.cycles.0, r.cycles.1
-                    );
-                }
-                one_level.push(json!({"n": n, "threads": t,
-                    "single_ns_per_cell": r.single_min, "single_ns_per_cell_median": r.single_median,
-                    "one_level_ns_per_cell": r.one_min, "one_level_ns_per_cell_median": r.one_median,
-                    "ratio_of_medians": r.ratio, "cycles_single": r.cycles.0,
-                    "cycles_one_level": r.cycles.1}));
-            }
         }
     }
     out.insert("vcycle".into(), Value::Array(vc));
     out.insert("vcycle_split".into(), Value::Array(split));
     out.insert("step".into(), Value::Array(steps));
-    if !one_level.is_empty() {
-        out.insert("step_one_level".into(), Value::Array(one_level));
-    }
     if wants(a, "composite") {
         let mut v = Vec::new();
         for &t in &a.threads {

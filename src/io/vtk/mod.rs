@@ -31,7 +31,7 @@ mod vti;
 mod vtp;
 
 pub use error::{Result, VtkError};
-pub use hierarchy::{HierarchyFields, FLUID_VELOCITY, PRESSURE};
+pub use hierarchy::{HierarchyFields, DIVERGENCE, FLUID_VELOCITY, PRESSURE};
 pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
 pub use vti::{patch_vti, HIDDEN_CELL, LEVEL, PATCH_ID, TAGS, VTK_GHOST_TYPE};

@@ -3,9 +3,9 @@
 //! "Verification").
 
 use crate::analytic::ethier_steinman::EthierSteinman;
-use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, ViscousScheme};
-use crate::verify::errors::{composite_errors, Errors, LevelView};
+use crate::verify::errors::{errors, Errors};
 use bolus_amr::{Geometry, IBox, IntVect, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 
@@ -56,16 +56,13 @@ pub fn run_cn(n: i64) -> TwoLevelRun {
 }
 
 /// The Ethier–Steinman fluid on `hier` with explicit viscosity (the steps of [`run`]).
-pub fn fluid(hier: PatchHierarchy) -> (HierarchyNavierStokes, EthierSteinman) {
+pub fn fluid(hier: PatchHierarchy) -> (NavierStokes, EthierSteinman) {
     fluid_with(hier, ViscousScheme::Explicit)
 }
 
 /// The Ethier–Steinman fluid on `hier` (every side prescribed from the exact solution,
 /// `nu = 1`) with the viscous scheme `viscous`, at its exact face averages at t = 0.
-pub fn fluid_with(
-    hier: PatchHierarchy,
-    viscous: ViscousScheme,
-) -> (HierarchyNavierStokes, EthierSteinman) {
+pub fn fluid_with(hier: PatchHierarchy, viscous: ViscousScheme) -> (NavierStokes, EthierSteinman) {
     let es = EthierSteinman::default();
     let bc = FluidBc {
         sides: std::array::from_fn(|_| SideBc::Velocity(Arc::new(es))),
@@ -76,7 +73,7 @@ pub fn fluid_with(
         viscous,
         ..FluidParams::default()
     };
-    let mut ns = HierarchyNavierStokes::new(hier, bc, params);
+    let mut ns = NavierStokes::new(hier, bc, params);
     ns.set_velocity(&es, 0.0);
     (ns, es)
 }
@@ -91,33 +88,13 @@ pub fn run_on(n: i64, hier: PatchHierarchy) -> TwoLevelRun {
 }
 
 /// `steps` steps of `dt` from t = 0, then the composite errors.
-fn finish(
-    n: i64,
-    mut ns: HierarchyNavierStokes,
-    es: EthierSteinman,
-    steps: usize,
-    dt: f64,
-) -> TwoLevelRun {
+fn finish(n: i64, mut ns: NavierStokes, es: EthierSteinman, steps: usize, dt: f64) -> TwoLevelRun {
     let mut max_rel_div: f64 = 0.0;
     for _ in 0..steps {
         let st = ns.step(dt, None);
         max_rel_div = max_rel_div.max(st.max_rel_div);
     }
-    let views: Vec<LevelView> = (0..ns.num_levels())
-        .map(|l| LevelView {
-            u: &ns.u[l],
-            pi: &ns.pi[l],
-            covered: match ns.hier.levels.get(l + 1) {
-                Some(f) => f
-                    .boxes()
-                    .iter()
-                    .map(|b| b.coarsen(ns.hier.ratios[l]))
-                    .collect(),
-                None => Vec::new(),
-            },
-        })
-        .collect();
-    let errors = composite_errors(&views, &es, ns.time, dt);
+    let errors = errors(&ns, &es, dt);
     TwoLevelRun {
         n,
         steps,

@@ -3,9 +3,9 @@
 //! and its enclosed volume must drift no more than on the uniform grid at the fine spacing.
 
 use crate::driver::amr::AmrRule;
-use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity, ViscousScheme};
-use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::IbIntegrator;
 use crate::ib::{Kernel, LevelIb, RegridStrategy};
 use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchHierarchy, PatchLevel};
@@ -73,7 +73,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
         viscous: ViscousScheme::Explicit,
         ..FluidParams::default()
     };
-    let mut fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
+    let mut fluid = NavierStokes::new(hier.clone(), bc.clone(), params);
     fluid.set_velocity(
         &UniformVelocity {
             value: [1.0, 0.0, 0.0],
@@ -86,7 +86,7 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
     let period = s.period;
     let v0 = enclosed_volume(&s.nodes, &tris, &period);
     let c0 = centroid(&s.nodes);
-    let mut it = HierarchyIbIntegrator::new(
+    let mut it = IbIntegrator::new(
         fluid,
         transfer,
         s,

@@ -5,9 +5,9 @@
 //! of the same ring calibrate.
 
 use crate::driver::amr::AmrRule;
-use crate::fluid::hierarchy::HierarchyNavierStokes;
+use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, ViscousScheme};
-use crate::ib::hierarchy_integrator::HierarchyIbIntegrator;
+use crate::ib::IbIntegrator;
 use crate::ib::{Kernel, LevelIb};
 use crate::model::membrane::tensioned_cylinder;
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchLevel};
@@ -119,10 +119,10 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
     }
     let cells = hier.levels.iter().map(|l| l.num_cells()).collect();
     let levels = hier.num_levels();
-    let fluid = HierarchyNavierStokes::new(hier.clone(), bc.clone(), params);
+    let fluid = NavierStokes::new(hier.clone(), bc.clone(), params);
     let transfer = LevelIb::new(hier, bc, Kernel::Ib4);
-    let mut it = HierarchyIbIntegrator::new(fluid, transfer, s, inter, None)
-        .expect("the ring's structure is valid");
+    let mut it =
+        IbIntegrator::new(fluid, transfer, s, inter, None).expect("the ring's structure is valid");
     let mut max_node_speed = 0.0;
     for _ in 0..STEPS {
         let st = it.step(DT).expect("the ring step");

@@ -5,7 +5,7 @@ use crate::analytic::dilation::TubeDilation;
 use crate::diag::{exact_pressure, measure, Section, SectionState, TubeCase};
 use crate::driver::{ib_setup, IbCase};
 use crate::fiber::SpringLaw;
-use crate::ib::{DeltaKernel, IbIntegrator};
+use crate::ib::IbIntegrator;
 use crate::io::config::{Config, StructureSpec};
 use crate::model::{lumen_volume, TubeMesh};
 use anyhow::Context;
@@ -174,14 +174,13 @@ pub fn run_case(
         every,
     } = *plan;
     let start = std::time::Instant::now();
-    let hw = it.transfer.kernel.half_width();
     let lumen0 = lumen_volume(mesh, &it.x, sec.center);
     let steps = (t_end / dt - 1e-9).ceil() as u64;
     let mut samples = Vec::new();
     for s in 1..=steps {
         it.step(dt)?;
         if s % every == 0 || s == steps {
-            let state = measure(it, mesh, sec, hw);
+            let state = measure(it, mesh, sec);
             let p_exact = exact_pressure(law, &dilation, sec.rest_inner + state.u_ri);
             samples.push(Sample {
                 time: it.time,
@@ -198,7 +197,7 @@ pub fn run_case(
         dt,
         wall_seconds: start.elapsed().as_secs_f64(),
         nodes: it.x.len(),
-        cells: it.fluid.level.geom.domain.num_pts(),
+        cells: it.fluid.hier.levels.iter().map(|l| l.num_cells()).sum(),
         lumen0,
     })
 }

@@ -12,7 +12,6 @@ use crate::diag::exact_pressure;
 use crate::diag::{measure, momentum_residual, SectionState};
 use crate::fiber::SpringLaw;
 use crate::fluid::Schedule;
-use crate::ib::DeltaKernel;
 use crate::io::config::FaceBc;
 use crate::model::lumen_volume;
 
@@ -100,7 +99,6 @@ pub fn run(quick: bool, sample_dt: f64) -> anyhow::Result<InflationRun> {
     let every = ((sample_dt / dt).round() as u64).max(1);
     let steps = (t_end / dt - 1e-9).ceil() as u64;
     let it = &mut b.case.integrator;
-    let hw = it.transfer.kernel.half_width();
     let v0 = lumen_volume(&b.mesh, &it.x, b.section.center);
     let mut injected = 0.0;
     let mut q_old = it.fluid.prescribed_inflow();
@@ -116,7 +114,7 @@ pub fn run(quick: bool, sample_dt: f64) -> anyhow::Result<InflationRun> {
         done = s;
         if let Some(u_old) = u_old {
             let residual = momentum_residual(it, &u_old, dt);
-            let state = measure(it, &b.mesh, &b.section, hw);
+            let state = measure(it, &b.mesh, &b.section);
             let growth = lumen_volume(&b.mesh, &it.x, b.section.center) - v0;
             samples.push(InflationSample {
                 time: it.time,

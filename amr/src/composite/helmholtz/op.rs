@@ -8,7 +8,7 @@ use crate::composite::level_op::{AmrLevelOp, BcMode};
 use crate::composite::mg::CompositeParams;
 use crate::data::LevelData;
 use crate::level::PatchLevel;
-use crate::mg::{transfer, HelmholtzOp, HomogeneousFill, Multigrid};
+use crate::mg::{transfer, HelmholtzOp, HomogeneousFill, MgParams, Multigrid, SolveStats};
 use crate::transfer::{average_down, restrict_to_points, CoarseSums};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -250,6 +250,19 @@ impl AmrLevelOp for HelmholtzAmrOp {
                 self.mg0.solve_add(cor, rhs);
             }
         }
+    }
+    /// `a phi - b lap_h phi = rhs` by the level-0 multigrid with `params`.
+    fn solve_single_level(
+        &mut self,
+        phi: &mut LevelData,
+        rhs: &LevelData,
+        params: &MgParams,
+        fixed: Option<usize>,
+    ) -> SolveStats {
+        self.mg0.with_params(params, |mg| match fixed {
+            Some(k) => mg.solve_cycles(phi, rhs, k),
+            None => mg.solve(phi, rhs),
+        })
     }
     fn norm_inf(&self, v: &[LevelData]) -> f64 {
         self.grid.max_abs(v)

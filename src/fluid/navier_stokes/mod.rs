@@ -10,7 +10,7 @@ use super::bc::{
     WallGhost,
 };
 use super::mac::add_gradient;
-use super::navier_stokes::{FluidParams, ViscousScheme};
+use super::params::{FluidParams, ViscousScheme};
 use super::viscous::add_laplacian;
 use super::warm_start::IncrementGuess;
 use ab2::Ab2;
@@ -31,7 +31,7 @@ use std::sync::Arc;
 /// Invariant between steps: every coarse point under a finer level holds the average of its
 /// fine children (`average_down`), so each level is a complete field and the composite field
 /// is the finest level wherever it exists.
-pub struct HierarchyNavierStokes {
+pub struct NavierStokes {
     pub hier: PatchHierarchy,
     pub bc: FluidBc,
     pub params: FluidParams,
@@ -79,7 +79,7 @@ pub struct HierarchyNavierStokes {
 
 /// What one hierarchy step did.
 #[derive(Clone, Debug, Default)]
-pub struct HierarchyStepStats {
+pub struct StepStats {
     /// The composite Helmholtz solves of the velocity components (Crank–Nicolson only).
     pub helmholtz: [SolveStats; 3],
     pub poisson: SolveStats,
@@ -132,6 +132,7 @@ impl Layout {
             grid,
             CompositeParams {
                 tol: params.mg.tol,
+                single_level: params.solver_params(),
                 ..CompositeParams::default()
             },
         );
@@ -158,7 +159,7 @@ impl Layout {
     }
 }
 
-impl HierarchyNavierStokes {
+impl NavierStokes {
     pub fn new(hier: PatchHierarchy, bc: FluidBc, params: FluidParams) -> Self {
         assert_eq!(
             bc.periodic(),
@@ -167,7 +168,7 @@ impl HierarchyNavierStokes {
         );
         let layout = Layout::new(&hier, &bc, &params);
         let div_work = layout.mg.grid.new_cells();
-        HierarchyNavierStokes {
+        NavierStokes {
             mg: layout.mg,
             phi: layout.phi,
             cf_u: layout.cf_u,
@@ -195,6 +196,24 @@ impl HierarchyNavierStokes {
             params,
         }
     }
+    /// The fluid on the one-level hierarchy of `level` (a uniform grid).
+    pub fn on_level(level: Arc<PatchLevel>, bc: FluidBc, params: FluidParams) -> Self {
+        Self::new(PatchHierarchy::single(level), bc, params)
+    }
+    /// Set the boundary normal velocities from the boundary conditions at the current time and
+    /// project the velocity onto composite divergence-free fields (`L_c phi = D_c u`,
+    /// `u -= G_c phi`), as at the end of every step; the pressure is left as it is.
+    pub fn project_velocity(&mut self) -> SolveStats {
+        self.fill_velocity_ghosts(self.time);
+        for p in &mut self.phi {
+            p.set_val(0.0);
+        }
+        self.guess.reset();
+        let st = project(&mut self.mg, &mut self.u, &mut self.phi);
+        self.average_down_all();
+        self.fill_velocity_ghosts(self.time);
+        st
+    }
     /// Move the state onto `new` (same level 0): the velocity and the Adams–Bashforth history
     /// by the divergence-preserving face interpolation, the pressure by the quadratic cell
     /// interpolation, copied where the old levels overlap the new ones, then averaged down
@@ -218,6 +237,12 @@ impl HierarchyNavierStokes {
         self.regions = layout.regions;
         self.hier = new;
         self.fill_velocity_ghosts(self.time);
+    }
+    /// Volume flux into the domain through the prescribed-velocity sides (length³/time), from
+    /// level 0, which holds the averaged-down fine boundary fluxes
+    /// ([`prescribed_inflow`](super::params::prescribed_inflow)).
+    pub fn prescribed_inflow(&self) -> f64 {
+        super::params::prescribed_inflow(&self.bc, &self.u[0])
     }
     /// The composite grid of the pressure solver (covered masks, coarse-fine stencils).
     pub fn grid(&self) -> &CompositeGrid {
@@ -342,14 +367,14 @@ impl HierarchyNavierStokes {
     /// 3. the composite projection `L_c phi = D_c u* / dt`, `u^{n+1} = u* - dt G_c phi`,
     ///    `pi^{n+1/2} = pi^{n-1/2} + phi`, from the initial guess of [`IncrementGuess`];
     /// 4. average down.
-    pub fn step(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
+    pub fn step(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> StepStats {
         match self.params.viscous {
             ViscousScheme::Explicit => self.step_explicit(dt, force),
             ViscousScheme::CrankNicolson => self.step_crank_nicolson(dt, force),
         }
     }
     /// The explicit-viscosity step (steps 1-5 of [`step`](Self::step)'s list).
-    fn step_explicit(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> HierarchyStepStats {
+    fn step_explicit(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>) -> StepStats {
         let t = self.time;
         let nu = self.nu();
         let rho = self.params.rho;
@@ -401,7 +426,7 @@ impl HierarchyNavierStokes {
         self.time = t + dt;
         self.step += 1;
         self.fill_velocity_ghosts(self.time);
-        HierarchyStepStats {
+        StepStats {
             helmholtz: Default::default(),
             poisson,
             max_rel_div: self.max_rel_div(),
@@ -482,7 +507,7 @@ fn components(hier: &PatchHierarchy) -> [Vec<LevelData>; 3] {
     })
 }
 
-/// The one-cell stand-in of [`HierarchyNavierStokes::spare`].
+/// The one-cell stand-in of [`NavierStokes::spare`].
 fn spare() -> LevelData {
     let geom = Geometry::new([1, 1, 1], [0.0; 3], [1.0; 3], [false; 3]);
     let level = PatchLevel::new(geom.clone(), vec![geom.domain]);

@@ -3,24 +3,23 @@
 //! Helmholtz of each velocity component.
 
 use super::ab2::Ab2;
-use super::{HierarchyNavierStokes, HierarchyStepStats};
+use super::{NavierStokes, StepStats};
 use crate::fluid::advection::convection;
 use crate::fluid::bc::set_normal_planes;
 use crate::fluid::mac::add_gradient;
-use crate::fluid::navier_stokes::First;
 use crate::fluid::viscous::add_laplacian;
 use bolus_amr::composite::{CompositeHelmholtz, CompositeParams};
 use bolus_amr::mg::SolveStats;
 use bolus_amr::{Centring, LevelData};
 
-impl HierarchyNavierStokes {
+impl NavierStokes {
     /// The Crank–Nicolson step (`docs/amr.md`, "Crank–Nicolson viscosity on the hierarchy"),
     /// with the single level's start: the first step repeated `init_iterations` times.
     pub(super) fn step_crank_nicolson(
         &mut self,
         dt: f64,
         force: Option<&[[LevelData; 3]]>,
-    ) -> HierarchyStepStats {
+    ) -> StepStats {
         self.build_helmholtz(dt);
         if self.step == 0 && self.params.init_iterations > 1 {
             let u0 = self.u.clone();
@@ -65,6 +64,7 @@ impl HierarchyNavierStokes {
         let b = 0.5 * self.nu() * dt;
         let params = CompositeParams {
             tol: self.params.mg.tol,
+            single_level: self.params.solver_params(),
             ..CompositeParams::helmholtz()
         };
         self.helm = (0..3)
@@ -83,12 +83,7 @@ impl HierarchyNavierStokes {
         self.helm_dt = dt;
     }
     /// One Crank–Nicolson step from `t = self.time` (the step counter is the caller's).
-    fn cn_core(
-        &mut self,
-        dt: f64,
-        force: Option<&[[LevelData; 3]]>,
-        first: First,
-    ) -> HierarchyStepStats {
+    fn cn_core(&mut self, dt: f64, force: Option<&[[LevelData; 3]]>, first: First) -> StepStats {
         let t = self.time;
         let rho = self.params.rho;
         let b = 0.5 * self.nu() * dt;
@@ -168,7 +163,7 @@ impl HierarchyNavierStokes {
         self.time = t + dt;
         self.fill_ghosts_at(self.time, false);
         self.filled_at = Some((self.step + 1, self.time));
-        HierarchyStepStats {
+        StepStats {
             helmholtz,
             poisson,
             max_rel_div: self.max_rel_div(),
@@ -176,4 +171,14 @@ impl HierarchyNavierStokes {
             project_seconds,
         }
     }
+}
+
+/// Which step a Crank–Nicolson core computes: a regular one, or the first step's forward
+/// Euler start (`Euler`) and its repeats from `u^0` with the convection of the last attempt
+/// (`Midpoint`).
+#[derive(Clone, Copy)]
+pub(crate) enum First {
+    No,
+    Euler,
+    Midpoint,
 }

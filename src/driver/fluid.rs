@@ -1,0 +1,137 @@
+//! Fluid runs (no `[structure]`): the solver of a config at `t = 0` ([`setup`]) and the run
+//! behind `bolus run` for it ([`fluid_run`]). One level or a hierarchy, one code path: a
+//! uniform grid is the one-level hierarchy.
+
+use super::amr::{initial_hierarchy_of, AmrSetup};
+use super::output::{HistoryRow, RunOutput};
+use super::{bc, fluid_params, run_loop, FluidFigures, FluidState, RunSummary, Simulation};
+use super::{StepFailure, StepReport};
+use crate::fluid::{NavierStokes, StepStats};
+use crate::io::config::Config;
+use crate::io::regrid_log::regrid_summary;
+use anyhow::Result;
+use bolus_amr::TagSet;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The fluid of `cfg` at `t = 0` on the hierarchy of `setup` (one level without `[amr]`),
+/// with the initial velocity of `[initial]` (face averages on every level, averaged down),
+/// and a description of that velocity.
+pub fn fluid_on(cfg: &Config, setup: &AmrSetup) -> (NavierStokes, String) {
+    let shared = Arc::new(cfg.clone());
+    let bc = bc::fluid_bc(&shared);
+    let initial = bc::Initial::of(cfg, &bc);
+    let mut ns = NavierStokes::new(setup.hierarchy.clone(), bc, fluid_params(cfg));
+    ns.set_velocity(&initial, 0.0);
+    (ns, initial.describe())
+}
+
+/// The solver of the fluid-only `cfg` at `t = 0` on its t = 0 hierarchy (level 0 from
+/// `[domain]`, finer levels from the fixed `[[amr.box]]` refinement), and a description of
+/// its initial velocity.
+pub fn setup(cfg: &Config) -> Result<(NavierStokes, String)> {
+    let setup = initial_hierarchy_of(cfg, None, None)?;
+    Ok(fluid_on(cfg, &setup))
+}
+
+/// The loop's figures of one fluid step.
+pub(crate) fn figures(st: &StepStats) -> FluidFigures {
+    FluidFigures {
+        cfl: st.cfl,
+        max_rel_div: st.max_rel_div,
+        pressure_cycles: st.poisson.cycles,
+        helmholtz_cycles: st.helmholtz.iter().map(|s| s.cycles).max().unwrap_or(0),
+        // explicit viscosity solves nothing: its Helmholtz figures are empty
+        unconverged: u64::from(!st.poisson.converged)
+            + st.helmholtz
+                .iter()
+                .filter(|s| !s.history.is_empty() && !s.converged)
+                .count() as u64,
+    }
+}
+
+impl FluidState for NavierStokes {
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn cfl(&self, dt: f64) -> f64 {
+        NavierStokes::cfl(self, dt)
+    }
+    fn max_rel_div(&mut self) -> f64 {
+        NavierStokes::max_rel_div(self)
+    }
+    fn max_velocity(&self) -> f64 {
+        self.u
+            .iter()
+            .flatten()
+            .map(|u| u.max_abs())
+            .fold(0.0, f64::max)
+    }
+    fn is_finite(&self) -> bool {
+        NavierStokes::is_finite(self)
+    }
+    fn level_cells(&self) -> Vec<u64> {
+        self.hier
+            .levels
+            .iter()
+            .map(|l| l.num_cells() as u64)
+            .collect()
+    }
+}
+
+/// The fluid-only [`Simulation`]: the hierarchy stays as built at t = 0 (fixed `[[amr.box]]`
+/// refinement; without a structure nothing else tags), with its tags and whether the config
+/// refines at all (`[amr] max_levels > 1`: a `regrids.log` line for the t = 0 hierarchy).
+struct FluidSim {
+    ns: NavierStokes,
+    tags: Vec<TagSet>,
+    adaptive: bool,
+}
+
+impl Simulation for FluidSim {
+    fn fluid(&self) -> &dyn FluidState {
+        &self.ns
+    }
+    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+        &mut self.ns
+    }
+    fn initial_regrid(&self) -> Option<String> {
+        self.adaptive
+            .then(|| regrid_summary(&self.ns.hier, 0, self.ns.time))
+    }
+    fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure> {
+        Ok(StepReport {
+            fluid: figures(&self.ns.step(dt, None)),
+            ib: None,
+            regrid: None,
+        })
+    }
+    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
+        output.write(&self.ns, &self.tags, row, None).map(|_| ())
+    }
+}
+
+/// Run the fluid problem of the validated `cfg`, writing into `out`; `progress` prints a line
+/// on stderr about every two seconds.
+///
+/// Writes `<out>/<run.name>.effective.toml` (the validated config), the initial state as step 0
+/// when `output.every > 0`, every `output.every`-th step and the last one, each as
+/// `<run.name>_<step>.vthb` with its `.vti` patches (every level), and after each of them
+/// `<run.name>.pvd` and `history.csv`; with `[amr]`, `regrids.log`. The hierarchy is built
+/// once at t = 0 from the fixed boxes `[[amr.box]]` and not regridded (a fluid-only run has
+/// no other tags). Stops with an error naming the step, time, max velocity and CFL number when
+/// a step becomes non-finite or unstable ([`super::monitor`]); nothing is written from such a
+/// state, so the files of the last good output stay valid.
+pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    let start = Instant::now();
+    let setup = initial_hierarchy_of(cfg, None, None)?;
+    let (ns, initial) = fluid_on(cfg, &setup);
+    let mut sim = FluidSim {
+        ns,
+        tags: setup.tags,
+        adaptive: cfg.amr.max_levels > 1,
+    };
+    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
+    Ok(totals.summary(&sim, start, None, None, None))
+}
