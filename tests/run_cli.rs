@@ -129,26 +129,26 @@ fn small_cavity_writes_a_series_and_history() {
             "step",
             "time",
             "dt",
+            "wall_seconds",
             "cfl",
             "max_rel_div",
             "pressure_cycles",
-            "max_helmholtz_cycles",
-            "wall_seconds"
+            "max_helmholtz_cycles"
         ]
     );
     assert_eq!(rows.len(), entries.len());
     let steps: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(steps, [0.0, 2.0, 4.0, 5.0]);
     for r in &rows {
-        assert!(r[4] <= 1e-10, "max_rel_div {} in {r:?}", r[4]);
-        assert!(r[3] < 1.0, "cfl {r:?}");
+        assert!(r[5] <= 1e-10, "max_rel_div {} in {r:?}", r[5]);
+        assert!(r[4] < 1.0, "cfl {r:?}");
     }
     assert!(
         (rows[3][2] - (0.15 - 4.0 * 0.03125)).abs() < 1e-14,
         "last dt {:?}",
         rows[3]
     );
-    assert!(rows[1][5] >= 1.0, "pressure cycles {:?}", rows[1]);
+    assert!(rows[1][6] >= 1.0, "pressure cycles {:?}", rows[1]);
     assert!(out.join("cavity.effective.toml").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }

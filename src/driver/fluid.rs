@@ -3,12 +3,14 @@
 //! uniform grid is the one-level hierarchy.
 
 use super::amr::{initial_hierarchy_of, AmrSetup};
-use super::output::{HistoryRow, RunOutput};
-use super::{bc, fluid_params, run_loop, FluidFigures, FluidState, RunSummary, Simulation};
+use super::observe::SolverColumns;
+use super::output::RunOutput;
+use super::{bc, fluid_params, run_loop, FluidFigures, RunSummary, Simulation};
 use super::{StepFailure, StepReport};
 use crate::fluid::{NavierStokes, StepStats};
 use crate::io::config::Config;
 use crate::io::regrid_log::regrid_summary;
+use crate::io::vtk::StructureFrame;
 use anyhow::Result;
 use bolus_amr::TagSet;
 use std::path::Path;
@@ -51,35 +53,6 @@ pub(crate) fn figures(st: &StepStats) -> FluidFigures {
     }
 }
 
-impl FluidState for NavierStokes {
-    fn time(&self) -> f64 {
-        self.time
-    }
-    fn cfl(&self, dt: f64) -> f64 {
-        NavierStokes::cfl(self, dt)
-    }
-    fn max_rel_div(&mut self) -> f64 {
-        NavierStokes::max_rel_div(self)
-    }
-    fn max_velocity(&self) -> f64 {
-        self.u
-            .iter()
-            .flatten()
-            .map(|u| u.max_abs())
-            .fold(0.0, f64::max)
-    }
-    fn is_finite(&self) -> bool {
-        NavierStokes::is_finite(self)
-    }
-    fn level_cells(&self) -> Vec<u64> {
-        self.hier
-            .levels
-            .iter()
-            .map(|l| l.num_cells() as u64)
-            .collect()
-    }
-}
-
 /// The fluid-only [`Simulation`]: the hierarchy stays as built at t = 0 (fixed `[[amr.box]]`
 /// refinement; without a structure nothing else tags), with its tags and whether the config
 /// refines at all (`[amr] max_levels > 1`: a `regrids.log` line for the t = 0 hierarchy).
@@ -90,10 +63,10 @@ struct FluidSim {
 }
 
 impl Simulation for FluidSim {
-    fn fluid(&self) -> &dyn FluidState {
+    fn fluid(&self) -> &NavierStokes {
         &self.ns
     }
-    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+    fn fluid_mut(&mut self) -> &mut NavierStokes {
         &mut self.ns
     }
     fn initial_regrid(&self) -> Option<String> {
@@ -107,8 +80,13 @@ impl Simulation for FluidSim {
             regrid: None,
         })
     }
-    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, _dt: f64) -> Result<()> {
-        output.write(&self.ns, &self.tags, row, None).map(|_| ())
+    fn write(
+        &mut self,
+        output: &mut RunOutput,
+        step: u64,
+    ) -> Result<Option<(StructureFrame, f64)>> {
+        output.write(&self.ns, &self.tags, step, None)?;
+        Ok(None)
     }
 }
 
@@ -132,6 +110,15 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
         tags: setup.tags,
         adaptive: cfg.amr.max_levels > 1,
     };
-    let totals = run_loop(cfg, out, progress, &mut sim, &initial, start)?;
+    let mut solver = SolverColumns::default();
+    let totals = run_loop(
+        cfg,
+        out,
+        progress,
+        &mut sim,
+        &mut [&mut solver],
+        &initial,
+        start,
+    )?;
     Ok(totals.summary(&sim, start, None, None, None))
 }

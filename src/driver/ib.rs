@@ -5,14 +5,15 @@
 
 use super::amr::initial_hierarchy_of;
 use super::fluid::{figures, fluid_on};
-use super::output::{HistoryRow, IbColumns, RunOutput};
+use super::observe::{IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns};
+use super::output::RunOutput;
 use super::{
-    run_loop, FluidState, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure,
-    StepReport, StructureSummary,
+    run_loop, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure, StepReport,
+    StructureSummary,
 };
 use crate::diag::{measure, Lumen, TubeCase};
 use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
-use crate::fluid::prescribed_inflow;
+use crate::fluid::NavierStokes;
 use crate::ib::IbIntegrator;
 use crate::ib::{IbError, LevelIb};
 use crate::io::config::{Config, StructureSpec};
@@ -156,24 +157,6 @@ pub(crate) fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// The initial figures of history row 0 (no steps covered): the node speed, node CFL (at the
-/// run's `dt`, `h_min` the finest spacing) and largest force of `frame`.
-pub(crate) fn initial_columns(
-    frame: &StructureFrame,
-    energy: f64,
-    dt: f64,
-    h_min: f64,
-) -> IbColumns {
-    let speed = frame.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max);
-    IbColumns {
-        elastic_energy: energy,
-        max_node_speed: speed,
-        node_cfl: dt * speed / h_min,
-        max_force: frame.force.iter().map(|f| norm(*f)).fold(0.0, f64::max),
-        lumen: None,
-    }
-}
-
 /// The leakage account of a run whose config is `cfg` (tube `mesh`, nodes at `x`, inflow rate
 /// `q` at t = 0): `None` unless the structure is a generated tube.
 pub(crate) fn lumen_of(
@@ -188,22 +171,23 @@ pub(crate) fn lumen_of(
     }
 }
 
-/// The IB [`Simulation`] of the shared loop, the leakage account of a tube run, the seconds
-/// spent in the composite projection, and whether the config refines (`[amr] max_levels >
-/// 1`: `regrids.log`).
+/// The IB [`Simulation`] of the shared loop, the seconds spent in the composite projection,
+/// and whether the config refines (`[amr] max_levels > 1`: `regrids.log`).
 struct IbSim {
     it: IbIntegrator,
-    lumen: Option<Lumen>,
     project_seconds: f64,
     adaptive: bool,
 }
 
 impl Simulation for IbSim {
-    fn fluid(&self) -> &dyn FluidState {
+    fn fluid(&self) -> &NavierStokes {
         &self.it.fluid
     }
-    fn fluid_mut(&mut self) -> &mut dyn FluidState {
+    fn fluid_mut(&mut self) -> &mut NavierStokes {
         &mut self.it.fluid
+    }
+    fn ib(&self) -> Option<&IbIntegrator> {
+        Some(&self.it)
     }
     fn initial_regrid(&self) -> Option<String> {
         self.adaptive
@@ -216,41 +200,30 @@ impl Simulation for IbSim {
             Err(e) => return Err(StepFailure::Error(e.into())),
         };
         self.project_seconds += st.fluid.project_seconds;
-        if let Some(l) = self.lumen.as_mut() {
-            l.advance(
-                prescribed_inflow(&self.it.fluid.bc, &self.it.fluid.u[0]),
-                dt,
-            );
-        }
         let regrid = st
             .regridded
             .then(|| regrid_summary(&self.it.fluid.hier, self.it.step, self.it.time));
         let h_min = self.it.fluid.hier.finest().geom.h_min();
         Ok(StepReport {
             fluid: figures(&st.fluid),
-            ib: Some(IbColumns {
+            ib: Some(IbFigures {
                 elastic_energy: st.energy,
                 max_node_speed: st.max_node_speed,
                 node_cfl: dt * st.max_node_speed / h_min,
                 max_force: st.max_force,
-                lumen: None,
             }),
             regrid,
         })
     }
-    /// Every level of the fluid, and the structure frame ([`structure_frame`]); the row's
-    /// `elastic_energy` is the frame's, and row 0 (no steps covered) takes the initial
-    /// state's node speed, node CFL (at the run's `dt`) and force.
-    fn write(&mut self, output: &mut RunOutput, mut row: HistoryRow, dt: f64) -> Result<()> {
+    /// Every level of the fluid, and the structure frame ([`structure_frame`]).
+    fn write(
+        &mut self,
+        output: &mut RunOutput,
+        step: u64,
+    ) -> Result<Option<(StructureFrame, f64)>> {
         let (frame, energy) = structure_frame(&mut self.it)?;
-        let h_min = self.it.fluid.hier.finest().geom.h_min();
-        let ib = row
-            .ib
-            .get_or_insert_with(|| initial_columns(&frame, energy, dt, h_min));
-        ib.elastic_energy = energy;
-        ib.lumen = self.lumen.as_ref().map(|l| l.columns(&self.it.x));
-        output.write(&self.it.fluid, &self.it.tags, row, Some(&frame))?;
-        Ok(())
+        output.write(&self.it.fluid, &self.it.tags, step, Some(&frame))?;
+        Ok(Some((frame, energy)))
     }
 }
 
@@ -267,18 +240,30 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
     let it = case.integrator;
-    let q0 = prescribed_inflow(&it.fluid.bc, &it.fluid.u[0]);
-    let lumen = lumen_of(cfg, case.tube.as_ref(), &it.x, q0);
+    let lumen = lumen_of(cfg, case.tube.as_ref(), &it.x, it.fluid.prescribed_inflow());
     let mut sim = IbSim {
         it,
-        lumen,
         project_seconds: 0.0,
         adaptive: cfg.amr.max_levels > 1,
     };
-    let totals = run_loop(cfg, out, progress, &mut sim, &case.initial, start)?;
+    let (mut solver, mut ib) = (SolverColumns::default(), IbColumns::default());
+    let mut leakage = lumen.map(LeakageColumns);
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut solver, &mut ib];
+    if let Some(l) = leakage.as_mut() {
+        observers.push(l);
+    }
+    let totals = run_loop(
+        cfg,
+        out,
+        progress,
+        &mut sim,
+        &mut observers,
+        &case.initial,
+        start,
+    )?;
     let structure = structure_summary(&sim.it.structure, &totals);
-    let tube = match (&sim.lumen, &cfg.structure) {
-        (Some(l), Some(StructureSpec::Tube(t))) => {
+    let tube = match (&leakage, &cfg.structure) {
+        (Some(LeakageColumns(l)), Some(StructureSpec::Tube(t))) => {
             let tc = TubeCase::of(t);
             let state = measure(&sim.it, &l.mesh, &tc.section);
             let c = l.columns(&sim.it.x);

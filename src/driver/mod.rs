@@ -13,6 +13,7 @@ pub mod bc;
 pub mod fluid;
 pub mod ib;
 pub mod monitor;
+pub mod observe;
 pub mod output;
 pub mod peak_memory;
 pub mod summary;
@@ -20,13 +21,17 @@ pub mod summary;
 pub use fluid::{fluid_run, setup};
 pub use ib::{ib_run, ib_setup, IbCase};
 
+use crate::fluid::NavierStokes;
 use crate::fluid::{FluidParams, ViscousScheme};
+use crate::ib::IbIntegrator;
 use crate::io::atomic::write_atomic;
 use crate::io::config::Config;
 use crate::io::units::{format, Kind};
+use crate::io::vtk::StructureFrame;
 use anyhow::{bail, Context, Result};
 use bolus_amr::mg::MgParams;
-use output::{HistoryRow, IbColumns, RunOutput};
+use observe::Observer;
+use output::RunOutput;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 pub use summary::{PhaseSeconds, RunSummary, StructureSummary};
@@ -141,11 +146,11 @@ pub fn run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
 }
 
 /// One step's figures for the shared loop.
-pub(crate) struct StepReport {
+pub struct StepReport {
     /// The fluid step's figures.
     pub fluid: FluidFigures,
     /// The step's IB figures (IB runs only).
-    pub ib: Option<IbColumns>,
+    pub ib: Option<observe::IbFigures>,
     /// The regrid log line when the step ended with a regrid
     /// ([`crate::io::regrid_log::regrid_summary`]).
     pub regrid: Option<String>,
@@ -153,7 +158,7 @@ pub(crate) struct StepReport {
 
 /// What the loop reads of one fluid step.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct FluidFigures {
+pub struct FluidFigures {
     /// `dt sum_d max |u_d| / h_d` after the step (finest spacing).
     pub cfl: f64,
     /// `max |D u| h_min / max |u|` after the projection (composite on a hierarchy).
@@ -174,36 +179,26 @@ pub(crate) enum StepFailure {
     Error(anyhow::Error),
 }
 
-/// What the shared loop reads of a fluid state.
-pub(crate) trait FluidState {
-    /// Simulated time (time units).
-    fn time(&self) -> f64;
-    /// `dt sum_d max |u_d| / h_d` of the current velocity (finest spacing).
-    fn cfl(&self, dt: f64) -> f64;
-    /// `max |D u| h_min / max |u|` of the current velocity (composite on a hierarchy).
-    fn max_rel_div(&mut self) -> f64;
-    /// Largest face velocity component (velocity units).
-    fn max_velocity(&self) -> f64;
-    /// Whether velocity and pressure are finite.
-    fn is_finite(&self) -> bool;
-    /// Cells of each level, coarsest first (covered coarse cells included).
-    fn level_cells(&self) -> Vec<u64>;
-}
-
 /// What the shared run loop ([`run_loop`]) drives: a fluid alone or a fluid with a structure,
 /// on one level or a hierarchy.
 pub(crate) trait Simulation {
-    fn fluid(&self) -> &dyn FluidState;
-    fn fluid_mut(&mut self) -> &mut dyn FluidState;
-    /// The log line of the t = 0 hierarchy (hierarchy runs only).
+    fn fluid(&self) -> &NavierStokes;
+    fn fluid_mut(&mut self) -> &mut NavierStokes;
+    /// The IB integrator (IB runs only).
+    fn ib(&self) -> Option<&IbIntegrator> {
+        None
+    }
+    /// The log line of the t = 0 hierarchy (runs with `[amr]` only).
     fn initial_regrid(&self) -> Option<String> {
         None
     }
     /// Advances by `dt`.
     fn advance(&mut self, dt: f64) -> std::result::Result<StepReport, StepFailure>;
-    /// Writes the current (finite) state as output step `row.step` with its history row
-    /// (`dt` is the run's time step, for figures of the initial state).
-    fn write(&mut self, output: &mut RunOutput, row: HistoryRow, dt: f64) -> Result<()>;
+    /// Writes the current (finite) state's files as output step `step`
+    /// ([`RunOutput::write`]); returns the structure frame written and its elastic energy
+    /// (IB runs), which the observers read.
+    fn write(&mut self, output: &mut RunOutput, step: u64)
+        -> Result<Option<(StructureFrame, f64)>>;
 }
 
 /// What the shared loop measured.
@@ -231,14 +226,14 @@ impl LoopTotals {
         tube: Option<crate::diag::TubeFigures>,
         phases: Option<PhaseSeconds>,
     ) -> RunSummary {
-        let level_cells = sim.fluid().level_cells();
+        let level_cells = level_cells(sim.fluid());
         RunSummary {
             steps: self.steps,
             cells: level_cells.iter().sum(),
             level_cells,
             cell_steps: self.cell_steps,
             regrids: self.regrids,
-            time: sim.fluid().time(),
+            time: sim.fluid().time,
             wall_seconds: start.elapsed().as_secs_f64(),
             step_seconds: self.step_seconds,
             ns_per_cell_step: self.step_seconds * 1e9 / self.cell_steps.max(1) as f64,
@@ -257,16 +252,64 @@ impl LoopTotals {
     }
 }
 
-/// The loop shared by fluid and IB runs, uniform or on a hierarchy: writes the effective
+/// Output step `step` (the last step's length `h`, the run's `dt`): the state's files, then
+/// the history row of the loop and of every observer.
+fn emit(
+    sim: &mut dyn Simulation,
+    output: &mut RunOutput,
+    observers: &mut [&mut dyn Observer],
+    step: u64,
+    h: f64,
+    dt: f64,
+    start: Instant,
+) -> Result<()> {
+    let frame = sim.write(output, step)?;
+    let now = FluidFigures {
+        cfl: sim.fluid().cfl(dt),
+        max_rel_div: sim.fluid_mut().max_rel_div(),
+        ..FluidFigures::default()
+    };
+    let view = observe::OutputView {
+        fluid: sim.fluid(),
+        ib: sim.ib(),
+        frame: frame.as_ref().map(|(f, e)| (f, *e)),
+        now,
+        dt,
+    };
+    let mut row = vec![
+        observe::Cell::Count(step),
+        observe::Cell::Real(sim.fluid().time),
+        observe::Cell::Real(h),
+        observe::Cell::Seconds(start.elapsed().as_secs_f64()),
+    ];
+    for o in observers.iter_mut() {
+        o.row(&view, &mut row);
+    }
+    output.push_row(row)
+}
+
+/// Cells of each level of `ns`, coarsest first (covered coarse cells included).
+fn level_cells(ns: &NavierStokes) -> Vec<u64> {
+    ns.hier
+        .levels
+        .iter()
+        .map(|l| l.num_cells() as u64)
+        .collect()
+}
+
+/// The loop shared by fluid and IB runs, on one level or a hierarchy: writes the effective
 /// config, the initial output (when `output.every > 0`), then `Config::num_steps()` steps of
-/// `Config::dt()` (the last one shortened onto `t_end`), each checked by [`monitor::Watch`],
-/// with output, history rows, progress lines and one log line per regrid (stderr when
-/// `progress`, and `<out>/regrids.log`).
+/// `Config::dt()` (the last one shortened onto `t_end`), each checked by [`monitor::Watch`]
+/// and shown to every observer, with output steps, one `history.csv` row per output step
+/// (the loop's [`output::LOOP_COLUMNS`], then each observer's columns in the order given),
+/// progress lines and one log line per regrid (stderr when `progress`, and
+/// `<out>/regrids.log`).
 pub(crate) fn run_loop(
     cfg: &Config,
     out: &Path,
     progress: bool,
     sim: &mut dyn Simulation,
+    observers: &mut [&mut dyn Observer],
     initial: &str,
     start: Instant,
 ) -> Result<LoopTotals> {
@@ -286,7 +329,11 @@ pub(crate) fn run_loop(
             format(t_end, Kind::Time, sys)
         );
     }
-    let mut output = RunOutput::new(out, stem);
+    let mut columns = output::LOOP_COLUMNS.to_vec();
+    for o in observers.iter() {
+        columns.extend_from_slice(o.columns());
+    }
+    let mut output = RunOutput::new(out, stem, columns);
     if let Some(line) = sim.initial_regrid() {
         output.log_regrid(&line)?;
         if progress {
@@ -294,24 +341,18 @@ pub(crate) fn run_loop(
         }
     }
     if every > 0 {
-        let row = HistoryRow {
-            cfl: sim.fluid().cfl(dt),
-            max_rel_div: sim.fluid_mut().max_rel_div(),
-            ..HistoryRow::default()
-        };
-        sim.write(&mut output, row, dt)?;
+        emit(sim, &mut output, observers, 0, 0.0, dt, start)?;
     }
 
     let mut watch = monitor::Watch::default();
     let mut progress_line = Progress::new(progress);
-    let mut row = HistoryRow::default();
     let (mut step_seconds, mut max_rel_div, mut max_cfl, mut unconverged) = (0.0, 0.0, 0.0, 0);
     let (mut cell_steps, mut regrids) = (0u64, 0usize);
     let mut max_node_cfl: f64 = 0.0;
     let mut last_good = (sim.fluid().max_velocity(), sim.fluid().cfl(dt));
     for k in 1..=n {
-        let h = step_dt(k, n, sim.fluid().time(), dt, t_end);
-        cell_steps += sim.fluid().level_cells().iter().sum::<u64>();
+        let h = step_dt(k, n, sim.fluid().time, dt, t_end);
+        cell_steps += level_cells(sim.fluid()).iter().sum::<u64>();
         let t0 = Instant::now();
         let report = sim.advance(h);
         step_seconds += t0.elapsed().as_secs_f64();
@@ -331,15 +372,15 @@ pub(crate) fn run_loop(
             };
             msg
         };
-        let (st, ib, regrid) = match report {
-            Ok(r) => (Some(r.fluid), r.ib, r.regrid),
-            Err(StepFailure::NonFinite) => (None, None, None),
+        let report = match report {
+            Ok(r) => Some(r),
+            Err(StepFailure::NonFinite) => None,
             Err(StepFailure::Error(e)) => {
-                bail!(stop(format!("{e:#}"), &output, sim.fluid().time()))
+                bail!(stop(format!("{e:#}"), &output, sim.fluid().time))
             }
         };
-        let cfl = st.as_ref().map_or(f64::NAN, |s| s.cfl);
-        let finite = st.is_some() && sim.fluid().is_finite();
+        let cfl = report.as_ref().map_or(f64::NAN, |r| r.fluid.cfl);
+        let finite = report.is_some() && sim.fluid().is_finite();
         if let Err(alarm) = watch.check(finite, cfl) {
             let umax = sim.fluid().max_velocity();
             let mut what = format!(
@@ -354,7 +395,7 @@ pub(crate) fn run_loop(
                     last_good.1
                 );
             }
-            let mut msg = stop(what, &output, sim.fluid().time());
+            let mut msg = stop(what, &output, sim.fluid().time);
             let now = format(dt, Kind::Time, sys);
             msg += &match (&cfg.structure, cfg.stiffness_dt()) {
                 (None, _) => format!(". Reduce time.dt (now {now}) or time.cfl"),
@@ -367,37 +408,35 @@ pub(crate) fn run_loop(
             };
             bail!(msg);
         }
-        let st = st.expect("a finite step has figures");
+        let report = report.expect("a finite step has figures");
+        let st = report.fluid;
         last_good = (sim.fluid().max_velocity(), st.cfl);
-        if let Some(line) = regrid {
+        if let Some(line) = &report.regrid {
             regrids += 1;
-            output.log_regrid(&line)?;
+            output.log_regrid(line)?;
             if progress {
                 eprintln!("{line}");
             }
         }
         unconverged += st.unconverged;
-        row.absorb(
-            st.cfl,
-            st.max_rel_div,
-            st.pressure_cycles,
-            st.helmholtz_cycles,
-        );
-        if let Some(ib) = ib {
+        if let Some(ib) = report.ib {
             max_node_cfl = max_node_cfl.max(ib.node_cfl);
-            row.absorb_ib(ib);
         }
         max_rel_div = f64::max(max_rel_div, st.max_rel_div);
         max_cfl = f64::max(max_cfl, st.cfl);
-        if is_output_step(k, n, every) {
-            row.step = k;
-            row.time = sim.fluid().time();
-            row.dt = h;
-            row.wall_seconds = start.elapsed().as_secs_f64();
-            sim.write(&mut output, row, dt)?;
-            row = HistoryRow::default();
+        let view = observe::StepView {
+            fluid: sim.fluid(),
+            ib: sim.ib(),
+            report: &report,
+            dt: h,
+        };
+        for o in observers.iter_mut() {
+            o.step(&view);
         }
-        progress_line.tick(cfg, k, n, sim.fluid().time(), st.cfl);
+        if is_output_step(k, n, every) {
+            emit(sim, &mut output, observers, k, h, dt, start)?;
+        }
+        progress_line.tick(cfg, k, n, sim.fluid().time, st.cfl);
     }
     Ok(LoopTotals {
         steps: n,

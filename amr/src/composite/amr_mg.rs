@@ -1,7 +1,7 @@
 //! The composite V-cycle written once against [`AmrLevelOp`] (AMReX's `MLMG`, Chombo's
 //! `AMRMultiGrid`): `docs/amr.md`, "The AMR-level operator seam".
 
-use super::level_op::{AmrLevelOp, BcMode};
+use super::level_op::{AmrLevelOp, BcMode, SingleLevel};
 use super::mg::CompositeParams;
 use crate::data::LevelData;
 use crate::mg::multigrid::{add_valid, copy_valid};
@@ -77,7 +77,9 @@ impl<Op: AmrLevelOp> AmrMg<Op> {
         assert_eq!(rhs.len(), self.op.num_levels());
         if let ([phi], [rhs]) = (&mut *phi, rhs) {
             let params = self.params.single_level.clone();
-            let st = self.op.solve_single_level(phi, rhs, &params, fixed);
+            let st = self
+                .op
+                .solve_single_level(phi, rhs, &params, fixed, SingleLevel::FromGuess);
             self.op.finish(std::slice::from_mut(phi));
             return st;
         }
@@ -107,6 +109,15 @@ impl<Op: AmrLevelOp> AmrMg<Op> {
         self.op.finish(phi);
         st.converged = st.final_residual() <= target;
         st
+    }
+    /// On a one-level hierarchy: `u += e` with `A_0 e = res` from `e = 0`, by the level-0
+    /// multigrid with [`CompositeParams::single_level`] (no copy of `e`; `u`'s ghosts
+    /// untouched).
+    pub fn solve_add_single_level(&mut self, u: &mut LevelData, res: &LevelData) -> SolveStats {
+        assert_eq!(self.op.num_levels(), 1, "a one-level hierarchy");
+        let params = self.params.single_level.clone();
+        self.op
+            .solve_single_level(u, res, &params, None, SingleLevel::AddCorrection)
     }
     /// `res = f - A_c phi` (homogeneous), its max norm.
     fn residual(&mut self, phi: &mut [LevelData]) -> f64 {

@@ -33,6 +33,15 @@ pub enum BcMode {
     Inhomogeneous,
 }
 
+/// What a one-level solve ([`AmrLevelOp::solve_single_level`]) starts from and returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SingleLevel {
+    /// Solve for `phi` from the guess it holds.
+    FromGuess,
+    /// Add the correction `e` (from `e = 0`) to `phi`.
+    AddCorrection,
+}
+
 /// A linear operator on the composite grid of a hierarchy, split by AMR level, with the
 /// transfers of a correction-scheme V-cycle ([`super::amr_mg::AmrMg`]). All data are laid out
 /// by [`AmrLevelOp::new_data`].
@@ -89,15 +98,18 @@ pub trait AmrLevelOp: Sized + Send + Sync {
     /// `A_0 cor = rhs` on level 0 from `cor = 0`: `cycles` V-cycles of the level-0 multigrid,
     /// or (`None`) to its tolerance.
     fn solve_level0(&mut self, cor: &mut LevelData, rhs: &LevelData, cycles: Option<usize>);
-    /// The whole solve on a one-level hierarchy: `A_0 phi = rhs` from the guess in `phi` by
-    /// the level-0 multigrid with `params` (to its tolerance, or exactly `fixed` V-cycles),
-    /// its residual norms those of `A_0`.
+    /// The whole solve on a one-level hierarchy, by the level-0 multigrid with `params` (to
+    /// its tolerance, or exactly `fixed` V-cycles), its residual norms those of `A_0`:
+    /// [`SingleLevel::FromGuess`] solves `A_0 phi = rhs` from the guess in `phi`,
+    /// [`SingleLevel::AddCorrection`] adds to `phi` the `e` with `A_0 e = rhs` from `e = 0`
+    /// (the correction of a residual `rhs` the caller computed; `phi`'s ghosts untouched).
     fn solve_single_level(
         &mut self,
         phi: &mut LevelData,
         rhs: &LevelData,
         params: &MgParams,
         fixed: Option<usize>,
+        mode: SingleLevel,
     ) -> SolveStats;
     /// Max of `|v|` over the composite unknowns.
     fn norm_inf(&self, v: &[LevelData]) -> f64;

@@ -21,6 +21,6 @@ pub mod reflux;
 pub use amr_mg::AmrMg;
 pub use grid::CompositeGrid;
 pub use helmholtz::CompositeHelmholtz;
-pub use level_op::{AmrLevelOp, BcMode};
+pub use level_op::{AmrLevelOp, BcMode, SingleLevel};
 pub use mg::{CompositeMg, CompositeParams};
 pub use projection::project;

@@ -34,6 +34,34 @@ pub fn gradient_level(phi: &LevelData, faces: &mut [LevelData; 3]) {
     }
 }
 
+/// `u_d -= G_d phi` on the valid faces of each component, `G_d phi(f) = (phi(c) - phi(c -
+/// e_d)) / h_d` from `phi`'s ghosts as they are: [`gradient_level`] subtracted in place (the
+/// same bits as subtracting its result).
+pub fn sub_gradient_level(phi: &LevelData, u: &mut [LevelData; 3]) {
+    let dx = phi.level.geom.dx;
+    for (d, fd) in u.iter_mut().enumerate() {
+        let inv = 1.0 / dx[d];
+        fd.arrays_mut()
+            .par_iter_mut()
+            .zip(phi.arrays())
+            .for_each(|(fa, pa)| {
+                let v = *fa.valid();
+                let s = pa.strides()[d];
+                let n = v.len(0) as usize;
+                let pd = pa.data();
+                for k in v.lo[2]..=v.hi[2] {
+                    for j in v.lo[1]..=v.hi[1] {
+                        let (nf, nc) = (fa.idx(v.lo[0], j, k), pa.idx(v.lo[0], j, k));
+                        let (hi, lo) = (&pd[nc..nc + n], &pd[nc - s..nc - s + n]);
+                        for ((o, a), b) in fa.data_mut()[nf..nf + n].iter_mut().zip(hi).zip(lo) {
+                            *o -= (a - b) * inv;
+                        }
+                    }
+                }
+            });
+    }
+}
+
 /// `D u (i) = sum_d (u_d(i + e_d) - u_d(i)) / h_d` on the valid cells, each patch from its own
 /// faces (units of `u` per length).
 pub fn divergence_level(faces: &[LevelData; 3], out: &mut LevelData) {

@@ -7,7 +7,7 @@
 
 use super::grid::{cell_fill, copy_grown, CompositeGrid, NGROW};
 use super::inner::{composite_max_abs, remove_composite_mean};
-use super::level_op::{AmrLevelOp, BcMode};
+use super::level_op::{AmrLevelOp, BcMode, SingleLevel};
 use super::mg::CompositeParams;
 use super::ops::{average_down_cells, composite_residual, laplacian_level, prolong_add_patch};
 use crate::data::LevelData;
@@ -158,7 +158,8 @@ pub struct PoissonOp {
     pub grid: Arc<CompositeGrid>,
     mg0: Multigrid<HelmholtzOp>,
     subs: Vec<Vec<Sub>>,
-    diag: Vec<LevelData>,
+    /// `1 / diag` of the smoother per level above 0.
+    diag: Vec<Option<LevelData>>,
     stage: Vec<Option<LevelData>>,
     /// Scratch of the sub-level correction (the level residual it restricts), on the levels
     /// with coarsened copies.
@@ -227,8 +228,9 @@ impl AmrLevelOp for PoissonOp {
                 v
             })
             .collect();
+        // level 0 is solved by its own multigrid, not smoothed here
         let diag = (0..n)
-            .map(|l| inv_diag(grid.level(l), grid.cf(l), grid.bc))
+            .map(|l| (l > 0).then(|| inv_diag(grid.level(l), grid.cf(l), grid.bc)))
             .collect();
         let stage = (0..n)
             .map(|l| {
@@ -250,7 +252,11 @@ impl AmrLevelOp for PoissonOp {
             rhs0: LevelData::new(&l0, Centring::Cell, 1),
             sums: CoarseSums::default(),
             div: grid.new_cells(),
-            grad: grid.new_faces_all(),
+            // one level: the projection subtracts the gradient in place
+            grad: match n {
+                1 => Vec::new(),
+                _ => grid.new_faces_all(),
+            },
             mg0,
             subs,
             diag,
@@ -358,7 +364,9 @@ impl AmrLevelOp for PoissonOp {
         let top = Relax {
             cf: grid.cf(l),
             fill: grid.fill(l),
-            inv_diag: &self.diag[l],
+            inv_diag: self.diag[l]
+                .as_ref()
+                .expect("a smoother diagonal above level 0"),
         };
         top.gs(cor, rhs, sums, sweeps);
         if let Some(t) = self.t[l].as_mut() {
@@ -386,12 +394,15 @@ impl AmrLevelOp for PoissonOp {
         rhs: &LevelData,
         params: &MgParams,
         fixed: Option<usize>,
+        mode: SingleLevel,
     ) -> SolveStats {
         self.rhs0.assign(rhs);
         self.rhs0.scale(-1.0);
-        self.mg0.with_params(params, |mg| match fixed {
-            Some(k) => mg.solve_cycles(phi, &self.rhs0, k),
-            None => mg.solve(phi, &self.rhs0),
+        let rhs0 = &self.rhs0;
+        self.mg0.with_params(params, |mg| match (mode, fixed) {
+            (SingleLevel::AddCorrection, _) => mg.solve_add_cycles(phi, rhs0, fixed),
+            (SingleLevel::FromGuess, Some(k)) => mg.solve_cycles(phi, rhs0, k),
+            (SingleLevel::FromGuess, None) => mg.solve(phi, rhs0),
         })
     }
     fn norm_inf(&self, v: &[LevelData]) -> f64 {

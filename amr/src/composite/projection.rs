@@ -2,7 +2,9 @@
 
 use super::inner::composite_max_abs;
 use super::mg::CompositeMg;
-use super::ops::{average_down_faces, composite_divergence, composite_gradient};
+use super::ops::{
+    average_down_faces, composite_divergence, composite_gradient, sub_gradient_level,
+};
 use crate::data::LevelData;
 use crate::mg::multigrid::add_valid;
 use crate::mg::SolveStats;
@@ -27,6 +29,12 @@ pub fn project(
     composite_divergence(&grid, u, &mut div);
     let st = mg.solve(phi, &div);
     mg.op.div = div;
+    if let ([u], [phi]) = (&mut *u, &mut *phi) {
+        // one level: no coarse-fine faces to correct, the gradient subtracted in place
+        grid.fill_ghosts(0, phi, None);
+        sub_gradient_level(phi, u);
+        return st;
+    }
     let g = &mut mg.op.grad;
     composite_gradient(&grid, phi, g, false);
     for (ul, gl) in u.iter_mut().zip(g.iter_mut()) {

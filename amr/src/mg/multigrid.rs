@@ -133,8 +133,17 @@ impl<Op: LevelOp> Multigrid<Op> {
     /// Solve `A e = r` from `e = 0` and add `e` to the valid points of `u` (the correction step
     /// of a boundary-value problem whose residual `r` the caller computed).
     pub fn solve_add(&mut self, u: &mut LevelData, r: &LevelData) -> SolveStats {
+        self.solve_add_cycles(u, r, None)
+    }
+    /// [`solve_add`](Self::solve_add) with exactly `fixed` V-cycles when given.
+    pub fn solve_add_cycles(
+        &mut self,
+        u: &mut LevelData,
+        r: &LevelData,
+        fixed: Option<usize>,
+    ) -> SolveStats {
         self.x[0].set_val(0.0);
-        let st = self.run_loaded(r, None);
+        let st = self.run_loaded(r, fixed);
         add_valid(u, &self.x[0]);
         st
     }

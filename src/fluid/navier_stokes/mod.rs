@@ -248,6 +248,21 @@ impl NavierStokes {
     pub fn grid(&self) -> &CompositeGrid {
         &self.mg.grid
     }
+    /// Largest face velocity component over every level (velocity units; NaN once any value
+    /// is NaN).
+    pub fn max_velocity(&self) -> f64 {
+        self.u
+            .iter()
+            .flatten()
+            .map(LevelData::max_abs)
+            .fold(0.0, |m, v| {
+                if m.is_nan() || v.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(v)
+                }
+            })
+    }
     /// Whether the velocity and pressure of every level are finite.
     pub fn is_finite(&self) -> bool {
         self.u.iter().flatten().chain(&self.pi).all(|f| {

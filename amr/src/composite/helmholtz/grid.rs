@@ -30,10 +30,10 @@ pub struct HelmholtzGrid {
     cf: Vec<Option<CfStencil>>,
     /// Per level and patch, the unknown boxes (owned points minus Dirichlet node planes).
     unknown: Vec<Vec<Vec<IBox>>>,
-    /// Per level, 1 on the points under level `l + 1` (no ghosts).
-    covered: Vec<LevelData>,
-    /// Per level, `1 / diag` of the smoother on the unknowns (`ngrow` ghosts).
-    inv_diag: Vec<LevelData>,
+    /// Per level below the finest, 1 on the points under level `l + 1` (no ghosts).
+    covered: Vec<Option<LevelData>>,
+    /// Per level above 0, `1 / diag` of the smoother on the unknowns (`ngrow` ghosts).
+    inv_diag: Vec<Option<LevelData>>,
 }
 
 /// The homogeneous side fill of `level` in centring `c`.
@@ -115,7 +115,10 @@ impl HelmholtzGrid {
                     .collect()
             })
             .collect();
-        let covered = (0..n).map(|l| covered_mask(&hier, l, c)).collect();
+        // the finest level has no covered points
+        let covered = (0..n)
+            .map(|l| (l + 1 < n).then(|| covered_mask(&hier, l, c)))
+            .collect();
         let mut g = HelmholtzGrid {
             hier,
             centring,
@@ -129,7 +132,10 @@ impl HelmholtzGrid {
             covered,
             inv_diag: Vec::new(),
         };
-        g.inv_diag = (0..n).map(|l| g.build_inv_diag(l)).collect();
+        // level 0 is solved by its own multigrid, not smoothed here
+        g.inv_diag = (0..n)
+            .map(|l| (l > 0).then(|| g.build_inv_diag(l)))
+            .collect();
         g
     }
     pub fn num_levels(&self) -> usize {
@@ -152,11 +158,18 @@ impl HelmholtzGrid {
     pub fn unknown(&self, l: usize, p: usize) -> &[IBox] {
         &self.unknown[l][p]
     }
+    /// The covered mask of level `l` (1 on points under level `l + 1`); levels below the
+    /// finest only.
     pub fn covered(&self, l: usize) -> &LevelData {
-        &self.covered[l]
+        self.covered[l]
+            .as_ref()
+            .expect("a covered mask below the finest level")
     }
+    /// `1 / diag` of the smoother on level `l >= 1` (level 0 has its own multigrid).
     pub fn inv_diag(&self, l: usize) -> &LevelData {
-        &self.inv_diag[l]
+        self.inv_diag[l]
+            .as_ref()
+            .expect("a smoother diagonal above level 0")
     }
     /// The stencil coefficients on level `l`.
     pub fn coeffs(&self, l: usize) -> Coeffs {
@@ -258,17 +271,17 @@ impl HelmholtzGrid {
     }
     /// `v = 0` on the covered unknowns of level `l`; returns `max |v|` over the others.
     pub fn zero_covered_max(&self, l: usize, v: &mut LevelData) -> f64 {
-        let m = &self.covered[l];
+        let mask = self.covered[l].as_ref();
         let unknown = &self.unknown[l];
         v.arrays_mut()
             .par_iter_mut()
-            .zip(m.arrays())
             .enumerate()
-            .map(|(p, (a, ma))| {
+            .map(|(p, a)| {
+                let ma = mask.map(|m| m.patch(p));
                 let mut s = 0.0f64;
                 for ub in &unknown[p] {
                     for pt in ub.iter() {
-                        if ma.get(pt[0], pt[1], pt[2]) != 0.0 {
+                        if ma.is_some_and(|m| m.get(pt[0], pt[1], pt[2]) != 0.0) {
                             a.set(pt[0], pt[1], pt[2], 0.0);
                         } else {
                             s = s.max(a.get(pt[0], pt[1], pt[2]).abs());
@@ -283,17 +296,17 @@ impl HelmholtzGrid {
     pub fn max_abs(&self, v: &[LevelData]) -> f64 {
         (0..self.num_levels())
             .map(|l| {
-                let m = &self.covered[l];
+                let mask = self.covered[l].as_ref();
                 let unknown = &self.unknown[l];
                 v[l].arrays()
                     .par_iter()
-                    .zip(m.arrays())
                     .enumerate()
-                    .map(|(p, (a, ma))| {
+                    .map(|(p, a)| {
+                        let ma = mask.map(|m| m.patch(p));
                         let mut s = 0.0f64;
                         for ub in &unknown[p] {
                             for pt in ub.iter() {
-                                if ma.get(pt[0], pt[1], pt[2]) == 0.0 {
+                                if ma.is_none_or(|m| m.get(pt[0], pt[1], pt[2]) == 0.0) {
                                     s = s.max(a.get(pt[0], pt[1], pt[2]).abs());
                                 }
                             }

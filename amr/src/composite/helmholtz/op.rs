@@ -4,7 +4,7 @@
 use super::grid::{side_fill, HelmholtzGrid};
 use super::kernels::{gs_box, residual_box, sub_apply_uncovered};
 use crate::composite::grid::copy_grown;
-use crate::composite::level_op::{AmrLevelOp, BcMode};
+use crate::composite::level_op::{AmrLevelOp, BcMode, SingleLevel};
 use crate::composite::mg::CompositeParams;
 use crate::data::LevelData;
 use crate::level::PatchLevel;
@@ -113,7 +113,7 @@ impl AmrLevelOp for HelmholtzAmrOp {
                 })
             })
             .collect();
-        let z = (0..n).map(|l| grid.new_data(l)).collect();
+        let z = (0..n.saturating_sub(1)).map(|l| grid.new_data(l)).collect();
         HelmholtzAmrOp {
             grid,
             mg0,
@@ -258,10 +258,12 @@ impl AmrLevelOp for HelmholtzAmrOp {
         rhs: &LevelData,
         params: &MgParams,
         fixed: Option<usize>,
+        mode: SingleLevel,
     ) -> SolveStats {
-        self.mg0.with_params(params, |mg| match fixed {
-            Some(k) => mg.solve_cycles(phi, rhs, k),
-            None => mg.solve(phi, rhs),
+        self.mg0.with_params(params, |mg| match (mode, fixed) {
+            (SingleLevel::AddCorrection, _) => mg.solve_add_cycles(phi, rhs, fixed),
+            (SingleLevel::FromGuess, Some(k)) => mg.solve_cycles(phi, rhs, k),
+            (SingleLevel::FromGuess, None) => mg.solve(phi, rhs),
         })
     }
     fn norm_inf(&self, v: &[LevelData]) -> f64 {

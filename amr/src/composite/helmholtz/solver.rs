@@ -56,7 +56,11 @@ impl CompositeHelmholtz {
     ) -> Self {
         let grid = Arc::new(HelmholtzGrid::new(hier.clone(), centring, a, b, bc, ngrow));
         let mg: AmrMg<HelmholtzAmrOp> = AmrMg::new(grid, params);
-        let e = mg.grid.new_levels();
+        // one level: the level-0 multigrid adds its correction itself
+        let e = match mg.grid.num_levels() {
+            1 => Vec::new(),
+            _ => mg.grid.new_levels(),
+        };
         CompositeHelmholtz { mg, e }
     }
     pub fn grid(&self) -> &Arc<HelmholtzGrid> {
@@ -90,6 +94,9 @@ impl CompositeHelmholtz {
     /// then solves `A_c u = f` with covered points the point values of the finer level; its
     /// ghosts are stale.
     pub fn solve_add(&mut self, u: &mut [LevelData], res: &[LevelData]) -> SolveStats {
+        if let ([u], [res]) = (&mut *u, res) {
+            return self.mg.solve_add_single_level(u, res);
+        }
         for e in &mut self.e {
             e.set_val(0.0);
         }

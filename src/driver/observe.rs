@@ -1,0 +1,178 @@
+//! Observers of a run: each diagnostic declares its own columns of `history.csv`, folds every
+//! accepted step and fills its cells of each output row (docs/output.md, "history.csv"). The
+//! run loop ([`super::run_loop`]) owns the step, time, dt and wall-time columns and calls the
+//! observers in the order they were given; a new diagnostic is a new [`Observer`], not a new
+//! field of a fixed row.
+
+use super::{FluidFigures, StepReport};
+use crate::diag::Lumen;
+use crate::fluid::NavierStokes;
+use crate::ib::IbIntegrator;
+use crate::io::vtk::StructureFrame;
+
+/// One cell of a `history.csv` row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cell {
+    /// A real number, written `{:e}`.
+    Real(f64),
+    /// A count.
+    Count(u64),
+    /// Seconds, written with three decimals.
+    Seconds(f64),
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Cell::Real(v) => write!(f, "{v:e}"),
+            Cell::Count(n) => write!(f, "{n}"),
+            Cell::Seconds(s) => write!(f, "{s:.3}"),
+        }
+    }
+}
+
+/// What an observer sees after an accepted step.
+pub struct StepView<'a> {
+    pub fluid: &'a NavierStokes,
+    /// The IB integrator (IB runs only).
+    pub ib: Option<&'a IbIntegrator>,
+    /// The step's figures.
+    pub report: &'a StepReport,
+    /// The step's length (time units).
+    pub dt: f64,
+}
+
+/// What an observer sees at an output step: the state as written.
+pub struct OutputView<'a> {
+    pub fluid: &'a NavierStokes,
+    pub ib: Option<&'a IbIntegrator>,
+    /// The structure frame written with the step and its elastic energy (IB runs only).
+    pub frame: Option<(&'a StructureFrame, f64)>,
+    /// CFL number and relative divergence of the written velocity, for a row that covers no
+    /// step (the initial state).
+    pub now: FluidFigures,
+    /// The run's time step (time units).
+    pub dt: f64,
+}
+
+/// A diagnostic of the run loop.
+pub trait Observer {
+    /// Its `history.csv` column names, in order.
+    fn columns(&self) -> &[&'static str];
+    /// Folds one accepted step.
+    fn step(&mut self, v: &StepView);
+    /// Appends its cells of the output row (one per column) and starts the next row's fold.
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>);
+}
+
+/// The solver's columns: the largest CFL number and relative divergence and the most pressure
+/// and Helmholtz V-cycles of the steps since the previous row (of the written state in a row
+/// that covers no step).
+#[derive(Default)]
+pub struct SolverColumns {
+    fold: Option<FluidFigures>,
+}
+
+impl Observer for SolverColumns {
+    fn columns(&self) -> &[&'static str] {
+        &[
+            "cfl",
+            "max_rel_div",
+            "pressure_cycles",
+            "max_helmholtz_cycles",
+        ]
+    }
+    fn step(&mut self, v: &StepView) {
+        let s = &v.report.fluid;
+        let f = self.fold.get_or_insert_with(FluidFigures::default);
+        f.cfl = f.cfl.max(s.cfl);
+        f.max_rel_div = f.max_rel_div.max(s.max_rel_div);
+        f.pressure_cycles = f.pressure_cycles.max(s.pressure_cycles);
+        f.helmholtz_cycles = f.helmholtz_cycles.max(s.helmholtz_cycles);
+    }
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let f = self.fold.take().unwrap_or(v.now);
+        out.extend([
+            Cell::Real(f.cfl),
+            Cell::Real(f.max_rel_div),
+            Cell::Count(f.pressure_cycles as u64),
+            Cell::Count(f.helmholtz_cycles as u64),
+        ]);
+    }
+}
+
+/// One IB step's figures.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IbFigures {
+    /// Elastic energy at `X^{n+1/2}` (energy units).
+    pub elastic_energy: f64,
+    /// `max_k |X_k^{n+1} - X_k^n| / dt` (velocity units).
+    pub max_node_speed: f64,
+    /// `dt max_node_speed / h_min`, `h_min` the finest spacing.
+    pub node_cfl: f64,
+    /// `max_k |F_k^{n+1/2}|` (force units).
+    pub max_force: f64,
+}
+
+/// The structure's columns: the elastic energy of the written state, and the largest node
+/// speed, node CFL and nodal force of the steps since the previous row (of the written
+/// state, `|J u|` and `|F|`, in a row that covers no step).
+#[derive(Default)]
+pub struct IbColumns {
+    fold: Option<IbFigures>,
+}
+
+fn norm(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+impl Observer for IbColumns {
+    fn columns(&self) -> &[&'static str] {
+        &["elastic_energy", "max_node_speed", "node_cfl", "max_force"]
+    }
+    fn step(&mut self, v: &StepView) {
+        let Some(s) = v.report.ib else { return };
+        let f = self.fold.get_or_insert_with(IbFigures::default);
+        f.max_node_speed = f.max_node_speed.max(s.max_node_speed);
+        f.node_cfl = f.node_cfl.max(s.node_cfl);
+        f.max_force = f.max_force.max(s.max_force);
+    }
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let (frame, energy) = v.frame.expect("an IB run writes a structure frame");
+        let f = self.fold.take().unwrap_or_else(|| {
+            let speed = frame.velocity.iter().map(norm).fold(0.0, f64::max);
+            let h_min = v.fluid.hier.finest().geom.h_min();
+            IbFigures {
+                elastic_energy: energy,
+                max_node_speed: speed,
+                node_cfl: v.dt * speed / h_min,
+                max_force: frame.force.iter().map(norm).fold(0.0, f64::max),
+            }
+        });
+        out.extend([
+            Cell::Real(energy),
+            Cell::Real(f.max_node_speed),
+            Cell::Real(f.node_cfl),
+            Cell::Real(f.max_force),
+        ]);
+    }
+}
+
+/// The leakage columns of a tube run (docs/dilation.md, "Leakage"): the lumen volume of the
+/// written state and the volume injected through the prescribed-velocity faces since t = 0,
+/// the trapezoidal sum of the inflow rate over every step.
+pub struct LeakageColumns(pub Lumen);
+
+impl Observer for LeakageColumns {
+    fn columns(&self) -> &[&'static str] {
+        &["lumen_volume", "inflow_volume"]
+    }
+    fn step(&mut self, v: &StepView) {
+        self.0.advance(v.fluid.prescribed_inflow(), v.dt);
+    }
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let ib = v.ib.expect("a tube run has a structure");
+        let c = self.0.columns(&ib.x);
+        out.extend([Cell::Real(c.volume), Cell::Real(c.inflow)]);
+    }
+}
