@@ -258,7 +258,7 @@ fn bins_cover_every_node_in_its_patch() {
             let (yl, c) = bolus::ib::locate(&level.geom, xs[k]);
             assert_eq!(y, yl);
             assert!(b.contains(c), "node {k} in patch {p}");
-            assert!(last.is_none_or(|l| k > l), "not in node order");
+            assert!(last.map_or(true, |l| k > l), "not in node order");
             last = Some(k);
         }
     }

@@ -306,7 +306,7 @@ impl HelmholtzGrid {
                         let mut s = 0.0f64;
                         for ub in &unknown[p] {
                             for pt in ub.iter() {
-                                if ma.is_none_or(|m| m.get(pt[0], pt[1], pt[2]) == 0.0) {
+                                if !ma.is_some_and(|m| m.get(pt[0], pt[1], pt[2]) != 0.0) {
                                     s = s.max(a.get(pt[0], pt[1], pt[2]).abs());
                                 }
                             }
