@@ -4,12 +4,23 @@
 use super::grid::CompositeGrid;
 use crate::data::{FArray, LevelData};
 use crate::geom::IntVect;
-use crate::transfer::average_down;
+use crate::transfer::{average_down_face_levels, average_down_levels};
 use rayon::prelude::*;
 
 /// `G_d phi (i) = (phi(i) - phi(i - e_d)) / h_d` on every valid face of every patch
 /// (units of `phi` per length); `phi`'s ghosts must be filled.
 pub fn gradient_level(phi: &LevelData, faces: &mut [LevelData; 3]) {
+    with_gradient(phi, faces, |o, g| *o = g);
+}
+
+/// `u_d -= G_d phi` on the valid faces of each component, from `phi`'s ghosts as they are:
+/// [`gradient_level`] subtracted in place (the same bits as subtracting its result).
+pub fn sub_gradient_level(phi: &LevelData, u: &mut [LevelData; 3]) {
+    with_gradient(phi, u, |o, g| *o -= g);
+}
+
+/// `f(face value, G_d phi)` on every valid face of every component.
+fn with_gradient(phi: &LevelData, faces: &mut [LevelData; 3], f: impl Fn(&mut f64, f64) + Sync) {
     let dx = phi.level.geom.dx;
     for (d, fd) in faces.iter_mut().enumerate() {
         let inv = 1.0 / dx[d];
@@ -26,35 +37,7 @@ pub fn gradient_level(phi: &LevelData, faces: &mut [LevelData; 3]) {
                         let (nf, nc) = (fa.idx(v.lo[0], j, k), pa.idx(v.lo[0], j, k));
                         let (hi, lo) = (&pd[nc..nc + n], &pd[nc - s..nc - s + n]);
                         for ((o, a), b) in fa.data_mut()[nf..nf + n].iter_mut().zip(hi).zip(lo) {
-                            *o = (a - b) * inv;
-                        }
-                    }
-                }
-            });
-    }
-}
-
-/// `u_d -= G_d phi` on the valid faces of each component, `G_d phi(f) = (phi(c) - phi(c -
-/// e_d)) / h_d` from `phi`'s ghosts as they are: [`gradient_level`] subtracted in place (the
-/// same bits as subtracting its result).
-pub fn sub_gradient_level(phi: &LevelData, u: &mut [LevelData; 3]) {
-    let dx = phi.level.geom.dx;
-    for (d, fd) in u.iter_mut().enumerate() {
-        let inv = 1.0 / dx[d];
-        fd.arrays_mut()
-            .par_iter_mut()
-            .zip(phi.arrays())
-            .for_each(|(fa, pa)| {
-                let v = *fa.valid();
-                let s = pa.strides()[d];
-                let n = v.len(0) as usize;
-                let pd = pa.data();
-                for k in v.lo[2]..=v.hi[2] {
-                    for j in v.lo[1]..=v.hi[1] {
-                        let (nf, nc) = (fa.idx(v.lo[0], j, k), pa.idx(v.lo[0], j, k));
-                        let (hi, lo) = (&pd[nc..nc + n], &pd[nc - s..nc - s + n]);
-                        for ((o, a), b) in fa.data_mut()[nf..nf + n].iter_mut().zip(hi).zip(lo) {
-                            *o -= (a - b) * inv;
+                            f(o, (a - b) * inv);
                         }
                     }
                 }
@@ -141,20 +124,12 @@ pub fn laplacian_level(u: &LevelData, f: Option<&LevelData>, out: &mut LevelData
 /// the next finer level (covered faces and the coarse faces of a coarse-fine interface) is
 /// replaced by the face-area average of the fine faces on it (flux matching).
 pub fn average_down_faces(grid: &CompositeGrid, u: &mut [[LevelData; 3]]) {
-    for l in (0..grid.num_levels() - 1).rev() {
-        let (lo, hi) = u.split_at_mut(l + 1);
-        for d in 0..3 {
-            average_down(&hi[0][d], &mut lo[l][d], grid.ratio(l));
-        }
-    }
+    average_down_face_levels(u, &grid.hier.ratios);
 }
 
 /// Covered cells of every level set to the volume average of their children, finest first.
 pub fn average_down_cells(grid: &CompositeGrid, phi: &mut [LevelData]) {
-    for l in (0..grid.num_levels() - 1).rev() {
-        let (lo, hi) = phi.split_at_mut(l + 1);
-        average_down(&hi[0], &mut lo[l], grid.ratio(l));
-    }
+    average_down_levels(phi, &grid.hier.ratios);
 }
 
 /// Composite gradient `G phi` into `faces`: on level `l`, `G_d` of `phi_l` with its ghosts

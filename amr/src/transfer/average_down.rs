@@ -33,6 +33,29 @@ pub fn average_down(fine: &LevelData, coarse: &mut LevelData, ratio: IntVect) {
     });
 }
 
+/// [`average_down`] over a hierarchy's levels, finest first: level `l + 1` onto level `l` with
+/// `ratios[l]`, so every covered point of every level holds the mean of its finest
+/// descendants.
+pub fn average_down_levels(v: &mut [LevelData], ratios: &[IntVect]) {
+    assert_eq!(ratios.len() + 1, v.len().max(1), "one ratio per level pair");
+    for l in (0..v.len().saturating_sub(1)).rev() {
+        let (lo, hi) = v.split_at_mut(l + 1);
+        average_down(&hi[0], &mut lo[l], ratios[l]);
+    }
+}
+
+/// [`average_down_levels`] for the three face components of every level (a MAC velocity or
+/// force density): afterwards each covered coarse face holds the mean of the fine faces on it.
+pub fn average_down_face_levels(u: &mut [[LevelData; 3]], ratios: &[IntVect]) {
+    assert_eq!(ratios.len() + 1, u.len().max(1), "one ratio per level pair");
+    for l in (0..u.len().saturating_sub(1)).rev() {
+        let (lo, hi) = u.split_at_mut(l + 1);
+        for d in 0..3 {
+            average_down(&hi[0][d], &mut lo[l][d], ratios[l]);
+        }
+    }
+}
+
 /// The coarse points under each fine patch `q`, in `fine`'s centring, with each periodic
 /// image shift `s` (coarse units): `(region, s, q)`.
 fn covered_regions(

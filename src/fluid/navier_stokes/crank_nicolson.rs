@@ -5,7 +5,6 @@
 use super::ab2::Ab2;
 use super::{NavierStokes, StepStats};
 use crate::fluid::advection::convection;
-use crate::fluid::bc::set_normal_planes;
 use crate::fluid::mac::add_gradient;
 use crate::fluid::viscous::add_laplacian;
 use bolus_amr::composite::{CompositeHelmholtz, CompositeParams};
@@ -145,12 +144,7 @@ impl NavierStokes {
             }
         }
         // 4. projection; pi^{n+1/2} = pi^{n-1/2} + phi' / dt - b D_c u* / dt
-        for u in &mut self.u {
-            for (d, ud) in u.iter_mut().enumerate() {
-                set_normal_planes(ud, d, &self.bc, t + dt);
-                ud.exchange();
-            }
-        }
+        self.planes_and_owners(t + dt);
         let t0 = std::time::Instant::now();
         self.guess.apply(&mut self.phi, t, dt);
         let poisson = self.project(dt);

@@ -20,7 +20,9 @@ use bolus_amr::composite::{
     project, CompositeGrid, CompositeHelmholtz, CompositeMg, CompositeParams,
 };
 use bolus_amr::mg::{BcKind, SolveStats};
-use bolus_amr::transfer::{average_down, restrict_to_points, CfStencil};
+use bolus_amr::transfer::{
+    average_down_face_levels, average_down_levels, restrict_to_points, CfStencil,
+};
 use bolus_amr::{Centring, Geometry, IBox, LevelData, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 
@@ -288,15 +290,8 @@ impl NavierStokes {
     }
     /// Coarse points under finer levels take their children's averages, finest first.
     pub fn average_down_all(&mut self) {
-        for l in (1..self.num_levels()).rev() {
-            let r = self.hier.ratios[l - 1];
-            let (coarse, fine) = self.u.split_at_mut(l);
-            for d in 0..3 {
-                average_down(&fine[0][d], &mut coarse[l - 1][d], r);
-            }
-            let (pc, pf) = self.pi.split_at_mut(l);
-            average_down(&pf[0], &mut pc[l - 1], r);
-        }
+        average_down_face_levels(&mut self.u, &self.hier.ratios);
+        average_down_levels(&mut self.pi, &self.hier.ratios);
     }
     /// Boundary planes, exchange, coarse-fine ghosts (quadratic, from the level below) and
     /// physical ghosts of the velocity on every level at time `t`, coarsest first.
@@ -424,15 +419,7 @@ impl NavierStokes {
             }
         }
         std::mem::swap(&mut self.e_old, &mut self.e_new);
-        // A face shared by two patches was computed in each from that patch's own coarse-fine
-        // ghosts, which differ at the round-off of the interpolation error: the owner's value
-        // wins, or the composite divergence would not telescope.
-        for u in &mut self.u {
-            for (d, ud) in u.iter_mut().enumerate() {
-                set_normal_planes(ud, d, &self.bc, t + dt);
-                ud.exchange();
-            }
-        }
+        self.planes_and_owners(t + dt);
         let t0 = std::time::Instant::now();
         self.guess.apply(&mut self.phi, t, dt);
         let poisson = self.project(dt);
@@ -447,6 +434,18 @@ impl NavierStokes {
             max_rel_div: self.max_rel_div(),
             cfl: self.cfl(dt),
             project_seconds,
+        }
+    }
+    /// The boundary planes of the intermediate velocity at `t`, and every shared face set to
+    /// its owner's value (exchange) on every level: a face shared by two patches was computed
+    /// in each from that patch's own coarse-fine ghosts, which differ at the round-off of the
+    /// interpolation error, and the composite divergence telescopes only with one value.
+    fn planes_and_owners(&mut self, t: f64) {
+        for u in &mut self.u {
+            for (d, ud) in u.iter_mut().enumerate() {
+                set_normal_planes(ud, d, &self.bc, t);
+                ud.exchange();
+            }
         }
     }
     /// Step 1 of both schemes: the ghosts of `u^n` at `t` (unless the last fill was of this

@@ -28,7 +28,7 @@ use super::spread::add_stencil;
 use super::{node_stencils, with_rule, Locator, StencilRule};
 use crate::fluid::FluidBc;
 use bolus_amr::geom::{Centring, IBox, IntVect};
-use bolus_amr::transfer::average_down;
+use bolus_amr::transfer::average_down_face_levels;
 use bolus_amr::{Geometry, LevelData, PatchHierarchy, PatchLevel, TagSet};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -419,12 +419,7 @@ impl LevelIb {
     /// mean of the fine faces on it. The valid points of every level must agree between copies
     /// (as after `exchange`).
     pub fn average_down(&self, u: &mut [FaceData]) {
-        for m in (1..u.len()).rev() {
-            let (c, f) = u.split_at_mut(m);
-            for d in 0..3 {
-                average_down(&f[0][d], &mut c[m - 1][d], self.hierarchy.ratios[m - 1]);
-            }
-        }
+        average_down_face_levels(u, &self.hierarchy.ratios);
     }
 
     /// Interpolate the composite velocity `u` (one [`FaceData`] per level; its covered faces
