@@ -125,8 +125,17 @@ impl AmrRule {
         inter
     }
 
-    /// [`interaction`](Self::interaction) by the rule of `crate::ib::interaction` alone.
-    fn interaction_rule(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
+    /// The interaction by the rule of `crate::ib::interaction` alone, on one level too: a node
+    /// sparser than half a cell there gets the widened kernel of its leak flag
+    /// ([`interaction`](Self::interaction) keeps scale 1 on one level). The one-level
+    /// references of `bolus verify amr`'s ring ("the same ring on one level with the rule's
+    /// kernel widths") use it.
+    pub fn interaction_rule(
+        &self,
+        s: &Structure,
+        x: &[[f64; 3]],
+        prev: Option<&[u8]>,
+    ) -> Interaction {
         let spacing = node_spacing(s, x);
         let groups = match &s.surface_cells {
             Some(cells) => surface_groups(x.len(), cells),

@@ -77,7 +77,8 @@ fn ring_and_rule(n: i64, max_levels: usize) -> (crate::fiber::Structure, AmrRule
 pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
     let (s, rule) = ring_and_rule(n, max_levels);
     let base = PatchLevel::chopped(rule.geoms[0].clone(), [n / 2, n / 2, 4], 2);
-    let inter = rule.interaction(&s, &s.nodes, None);
+    // the rule's widths on one level too: the one-level rings are its references
+    let inter = rule.interaction_rule(&s, &s.nodes, None);
     let (hier, _) = rule.build(base, &s.nodes, &inter, rule.max_displacement(0.0));
     let bc = FluidBc {
         sides: std::array::from_fn(|i| {
@@ -111,7 +112,7 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
         }
         Widths::Of { n: n2, levels } => {
             let (_, other) = ring_and_rule(n2, levels);
-            let o = other.interaction(&s, &s.nodes, None);
+            let o = other.interaction_rule(&s, &s.nodes, None);
             count(&o.level, &mut per_level);
             inter.width = o.width;
             inter.level.iter_mut().for_each(|l| *l = 0);
