@@ -6,8 +6,8 @@ mod crank_nicolson;
 
 use super::advection::convection;
 use super::bc::{
-    fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, VelocityProfile,
-    WallGhost,
+    fill_velocity_boundary, set_face_averages, set_normal_planes, FluidBc, PressureGhosts,
+    VelocityProfile, WallGhost,
 };
 use super::mac::add_gradient;
 use super::params::{FluidParams, ViscousScheme};
@@ -465,13 +465,22 @@ impl NavierStokes {
             }
         }
     }
-    /// Pressure ghosts on every level: exchange, the cached quadratic coarse-fine stencil, and
-    /// the homogeneous side rule of the pressure.
+    /// Pressure ghosts on every level, coarsest first: exchange, the cached quadratic
+    /// coarse-fine stencil, then the physical sides of the kinematic pressure
+    /// ([`PressureGhosts`]: even reflection on walls and velocity sides, odd reflection about
+    /// the normal stress `pi_b = 2 nu du_n/dn - beta min(u_n, 0) u_n` on traction sides, from
+    /// the velocity's ghosts at the step's start), which the `G pi` of the step reads.
     fn fill_pressure_ghosts(&mut self) {
         let grid = self.mg.grid.clone();
+        let nu = self.nu();
         for l in 0..self.num_levels() {
             let (coarser, rest) = self.pi.split_at_mut(l);
             grid.fill_ghosts(l, &mut rest[0], coarser.last());
+            rest[0].fill_boundary(&PressureGhosts {
+                bc: &self.bc,
+                nu,
+                u: &self.u[l],
+            });
         }
     }
     /// Composite `max |D_c u| h_min / max |u|` (`h_min` of the finest level).
