@@ -353,3 +353,21 @@ fn check_of_the_cubic_pair_predicts_its_cell_steps() {
         assert!(uniform.contains(s), "{s:?} not in\n{uniform}");
     }
 }
+
+/// `bolus check` on an esophagus prints every layer's node spacing at rest and at the bolus
+/// against the cells, and warns for the layers sparser than half a cell there.
+#[test]
+fn check_esophagus_prints_the_node_sizing() {
+    let out = bolus(&["check", "configs/esophagus-demo-unfinished.toml"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
+    has("esophagus (case 1)");
+    has("sizing     node spacing around each layer's outer ring");
+    // IM: 128 nodes at 0.3 mm open to 3.271 mm: 2 pi 3.2711 / 128 = 0.1606 mm < 0.25 mm
+    has("IM  n_theta  128: 0.0147262 mm at rest, 0.160572 mm at the bolus: ok");
+    // OM's outer own ring 2.1 mm opens to sqrt(2.1^2 + 3.2711^2 - 0.3^2) = 3.8756 mm:
+    // 0.3805 mm with 64 nodes; 4 pi 3.8756 / 0.5 = 97.4
+    has("OM  n_theta   64: 0.206167 mm at rest, 0.380487 mm at the bolus: WARNING");
+    has("(n_theta >= 98 would not be)");
+}

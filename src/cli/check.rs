@@ -150,6 +150,76 @@ fn structure_text(st: &StructureSpec, sys: UnitSystem) -> String {
             }
             text
         }
+        StructureSpec::Esophagus(e) => {
+            let sp = &e.spec;
+            let rings: usize = sp.layers.iter().map(|l| l.intervals()).sum::<usize>() + 1;
+            let per_section: usize = sp
+                .layers
+                .iter()
+                .map(|l| l.intervals() * l.n_theta)
+                .sum::<usize>()
+                + sp.layers.last().map_or(0, |l| l.n_theta);
+            let len = |x: f64| format(x, Kind::Length, sys);
+            let muscle = |m: &Option<crate::fiber::MuscleActivation>| match m {
+                None => "off".to_string(),
+                Some(m) => {
+                    let profile = match m.profile {
+                        crate::fiber::ActivationProfile::Uniform { a0 } => {
+                            format!("uniform a0 {}", format_number(a0))
+                        }
+                        crate::fiber::ActivationProfile::Gaussian { a0, lambda } => {
+                            format!("gaussian a0 {}, lambda {}", format_number(a0), len(lambda))
+                        }
+                    };
+                    format!(
+                        "{profile}, c {}, dL {}, t0 {}",
+                        format(m.wave.speed, Kind::Velocity, sys),
+                        len(m.wave.segment),
+                        format(m.wave.t0, Kind::Time, sys)
+                    )
+                }
+            };
+            let mut text = format!(
+                "esophagus (case {}), lumen radius {}, outer radius {}, length {}, {} rings, \
+                 {} nodes a section, n_z {}: {} nodes; {} springs{}; axis at {}, bottom at z = \
+                 {}; CM {}; LM {}",
+                e.case,
+                len(sp.lumen_radius()),
+                len(sp.outer_radius()),
+                len(sp.length),
+                rings,
+                per_section,
+                sp.n_z(),
+                per_section * sp.n_z(),
+                e.options.law.name(),
+                if e.options.radial_tension_only {
+                    " (radial tension only)"
+                } else {
+                    ""
+                },
+                vec2(e.center, Kind::Length, sys),
+                len(e.z0),
+                muscle(&sp.muscles.cm),
+                muscle(&sp.muscles.lm),
+            );
+            if let Some(b) = sp.bolus {
+                text += &format!(
+                    "; bolus {} over z in [{}, {}] of the tube, widest radius {}",
+                    format(b.volume, Kind::Volume, sys),
+                    len(b.z_bottom),
+                    len(b.z_bottom + b.length),
+                    len(b.max_radius(sp.lumen_radius()))
+                );
+            }
+            if sp.hold_top {
+                text += &format!(
+                    "; top end held (kappa {}, eta {})",
+                    format(e.options.target_kappa, Kind::Stiffness, sys),
+                    format(e.options.target_eta, Kind::Damping, sys)
+                );
+            }
+            text
+        }
         StructureSpec::Ibamr { files, modulus } => {
             let m = match modulus {
                 Some(m) => format!("modulus {}", format(*m, Kind::Pressure, sys)),
@@ -161,6 +231,56 @@ fn structure_text(st: &StructureSpec, sys: UnitSystem) -> String {
             )
         }
     }
+}
+
+/// Per layer of the esophagus, the circumferential node spacing `2 pi r / N_theta` of its
+/// sparsest (outer) ring at rest and where the bolus is widest (the plane-strain map moves
+/// `r` to `sqrt(r^2 + R^2 - a^2)`), against the finest x-y cell size `h` of the config; a
+/// layer sparser than `h / 2` there is marked (docs/esophagus.md, "Node sizing").
+pub fn esophagus_sizing(cfg: &Config, e: &crate::io::config::EsophagusConfig) -> Vec<String> {
+    let sys = cfg.run.units;
+    let len = |x: f64| format(x, Kind::Length, sys);
+    let dx = cfg.dx();
+    let ratio = cfg.amr.total_ratio(cfg.amr.max_levels.saturating_sub(1));
+    let h = (dx[0] / ratio[0] as f64).max(dx[1] / ratio[1] as f64);
+    let a = e.spec.lumen_radius();
+    let open = e
+        .spec
+        .bolus
+        .map_or(0.0, |b| b.max_radius(a).powi(2) - a * a);
+    let mut out = vec![format!(
+        "node spacing around each layer's outer ring, at rest and where the bolus is widest \
+         (finest x-y cells {}; nodes sparser than h/2 = {} let fluid through)",
+        len(h),
+        len(0.5 * h)
+    )];
+    for (l, layer) in e.spec.layers.iter().enumerate() {
+        // the sparsest ring with the layer's N_theta: its outermost own ring (the next
+        // layer owns the interface ring; the last layer owns the outer wall)
+        let (ra, rb, m) = (layer.inner_radius, layer.outer_radius, layer.intervals());
+        let r = if l + 1 == e.spec.layers.len() {
+            rb
+        } else {
+            ra + (m - 1) as f64 * (rb - ra) / m as f64
+        };
+        let n = layer.n_theta as f64;
+        let s_rest = 2.0 * std::f64::consts::PI * r / n;
+        let s_open = 2.0 * std::f64::consts::PI * (r * r + open).sqrt() / n;
+        let verdict = if s_open > 0.5 * h {
+            let need = (4.0 * std::f64::consts::PI * (r * r + open).sqrt() / h).ceil();
+            format!("WARNING: sparser than h/2 at the bolus (n_theta >= {need} would not be)")
+        } else {
+            "ok".to_string()
+        };
+        out.push(format!(
+            "{:<3} n_theta {:>4}: {} at rest, {} at the bolus: {verdict}",
+            layer.name,
+            layer.n_theta,
+            len(s_rest),
+            len(s_open)
+        ));
+    }
+    out
 }
 
 fn vec2(v: [f64; 2], kind: Kind, sys: UnitSystem) -> String {
@@ -266,6 +386,11 @@ pub fn summary_with(cfg: &Config, view: Option<&HierarchyView>) -> String {
     }
     if let Some(st) = &cfg.structure {
         line("structure", structure_text(st, sys));
+        if let StructureSpec::Esophagus(e) = st {
+            for (i, text) in esophagus_sizing(cfg, e).into_iter().enumerate() {
+                line(if i == 0 { "sizing" } else { "" }, text);
+            }
+        }
         line(
             "ib",
             format!(

@@ -6,7 +6,9 @@
 //! - [`section`]: a tube's mid-section: inner displacement, inner pressure, the pressure /
 //!   fiber force balance across a plane, the momentum residual of a steady state;
 //! - [`tube`]: the exact inner pressure of a dilated tube and a tube run's end figures;
-//! - [`lumen`]: the lumen volume and the leakage account.
+//! - [`lumen`]: the lumen volume and the leakage account;
+//! - [`esophagus`]: the esophagus's CSA and centreline-pressure profiles and bolus figures.
+pub mod esophagus;
 pub mod lumen;
 pub mod pressure_cells;
 pub mod section;

@@ -284,10 +284,11 @@ pub fn initial_hierarchy(cfg: &Config) -> Result<AmrSetup> {
     initial_hierarchy_of(cfg, structure.as_ref(), mesh.as_ref())
 }
 
-/// The axis (x, y) of the config's tube, if its structure is one.
+/// The axis (x, y) of the config's tube or esophagus, if its structure is one.
 pub fn tube_axis(cfg: &Config) -> Option<[f64; 2]> {
     match &cfg.structure {
         Some(crate::io::config::StructureSpec::Tube(t)) => Some(t.center),
+        Some(crate::io::config::StructureSpec::Esophagus(e)) => Some(e.center),
         _ => None,
     }
 }

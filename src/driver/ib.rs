@@ -5,12 +5,15 @@
 
 use super::amr::initial_hierarchy_of;
 use super::fluid::{figures, fluid_on};
-use super::observe::{IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns};
+use super::observe::{
+    EsophagusColumns, IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns,
+};
 use super::output::RunOutput;
 use super::{
     run_loop, LoopTotals, PhaseSeconds, RunSummary, Simulation, StepFailure, StepReport,
     StructureSummary,
 };
+use crate::diag::esophagus::EsophagusGeometry;
 use crate::diag::{measure, Lumen, TubeCase};
 use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
 use crate::fluid::NavierStokes;
@@ -19,7 +22,9 @@ use crate::ib::{IbError, LevelIb};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
 use crate::io::regrid_log::regrid_summary;
+use crate::io::units::Kind;
 use crate::io::vtk::StructureFrame;
+use crate::model::esophagus::{esophagus_structure, generate_esophagus};
 use crate::model::{generate_tube, tube_structure, TubeMesh};
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -85,6 +90,12 @@ pub fn config_structure(spec: &StructureSpec) -> Result<(Structure, Option<TubeM
             let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
             mesh.translate([t.center[0], t.center[1], t.z0]);
             (tube_structure(&mesh, &t.options), Some(mesh))
+        }
+        StructureSpec::Esophagus(e) => {
+            let mut mesh = generate_esophagus(&e.spec).context("generating the esophagus")?;
+            mesh.tube.translate([e.center[0], e.center[1], e.z0]);
+            let s = esophagus_structure(&mesh, &e.spec, &e.options);
+            (s, Some(mesh.tube))
         }
         StructureSpec::Ibamr { files, .. } => {
             let s = read_structure(files)
@@ -158,7 +169,7 @@ pub(crate) fn norm(v: [f64; 3]) -> f64 {
 }
 
 /// The leakage account of a run whose config is `cfg` (tube `mesh`, nodes at `x`, inflow rate
-/// `q` at t = 0): `None` unless the structure is a generated tube.
+/// `q` at t = 0): `None` unless the structure is a generated tube or esophagus.
 pub(crate) fn lumen_of(
     cfg: &Config,
     mesh: Option<&TubeMesh>,
@@ -167,6 +178,7 @@ pub(crate) fn lumen_of(
 ) -> Option<Lumen> {
     match (mesh, &cfg.structure) {
         (Some(mesh), Some(StructureSpec::Tube(t))) => Some(Lumen::new(mesh, t.center, x, q)),
+        (Some(mesh), Some(StructureSpec::Esophagus(e))) => Some(Lumen::new(mesh, e.center, x, q)),
         _ => None,
     }
 }
@@ -248,9 +260,13 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     };
     let (mut solver, mut ib) = (SolverColumns::default(), IbColumns::default());
     let mut leakage = lumen.map(LeakageColumns);
+    let mut esophagus = esophagus_columns(cfg, out)?;
     let mut observers: Vec<&mut dyn Observer> = vec![&mut solver, &mut ib];
     if let Some(l) = leakage.as_mut() {
         observers.push(l);
+    }
+    if let Some(e) = esophagus.as_mut() {
+        observers.push(e);
     }
     let totals = run_loop(
         cfg,
@@ -273,6 +289,25 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     };
     let phases = PhaseSeconds::of(&sim.it.timers, Some(sim.project_seconds));
     Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
+}
+
+/// The esophagus's observer of a run of `cfg` into `out` (`None` unless the structure is an
+/// esophagus): the mesh generated again from the config (cheap, and the structure's own
+/// nodes are already in the integrator), translated like the structure.
+fn esophagus_columns(cfg: &Config, out: &Path) -> Result<Option<EsophagusColumns>> {
+    let Some(StructureSpec::Esophagus(e)) = &cfg.structure else {
+        return Ok(None);
+    };
+    let mut mesh = generate_esophagus(&e.spec).context("generating the esophagus")?;
+    mesh.tube.translate([e.center[0], e.center[1], e.z0]);
+    let dx = cfg.dx();
+    let geometry = EsophagusGeometry::new(mesh, e.spec.clone(), e.center, e.z0, dx[0].max(dx[1]));
+    let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
+    Ok(Some(EsophagusColumns::new(
+        geometry,
+        out.join("profiles"),
+        pa,
+    )))
 }
 
 /// The structure part of a run's summary.

@@ -275,6 +275,7 @@ fn emit(
         frame: frame.as_ref().map(|(f, e)| (f, *e)),
         now,
         dt,
+        step,
     };
     let mut row = vec![
         observe::Cell::Count(step),
@@ -284,6 +285,8 @@ fn emit(
     ];
     for o in observers.iter_mut() {
         o.row(&view, &mut row);
+        o.files(&view)
+            .with_context(|| format!("writing the diagnostics of output step {step}"))?;
     }
     output.push_row(row)
 }

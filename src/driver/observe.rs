@@ -53,6 +53,8 @@ pub struct OutputView<'a> {
     pub now: FluidFigures,
     /// The run's time step (time units).
     pub dt: f64,
+    /// The output step's number.
+    pub step: u64,
 }
 
 /// A diagnostic of the run loop.
@@ -63,6 +65,10 @@ pub trait Observer {
     fn step(&mut self, v: &StepView);
     /// Appends its cells of the output row (one per column) and starts the next row's fold.
     fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>);
+    /// Writes its own files of the output step, after [`Observer::row`] (none by default).
+    fn files(&mut self, _v: &OutputView) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// The solver's columns: the largest CFL number and relative divergence and the most pressure
@@ -174,5 +180,81 @@ impl Observer for LeakageColumns {
         let ib = v.ib.expect("a tube run has a structure");
         let c = self.0.columns(&ib.x);
         out.extend([Cell::Real(c.volume), Cell::Real(c.inflow)]);
+    }
+}
+
+/// The esophagus's columns and profile files (docs/esophagus.md, "Diagnostics"): per output
+/// step the bolus's volume (the lumen's excess over rest), centroid, head and tail, the z and
+/// value (mmHg, relative to ambient) of the centreline pressure maximum, the contraction
+/// segment's current ends and the ambient pressure; and `profiles/profile_<step>.csv`, the
+/// CSA and pressure profile along the tube ([`crate::diag::esophagus::Profile::csv`]).
+pub struct EsophagusColumns {
+    /// The esophagus measured.
+    pub geometry: crate::diag::esophagus::EsophagusGeometry,
+    /// Where the profile files go (`OUTDIR/profiles`).
+    pub dir: std::path::PathBuf,
+    /// Pa per pressure unit of the run.
+    pub pa_per_unit: f64,
+    /// The last row's profile, written by [`Observer::files`].
+    last: Option<crate::diag::esophagus::Profile>,
+}
+
+impl EsophagusColumns {
+    /// The observer of `geometry` writing into `dir`.
+    pub fn new(
+        geometry: crate::diag::esophagus::EsophagusGeometry,
+        dir: std::path::PathBuf,
+        pa_per_unit: f64,
+    ) -> Self {
+        EsophagusColumns {
+            geometry,
+            dir,
+            pa_per_unit,
+            last: None,
+        }
+    }
+}
+
+impl Observer for EsophagusColumns {
+    fn columns(&self) -> &[&'static str] {
+        &[
+            "bolus_volume",
+            "bolus_centroid_z",
+            "bolus_head_z",
+            "bolus_tail_z",
+            "p_max_z",
+            "p_max_mmhg",
+            "segment_lo_z",
+            "segment_hi_z",
+            "ambient_pressure",
+        ]
+    }
+    fn step(&mut self, _v: &StepView) {}
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let ib = v.ib.expect("an esophagus run has a structure");
+        let prof = self.geometry.profile(&ib.x, v.fluid, v.fluid.time);
+        let f = self.geometry.figures(&prof);
+        let mmhg = self.pa_per_unit / crate::diag::esophagus::MMHG_PA;
+        out.extend([
+            Cell::Real(f.volume),
+            Cell::Real(f.centroid),
+            Cell::Real(f.head),
+            Cell::Real(f.tail),
+            Cell::Real(f.p_max_z),
+            Cell::Real(f.p_max * mmhg),
+            Cell::Real(f.segment[0]),
+            Cell::Real(f.segment[1]),
+            Cell::Real(prof.ambient),
+        ]);
+        self.last = Some(prof);
+    }
+    fn files(&mut self, v: &OutputView) -> std::io::Result<()> {
+        let Some(prof) = self.last.take() else {
+            return Ok(());
+        };
+        std::fs::create_dir_all(&self.dir)?;
+        let path = self.dir.join(format!("profile_{:06}.csv", v.step));
+        let text = prof.csv(&self.geometry.mesh.layer_names, self.pa_per_unit);
+        crate::io::atomic::write_atomic(&path, text.as_bytes())
     }
 }

@@ -68,7 +68,8 @@ impl PartialEq for RestLaws {
 /// wave speed `speed` (c), segment length `segment` (dL), start time `t0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActivationWave {
-    /// Tube length L in the reference configuration.
+    /// Reference height `L` where the front starts at `t0`: the tube's top end in the paper
+    /// (bottom z = 0), lower to start the wave below a held end.
     pub length: f64,
     /// Wave speed c (> 0).
     pub speed: f64,

@@ -7,6 +7,7 @@
 //! - [`tube`]: the layered fiber tube of Kou et al. (2015) with volumetric patches, rest
 //!   lengths and stiffnesses (plain data, see [`tube::TubeMesh`]).
 pub mod convert;
+pub mod esophagus;
 pub mod lumen;
 pub mod membrane;
 pub mod tube;

@@ -7,6 +7,7 @@
 //! ranges is documented in `docs/config.md`.
 
 mod amr_schema;
+mod esophagus_schema;
 pub mod overrides;
 mod reader;
 mod schema;
@@ -310,11 +311,28 @@ pub struct TubeConfig {
     pub z0: f64,
 }
 
+/// `[structure] kind = "esophagus"`: the paper's esophagus (docs/esophagus.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EsophagusConfig {
+    /// The paper's case whose defaults the keys override (1, 2 or 3).
+    pub case: u8,
+    /// The generator's input in the run's units (tube about the z axis, bottom end at 0).
+    pub spec: crate::model::esophagus::EsophagusSpec,
+    /// Spring law, radial tension-only flag, the top end's tethers.
+    pub options: crate::model::esophagus::EsophagusStructureOptions,
+    /// Position of the axis in the x-y plane.
+    pub center: [f64; 2],
+    /// z of the bottom end.
+    pub z0: f64,
+}
+
 /// `[structure]`: the immersed structure of an IB run.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StructureSpec {
     /// A generated tube.
     Tube(TubeConfig),
+    /// The generated esophagus.
+    Esophagus(EsophagusConfig),
     /// IBAMR structure files `files.vertex` (required), `files.spring`, `files.beam`,
     /// `files.target` (each optional); `files` resolved against the config's directory.
     /// `modulus` (a pressure) is the `S_max` of the time-step rule; without it `time.dt` is
@@ -330,14 +348,16 @@ impl StructureSpec {
     pub fn modulus(&self) -> Option<f64> {
         match self {
             StructureSpec::Tube(t) => Some(t.spec.modulus),
+            StructureSpec::Esophagus(e) => Some(e.spec.max_modulus()),
             StructureSpec::Ibamr { modulus, .. } => *modulus,
         }
     }
 
-    /// `tube` or `ibamr`.
+    /// `tube`, `esophagus` or `ibamr`.
     pub fn kind_name(&self) -> &'static str {
         match self {
             StructureSpec::Tube(_) => "tube",
+            StructureSpec::Esophagus(_) => "esophagus",
             StructureSpec::Ibamr { .. } => "ibamr",
         }
     }

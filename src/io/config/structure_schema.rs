@@ -1,6 +1,7 @@
 //! The `[structure]` and `[ib]` tables of the schema, and their cross-checks against the
 //! domain and boundaries (docs/config.md, "[structure]" and "[ib]").
 
+use super::esophagus_schema::{esophagus_section, ESOPHAGUS_KEYS};
 use super::reader::{array2, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::schema::{length, opt};
 use super::*;
@@ -11,6 +12,9 @@ use toml::Value;
 
 /// A tube's periodicity against the domain's, and its extent against the domain's sides.
 pub(super) fn structure_checks(cfg: &Config, s: &StructureSpec, errors: &mut Vec<KeyError>) {
+    if let StructureSpec::Esophagus(e) = s {
+        return esophagus_checks(cfg, e, errors);
+    }
     let StructureSpec::Tube(t) = s else {
         return;
     };
@@ -103,6 +107,51 @@ pub(super) fn structure_checks(cfg: &Config, s: &StructureSpec, errors: &mut Vec
     }
 }
 
+/// The esophagus at its widest (the bolus's wall, [`crate::model::esophagus::EsophagusSpec::max_outer_radius`]) and
+/// its length against the domain's non-periodic sides, with a margin of two cells of level 0
+/// for the kernel's support.
+fn esophagus_checks(cfg: &Config, e: &EsophagusConfig, errors: &mut Vec<KeyError>) {
+    let sys = cfg.run.units;
+    let len = |x: f64| format(x, Kind::Length, sys);
+    let (lo, hi) = (cfg.domain.lo, cfg.domain.hi);
+    let periodic = cfg.periodic();
+    let r = e.spec.max_outer_radius();
+    let extent = [
+        [e.center[0] - r, e.center[0] + r],
+        [e.center[1] - r, e.center[1] + r],
+        [e.z0, e.z0 + e.spec.length],
+    ];
+    for d in 0..3 {
+        if periodic[d] {
+            continue;
+        }
+        let h = (hi[d] - lo[d]) / cfg.domain.cells[d] as f64;
+        if extent[d][0] < lo[d] + 2.0 * h || extent[d][1] > hi[d] - 2.0 * h {
+            let axis = ["x", "y", "z"][d];
+            errors.push(KeyError {
+                key: "structure".into(),
+                value: None,
+                message: format!(
+                    "the esophagus does not fit in the domain with two cells to spare: its \
+                     nodes span {axis} in [{}, {}] (outer radius {} where the bolus is widest, \
+                     center = [{}, {}], z0 = {}, length = {}), the domain's {axis} range is \
+                     [{}, {}] with cells of {}",
+                    len(extent[d][0]),
+                    len(extent[d][1]),
+                    len(r),
+                    format_number(e.center[0]),
+                    format_number(e.center[1]),
+                    format_number(e.z0),
+                    format_number(e.spec.length),
+                    len(lo[d]),
+                    len(hi[d]),
+                    len(h)
+                ),
+            });
+        }
+    }
+}
+
 const TUBE_KEYS: [&str; 16] = [
     "kind",
     "inner_radius",
@@ -137,7 +186,8 @@ pub(super) fn structure_section(
         Section::new(ctx, "structure", Some(v), &[]);
         return None;
     };
-    const KINDS: &str = "\"tube\" (a generated fiber tube) or \"ibamr\" (IBAMR structure files)";
+    const KINDS: &str = "\"tube\" (a generated fiber tube), \"esophagus\" (the five-layer \
+                         esophagus of Kou et al. 2015) or \"ibamr\" (IBAMR structure files)";
     let kind = match t.get("kind") {
         None => {
             ctx.error(
@@ -153,6 +203,10 @@ pub(super) fn structure_section(
         "tube" => {
             let sec = Section::new(ctx, "structure", Some(v), &TUBE_KEYS);
             tube_section(ctx, &sec, domain).map(|t| Some(StructureSpec::Tube(t)))
+        }
+        "esophagus" => {
+            let sec = Section::new(ctx, "structure", Some(v), &ESOPHAGUS_KEYS);
+            esophagus_section(ctx, &sec, domain).map(|e| Some(StructureSpec::Esophagus(e)))
         }
         "ibamr" => {
             let sec = Section::new(ctx, "structure", Some(v), &IBAMR_KEYS);

@@ -1,0 +1,243 @@
+//! What the esophagus generator builds: layers with radii, Lagrangian spacings and a modulus
+//! per fiber family, the mucosa's fiber arrangement, and the initial bolus (docs/esophagus.md,
+//! "The model"). Lengths in the run's length unit, moduli in its pressure unit; the paper's
+//! values ([`EsophagusSpec::paper`]) are in mm, g, s (pressure in Pa).
+
+use crate::fiber::activation::MuscleActivation;
+
+/// Fiber families of one layer: Young's modulus `S` per family (pressure units); a family with
+/// modulus 0 has no elements (the IF layer: radial fibers only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerModuli {
+    /// Radial springs (between rings).
+    pub radial: f64,
+    /// Circumferential springs (around a ring).
+    pub circumferential: f64,
+    /// Axial springs (along z on a ring).
+    pub axial: f64,
+    /// Axial beams, `c_b = S I / A` (the axial fibers' bending).
+    pub beam: f64,
+    /// Each of the two helical families (case 3's mucosa), 0 elsewhere.
+    pub helical: f64,
+}
+
+impl LayerModuli {
+    /// Radial, circumferential and axial fibers of moduli `(s_r, s_c, s_a)`, beams with the
+    /// axial modulus, no helices.
+    pub fn orthogonal(s_r: f64, s_c: f64, s_a: f64) -> Self {
+        LayerModuli {
+            radial: s_r,
+            circumferential: s_c,
+            axial: s_a,
+            beam: s_a,
+            helical: 0.0,
+        }
+    }
+
+    /// Two helical families of modulus `s_h` joined by radial springs of modulus `s_r`; no
+    /// circumferential or axial springs; beams with the helices' modulus.
+    pub fn helical(s_h: f64, s_r: f64) -> Self {
+        LayerModuli {
+            radial: s_r,
+            circumferential: 0.0,
+            axial: 0.0,
+            beam: s_h,
+            helical: s_h,
+        }
+    }
+
+    /// The largest modulus (the stiffness rule's `S_max`).
+    pub fn max(&self) -> f64 {
+        [
+            self.radial,
+            self.circumferential,
+            self.axial,
+            self.beam,
+            self.helical,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
+}
+
+/// One layer of the wall, `inner_radius <= r <= outer_radius` at rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LayerSpec {
+    /// Short name (`IM`, `OM`, `IF`, `CM`, `LM`), used in diagnostics and ParaView.
+    pub name: String,
+    /// Inner radius at rest (the previous layer's outer radius).
+    pub inner_radius: f64,
+    /// Outer radius at rest.
+    pub outer_radius: f64,
+    /// Target radial node spacing `dr`: the layer gets `round((b - a)/dr)` ring intervals.
+    pub dr: f64,
+    /// Nodes around each of the layer's rings, `N_θ`.
+    pub n_theta: usize,
+    /// Moduli of the layer's fiber families.
+    pub moduli: LayerModuli,
+}
+
+impl LayerSpec {
+    /// Number of ring intervals across the layer, at least 1.
+    pub fn intervals(&self) -> usize {
+        (((self.outer_radius - self.inner_radius) / self.dr).round() as usize).max(1)
+    }
+}
+
+/// The initial bolus: the lumen opened over `[z_bottom, z_bottom + length]` (reference
+/// heights above the tube's bottom end) to the radius
+/// `R_b(z)^2 = a^2 + (R_max^2 - a^2) sin^2(pi (z - z_bottom) / length)`, `a` the lumen
+/// radius at rest, with `R_max` chosen so the opened lumen holds `volume` more than at rest:
+/// `pi (R_max^2 - a^2) length / 2 = volume` (docs/esophagus.md, "The initial bolus").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BolusSpec {
+    /// Volume added to the resting lumen (length³; 1 mL = 1000 mm³).
+    pub volume: f64,
+    /// Axial extent of the bolus.
+    pub length: f64,
+    /// Reference height of the bolus's lower end above the tube's bottom end.
+    pub z_bottom: f64,
+}
+
+impl BolusSpec {
+    /// The bolus's largest radius `R_max` for a lumen of rest radius `a`.
+    pub fn max_radius(&self, a: f64) -> f64 {
+        (a * a + 2.0 * self.volume / (std::f64::consts::PI * self.length)).sqrt()
+    }
+
+    /// `R_b(z)^2 - a^2 >= 0`: how much the plane-strain map opens the lumen at height `z`.
+    pub fn opening(&self, a: f64, z: f64) -> f64 {
+        let s = (z - self.z_bottom) / self.length;
+        if !(0.0..=1.0).contains(&s) {
+            return 0.0;
+        }
+        let rm = self.max_radius(a);
+        (rm * rm - a * a) * (std::f64::consts::PI * s).sin().powi(2)
+    }
+
+    /// Reference height of the bolus's centre.
+    pub fn centre(&self) -> f64 {
+        self.z_bottom + 0.5 * self.length
+    }
+}
+
+/// The circular muscle's contraction and the longitudinal muscle's shortening (DESIGN §1.5):
+/// the CM layer's circumferential springs and the LM layer's axial springs take these
+/// rest-length laws (heights measured from the tube's bottom end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleSpec {
+    /// CM contraction, on the CM's circumferential springs.
+    pub cm: Option<MuscleActivation>,
+    /// LM shortening, on the LM's axial springs.
+    pub lm: Option<MuscleActivation>,
+    /// Index of the CM layer in [`EsophagusSpec::layers`].
+    pub cm_layer: usize,
+    /// Index of the LM layer.
+    pub lm_layer: usize,
+}
+
+/// The whole esophagus: layers from the lumen out, length, axial spacing, helix angle,
+/// bolus, muscles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EsophagusSpec {
+    /// Tube length `L` (bottom end at reference height 0, top end at `L`).
+    pub length: f64,
+    /// Layers from the inside out; layer 0's inner radius is the lumen radius at rest.
+    pub layers: Vec<LayerSpec>,
+    /// Axial node spacing `dz` of every ring (`N_z = round(L/dz) + 1` sections).
+    pub dz: f64,
+    /// Helix angle of case 3's mucosal fibers against the tube axis, radians (`0 < α < π/2`).
+    pub helix_angle: f64,
+    /// Hold every node of the top section (`z = L`) by a target point.
+    pub hold_top: bool,
+    /// The initial bolus, if any.
+    pub bolus: Option<BolusSpec>,
+    /// Muscle activation.
+    pub muscles: MuscleSpec,
+}
+
+/// Names of the paper's five layers, inside out.
+pub const PAPER_LAYERS: [&str; 5] = ["IM", "OM", "IF", "CM", "LM"];
+
+impl EsophagusSpec {
+    /// Kou et al. (2015), case 1, in mm, g, s (moduli in Pa): layers IM 0.3-0.7, OM 0.7-3.5, IF 3.5-4.1,
+    /// CM 4.1-4.7, LM 4.7-5.3 with Table 5's `dr` and `N_θ` (64 in the mucosa, 128 outside),
+    /// muscle fibers 4 kPa, IF radial 0.4 Pa, mucosa 4 / 4 / 40 Pa
+    /// (radial / circumferential / axial); `dz = 0.4` (Table 5's IM spacing, here on every
+    /// layer); no bolus or activation (see [`crate::model::esophagus::paper_case`]).
+    pub fn paper() -> Self {
+        let muscle = LayerModuli::orthogonal(4000.0, 4000.0, 4000.0);
+        let mucosa = LayerModuli::orthogonal(4.0, 4.0, 40.0);
+        let layer = |name: &str, a: f64, b: f64, dr: f64, n_theta: usize, moduli| LayerSpec {
+            name: name.into(),
+            inner_radius: a,
+            outer_radius: b,
+            dr,
+            n_theta,
+            moduli,
+        };
+        EsophagusSpec {
+            length: 240.0,
+            layers: vec![
+                layer("IM", 0.3, 0.7, 0.2, 64, mucosa),
+                layer("OM", 0.7, 3.5, 0.4, 64, mucosa),
+                layer(
+                    "IF",
+                    3.5,
+                    4.1,
+                    0.3,
+                    128,
+                    LayerModuli::orthogonal(0.4, 0.0, 0.0),
+                ),
+                layer("CM", 4.1, 4.7, 0.3, 128, muscle),
+                layer("LM", 4.7, 5.3, 0.2, 128, muscle),
+            ],
+            dz: 0.4,
+            helix_angle: std::f64::consts::FRAC_PI_4,
+            hold_top: true,
+            bolus: None,
+            muscles: MuscleSpec {
+                cm: None,
+                lm: None,
+                cm_layer: 3,
+                lm_layer: 4,
+            },
+        }
+    }
+
+    /// Lumen radius at rest (layer 0's inner radius).
+    pub fn lumen_radius(&self) -> f64 {
+        self.layers[0].inner_radius
+    }
+
+    /// Outer radius at rest.
+    pub fn outer_radius(&self) -> f64 {
+        self.layers.last().map_or(0.0, |l| l.outer_radius)
+    }
+
+    /// The largest modulus of any family (the stiffness rule's `S_max`).
+    pub fn max_modulus(&self) -> f64 {
+        self.layers
+            .iter()
+            .map(|l| l.moduli.max())
+            .fold(0.0, f64::max)
+    }
+
+    /// Number of axial sections `N_z`.
+    pub fn n_z(&self) -> usize {
+        (self.length / self.dz).round() as usize + 1
+    }
+
+    /// Outer radius of the wall where the bolus is widest (the incompressible wall moved by the
+    /// plane-strain map), or the resting outer radius without a bolus.
+    pub fn max_outer_radius(&self) -> f64 {
+        let b = self.outer_radius();
+        match self.bolus {
+            Some(bolus) => {
+                let a = self.lumen_radius();
+                (b * b + bolus.max_radius(a).powi(2) - a * a).sqrt()
+            }
+            None => b,
+        }
+    }
+}
