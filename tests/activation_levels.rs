@@ -74,7 +74,10 @@ fn bc() -> FluidBc {
             if i >= 4 {
                 SideBc::Periodic
             } else {
-                SideBc::Traction { backflow: 0.0 }
+                SideBc::Traction {
+                    backflow: 0.0,
+                    full: true,
+                }
             }
         }),
     }

@@ -435,7 +435,10 @@ fn tube_levels_from_tags_place_every_node_on_its_interaction_level() {
             SideBc::Wall,
             SideBc::Wall,
             SideBc::Wall,
-            SideBc::Traction { backflow: 0.0 },
+            SideBc::Traction {
+                backflow: 0.0,
+                full: true,
+            },
             SideBc::Periodic,
             SideBc::Periodic,
         ],

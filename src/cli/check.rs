@@ -65,9 +65,18 @@ fn face_text(bc: &FaceBc, sys: UnitSystem) -> String {
     match bc {
         FaceBc::Wall => "wall (no slip)".into(),
         FaceBc::Periodic => "periodic".into(),
-        FaceBc::Traction { backflow } => {
+        FaceBc::Traction {
+            backflow,
+            full: true,
+        } => {
             format!(
                 "traction (zero traction, backflow beta = {})",
+                format_number(*backflow)
+            )
+        }
+        FaceBc::Traction { backflow, .. } => {
+            format!(
+                "open (do-nothing: -p n + mu du/dn = 0, backflow beta = {})",
                 format_number(*backflow)
             )
         }

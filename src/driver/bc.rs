@@ -127,8 +127,9 @@ pub fn fluid_bc(cfg: &Arc<Config>) -> FluidBc {
         sides: std::array::from_fn(|face| match &cfg.boundary[face] {
             FaceBc::Wall => SideBc::Wall,
             FaceBc::Periodic => SideBc::Periodic,
-            FaceBc::Traction { backflow } => SideBc::Traction {
+            FaceBc::Traction { backflow, full } => SideBc::Traction {
                 backflow: *backflow,
+                full: *full,
             },
             FaceBc::Velocity { .. } => {
                 SideBc::Velocity(Arc::new(FaceVelocity::new(cfg.clone(), face)))

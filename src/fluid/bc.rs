@@ -55,9 +55,12 @@ pub enum SideBc {
     Wall,
     /// Prescribed velocity.
     Velocity(Arc<dyn VelocityProfile>),
-    /// Zero traction with backflow stabilisation `beta`: traction `= beta rho min(u.n, 0) u`.
+    /// An open side with backflow stabilisation `beta`: zero traction
+    /// `(-p I + 2 mu e(u)) n = beta rho min(u.n, 0) u` when `full`, the do-nothing condition
+    /// `-p n + mu du/dn = beta rho min(u.n, 0) u` otherwise (docs/numerics.md, "Open sides").
     Traction {
         backflow: f64,
+        full: bool,
     },
     Periodic,
 }
@@ -67,7 +70,11 @@ impl std::fmt::Debug for SideBc {
         match self {
             SideBc::Wall => write!(f, "wall"),
             SideBc::Velocity(_) => write!(f, "velocity"),
-            SideBc::Traction { backflow } => write!(f, "traction(backflow={backflow})"),
+            SideBc::Traction {
+                backflow,
+                full: true,
+            } => write!(f, "traction(backflow={backflow})"),
+            SideBc::Traction { backflow, .. } => write!(f, "open(backflow={backflow})"),
             SideBc::Periodic => write!(f, "periodic"),
         }
     }
@@ -292,7 +299,7 @@ impl BoundaryFill for VelocityGhosts<'_> {
                     a.set(q[0], q[1], q[2], val);
                 }
             }
-            SideBc::Traction { backflow } => {
+            SideBc::Traction { backflow, full } => {
                 let h = g.dx[n];
                 for q in r.iter() {
                     let (mi, m) = mirror(q[n], side, node, &dom);
@@ -319,7 +326,9 @@ impl BoundaryFill for VelocityGhosts<'_> {
                         let dtau_unu = s * (a0 - a1) / g.dx[d];
                         let first = q.with(n, if side.high { dom.hi[n] } else { dom.lo[n] });
                         let ut = a.get(first[0], first[1], first[2]);
-                        let gnu = -dtau_unu + backflow * unu.min(0.0) * ut / self.nu;
+                        // zero traction: d u_t/dn = -d u_n/d tau; do-nothing: d u_t/dn = 0
+                        let cross = if *full { -dtau_unu } else { 0.0 };
+                        let gnu = cross + backflow * unu.min(0.0) * ut / self.nu;
                         a.get(mq[0], mq[1], mq[2]) + (2 * m + 1) as f64 * h * gnu
                     };
                     a.set(q[0], q[1], q[2], val);
@@ -389,7 +398,8 @@ fn tangential_phi_gradient(
 }
 
 /// Physical ghost fill of the kinematic pressure: even reflection on walls and velocity sides;
-/// on traction sides odd reflection about `pi_b = 2 nu du_n/dn - beta min(u_nu, 0) u_nu`.
+/// on traction sides odd reflection about `pi_b = 2 nu du_n/dn - beta min(u_nu, 0) u_nu`
+/// (`nu du_n/dn` on a do-nothing side).
 pub struct PressureGhosts<'a> {
     pub bc: &'a FluidBc,
     pub nu: f64,
@@ -411,8 +421,10 @@ impl BoundaryFill for PressureGhosts<'_> {
                     a.set(q[0], q[1], q[2], v);
                 }
             }
-            SideBc::Traction { backflow } => {
+            SideBc::Traction { backflow, full } => {
                 let fdom = dom.convert(Centring::Face(n));
+                // the normal viscous stress: 2 nu du_n/dn (zero traction), nu du_n/dn (do-nothing)
+                let stress = if *full { 2.0 } else { 1.0 } * self.nu;
                 let vg = VelocityGhosts {
                     comp: n,
                     bc: self.bc,
@@ -428,7 +440,7 @@ impl BoundaryFill for PressureGhosts<'_> {
                     let pl = q.with(n, plane(side, &fdom));
                     let dudn = -vg.tangential_divergence(p, pl, n, side, g);
                     let unu = side.sign() * un.get(pl[0], pl[1], pl[2]);
-                    let pib = 2.0 * self.nu * dudn - backflow * unu.min(0.0) * unu;
+                    let pib = stress * dudn - backflow * unu.min(0.0) * unu;
                     let mq = q.with(n, mi);
                     let v = 2.0 * pib - a.get(mq[0], mq[1], mq[2]);
                     a.set(q[0], q[1], q[2], v);

@@ -38,6 +38,47 @@ pub struct DuctRun {
     /// `max |u^{n+1} - u^n| / (dt max |u|)` over the middle third at the last step (1/time).
     pub steady_residual: f64,
     pub max_rel_div: f64,
+    /// `max |u_x - u_series| / u_max` over the x faces of the middle third (the series for
+    /// the prescribed gradient).
+    pub interior_err: f64,
+    /// The same over the last three x-face planes before the outlet and the outlet plane.
+    pub outlet_err: f64,
+    /// `max(|u_y|, |u_z|) / u_max` over the faces of the last cell layer.
+    pub outlet_transverse: f64,
+}
+
+/// The developed profile's errors of `ns` against the series of `duct` for gradient `g`
+/// ([`DuctRun::interior_err`], [`DuctRun::outlet_err`], [`DuctRun::outlet_transverse`]).
+fn profile_errors(ns: &NavierStokes, duct: &Duct, g: f64) -> (f64, f64, f64) {
+    let geom = &ns.hier.levels[0].geom;
+    let nx = geom.domain.len(0);
+    let umax = duct.velocity(g, 0.0, 0.0);
+    let (mut interior, mut outlet, mut transverse) = (0.0f64, 0.0f64, 0.0f64);
+    let ux = &ns.u[0][0];
+    for p in 0..ux.num_patches() {
+        for f in ux.owned_points(p) {
+            let y = geom.coord(1, f[1], Centring::Cell);
+            let z = geom.coord(2, f[2], Centring::Cell);
+            let e = (ux.patch(p).get(f[0], f[1], f[2]) - duct.velocity(g, y, z)).abs() / umax;
+            if 3 * f[0] >= nx && 3 * f[0] <= 2 * nx {
+                interior = interior.max(e);
+            }
+            if f[0] >= nx - 3 {
+                outlet = outlet.max(e);
+            }
+        }
+    }
+    for d in [1, 2] {
+        let u = &ns.u[0][d];
+        for p in 0..u.num_patches() {
+            for f in u.owned_points(p) {
+                if f[0] == nx - 1 {
+                    transverse = transverse.max(u.patch(p).get(f[0], f[1], f[2]).abs() / umax);
+                }
+            }
+        }
+    }
+    (interior, outlet, transverse)
 }
 
 /// Side `H = 1`, length `6 H`, `n` cells across, unit mean velocity, `rho = 1`, viscosity
@@ -45,6 +86,11 @@ pub struct DuctRun {
 /// profile extruded along the duct. `dt` keeps CFL 0.4 on the peak velocity and
 /// `nu dt / h^2 <= 0.08` (the traction outlet's lagged coupling, docs/numerics.md).
 pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
+    run_with_outlet(n, t_end, mu, true)
+}
+
+/// [`run`] with the outlet a zero-traction side (`full`) or a do-nothing side.
+pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
     let duct = Duct::square(1.0, mu);
     let g = duct.gradient_for_flow_rate(1.0);
     let geom = Geometry::new(
@@ -57,7 +103,10 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
     let inflow: Arc<DuctInflow> = Arc::new(DuctInflow { duct, g });
     let mut sides: [SideBc; 6] = std::array::from_fn(|_| SideBc::Wall);
     sides[0] = SideBc::Velocity(inflow.clone());
-    sides[1] = SideBc::Traction { backflow: 1.0 };
+    sides[1] = SideBc::Traction {
+        backflow: 1.0,
+        full,
+    };
     let bc = FluidBc { sides };
     let params = FluidParams {
         rho: 1.0,
@@ -118,7 +167,11 @@ pub fn run(n: i64, t_end: f64, mu: f64) -> DuctRun {
         }
     }
     let q_series = duct.flow_rate(g_fit);
+    let (interior_err, outlet_err, outlet_transverse) = profile_errors(&ns, &duct, g);
     DuctRun {
+        interior_err,
+        outlet_err,
+        outlet_transverse,
         cells_across: n,
         steps,
         flux_rel_err: (q - q_series).abs() / q_series,
@@ -179,4 +232,59 @@ fn middle_third_change(ns: &NavierStokes, b: &[bolus_amr::LevelData; 3]) -> f64 
         }
     }
     change / umax
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The developed duct profile satisfies the do-nothing condition `-p n + mu du/dn = 0`
+    /// exactly (du_x/dx = du_t/dx = 0, p linear), so with a do-nothing outlet the discrete
+    /// solution started from it stays close to it up to the outlet plane: the error of the
+    /// last faces is the interior's, second order. The zero-traction outlet forces
+    /// `du_t/dn = -du_n/dtau` there, which the developed profile does not satisfy, so its
+    /// outlet region departs from the series (docs/numerics.md, "Open sides"). Measured
+    /// (2-core VM): do-nothing outlet error 1.965e-2 -> 4.682e-3 (order 2.07), equal to the
+    /// interior's, transverse velocity 1e-13; zero traction at 16: outlet 2.045e-2 (4.4x),
+    /// transverse 1.5e-2. Bounds: order 0.15 below, ratios within 2x of the measured.
+    #[test]
+    fn a_do_nothing_outlet_keeps_the_developed_profile_to_the_outlet() {
+        let r8 = run_with_outlet(8, 1.5, 0.02, false);
+        let r16 = run_with_outlet(16, 1.5, 0.02, false);
+        let t16 = run_with_outlet(16, 1.5, 0.02, true);
+        let order = (r8.outlet_err / r16.outlet_err).log2();
+        eprintln!(
+            "do-nothing: outlet {:.3e} -> {:.3e} (order {order:.3}), interior {:.3e} -> {:.3e}, \
+             transverse {:.3e} -> {:.3e}; zero traction at 16: outlet {:.3e}, interior {:.3e}, \
+             transverse {:.3e}",
+            r8.outlet_err,
+            r16.outlet_err,
+            r8.interior_err,
+            r16.interior_err,
+            r8.outlet_transverse,
+            r16.outlet_transverse,
+            t16.outlet_err,
+            t16.interior_err,
+            t16.outlet_transverse
+        );
+        assert!(
+            order >= 1.92,
+            "outlet order {order}: {} -> {}",
+            r8.outlet_err,
+            r16.outlet_err
+        );
+        assert!(
+            r16.outlet_err <= 2.0 * r16.interior_err,
+            "do-nothing outlet {} vs interior {}",
+            r16.outlet_err,
+            r16.interior_err
+        );
+        assert!(
+            t16.outlet_err >= 2.2 * r16.outlet_err,
+            "zero traction {} vs do-nothing {} at the outlet",
+            t16.outlet_err,
+            r16.outlet_err
+        );
+        assert!(r16.max_rel_div <= 1e-10);
+    }
 }

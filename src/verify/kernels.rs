@@ -128,7 +128,10 @@ pub fn mixed_bc() -> FluidBc {
     FluidBc {
         sides: [
             SideBc::Wall,
-            SideBc::Traction { backflow: 1.0 },
+            SideBc::Traction {
+                backflow: 1.0,
+                full: true,
+            },
             SideBc::Periodic,
             SideBc::Periodic,
             SideBc::Velocity(Arc::new(UniformVelocity {

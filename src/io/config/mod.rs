@@ -200,9 +200,10 @@ pub fn tangential_axes(d: usize) -> [usize; 2] {
 pub enum FaceBc {
     /// No-slip, no-penetration wall at rest.
     Wall,
-    /// Zero traction (open) face; `backflow` is the stabilisation coefficient beta >= 0 of
-    /// the `-beta rho min(u.n, 0) u` inflow term.
-    Traction { backflow: f64 },
+    /// Open face: zero traction (`full`, `"traction"`) or the do-nothing condition
+    /// `-p n + mu du/dn = 0` (`"open"`); `backflow` is the stabilisation coefficient
+    /// beta >= 0 of the `-beta rho min(u.n, 0) u` inflow term.
+    Traction { backflow: f64, full: bool },
     /// Periodic (set on both faces of a direction).
     Periodic,
     /// Prescribed velocity: the pattern `value` times the time factor `schedule.factor(t)`
@@ -215,11 +216,12 @@ pub enum FaceBc {
 }
 
 impl FaceBc {
-    /// `wall`, `traction`, `periodic` or `velocity`.
+    /// `wall`, `traction`, `open`, `periodic` or `velocity`.
     pub fn kind_name(&self) -> &'static str {
         match self {
             FaceBc::Wall => "wall",
-            FaceBc::Traction { .. } => "traction",
+            FaceBc::Traction { full: true, .. } => "traction",
+            FaceBc::Traction { .. } => "open",
             FaceBc::Periodic => "periodic",
             FaceBc::Velocity { .. } => "velocity",
         }

@@ -465,8 +465,8 @@ fn time_section(ctx: &mut Ctx, v: Option<&Value>, rule: DtRule) -> Option<Time> 
     })
 }
 
-const FACE_KINDS: &str =
-    "\"wall\", \"traction\", \"periodic\", or a table { kind = \"velocity\", ... }";
+const FACE_KINDS: &str = "\"wall\", \"traction\", \"open\", \"periodic\", or a table { kind = \
+                          \"velocity\", ... }";
 
 fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
     let kind = match v {
@@ -485,7 +485,7 @@ fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
                 ctx.error(
                     &format!("{key}.kind"),
                     None,
-                    "missing; required: wall, traction, periodic or velocity",
+                    "missing; required: wall, traction, open, periodic or velocity",
                 );
                 return None;
             }
@@ -497,7 +497,7 @@ fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
     };
     let allowed: &[&str] = match kind {
         "wall" | "periodic" => &["kind"],
-        "traction" => &["kind", "backflow"],
+        "traction" | "open" => &["kind", "backflow"],
         "velocity" => &[
             "kind", "profile", "value", "mean", "peak", "radius", "center", "ramp", "schedule",
             "duration",
@@ -529,10 +529,13 @@ fn face(ctx: &mut Ctx, key: &str, v: &Value) -> Option<FaceBc> {
     match kind {
         "wall" => Some(FaceBc::Wall),
         "periodic" => Some(FaceBc::Periodic),
-        "traction" => opt(ctx, &sec, "backflow", 1.0, |ctx, k, v| {
+        "traction" | "open" => opt(ctx, &sec, "backflow", 1.0, |ctx, k, v| {
             quantity(ctx, k, v, Kind::Dimensionless, Range::NON_NEGATIVE)
         })
-        .map(|backflow| FaceBc::Traction { backflow }),
+        .map(|backflow| FaceBc::Traction {
+            backflow,
+            full: kind == "traction",
+        }),
         _ => velocity_face(ctx, &sec),
     }
 }

@@ -78,7 +78,13 @@ fn duct_loads_and_resolves() {
             schedule: Schedule::Constant
         }
     );
-    assert_eq!(c.boundary[1], FaceBc::Traction { backflow: 1.0 });
+    assert_eq!(
+        c.boundary[1],
+        FaceBc::Traction {
+            backflow: 1.0,
+            full: true
+        }
+    );
     assert_eq!(c.output.dir, PathBuf::from("out/duct"));
     assert_eq!(c.level().num_patches(), 6);
     let centre = c.face_velocity(0, [0.0, 0.0, 0.0], 1.0).unwrap();
@@ -154,7 +160,13 @@ fn overrides_apply() {
     .unwrap();
     assert!((c.fluid.viscosity - 0.03).abs() < 1e-15);
     assert_eq!(c.output.dir, PathBuf::from("elsewhere"));
-    assert_eq!(c.boundary[0], FaceBc::Traction { backflow: 1.0 });
+    assert_eq!(
+        c.boundary[0],
+        FaceBc::Traction {
+            backflow: 1.0,
+            full: true
+        }
+    );
     // the same override without a small enough dt breaks the traction stability limit
     let e = load(CAVITY, &["fluid.viscosity=3 cP", "boundary.x_lo=traction"]).unwrap_err();
     assert!(e.to_string().contains("time.cfl"), "{e}");

@@ -50,7 +50,10 @@ pub fn hierarchy() -> (PatchHierarchy, FluidBc) {
     let bc = FluidBc {
         sides: [
             SideBc::Wall,
-            SideBc::Traction { backflow: 0.0 },
+            SideBc::Traction {
+                backflow: 0.0,
+                full: true,
+            },
             SideBc::Periodic,
             SideBc::Periodic,
             SideBc::Periodic,
