@@ -2,7 +2,8 @@
 //! on two, the rest length the force core used for every CM circumferential and LM axial
 //! spring is `(1 - a(z, t)) r0` at the step's midpoint time, with `a` the uniform (case 1) or
 //! Gaussian (case 2) reduction evaluated here from the paper's formulas (eqs. contract_spring,
-//! uniform and nonuniform contraction), and every other spring keeps `r0`.
+//! uniform and nonuniform contraction), and every other spring keeps `r0`; the output frame's
+//! `activation` array is that reduction at the written time.
 
 use bolus::driver::ib_setup;
 use bolus::io::config::Config;
@@ -122,6 +123,21 @@ fn check(case: u8, levels: usize) {
     }
     // the segment (7, 12] covers 5 of the 12 mm: about 40 % of the muscle springs are active
     assert!(active > checked / 20, "case {case}: only {active} of {checked} active");
+    // the output frame's `activation` cell array is the reduction at the written time
+    let (frame, _) = bolus::driver::ib::structure_frame(&mut it).expect("a frame");
+    let (_, act) = frame
+        .extra_cell_data
+        .iter()
+        .find(|(n, _)| n == "activation")
+        .expect("an activation array");
+    for (sp, &a) in it.structure.springs.iter().zip(act) {
+        let want = match (sp.layer, sp.family) {
+            (3, 1) => reduction(sp.z_ref, it.time, cm_a0, lambda),
+            (4, 2) => reduction(sp.z_ref, it.time, lm_a0, lambda),
+            _ => 0.0,
+        };
+        assert!((a - want).abs() < 1e-12, "activation {a} vs {want}");
+    }
 }
 
 #[test]

@@ -129,7 +129,9 @@ pub fn structure_frame(it: &mut IbIntegrator) -> Result<(StructureFrame, f64)> {
 
 /// The frame of [`structure_frame`] for nodes at `x` with velocities `velocity`, at time `t`:
 /// forces recomputed into `core` (target damping sees `velocity`) with the structure's
-/// rest-length laws, tension and strain per spring. Returns the frame and the elastic energy.
+/// rest-length laws, tension and strain per spring, and, for a structure with rest-length laws
+/// (muscle activation), the cell array `activation` = `1 - L(t)/L0` per spring. Returns the
+/// frame and the elastic energy.
 pub(crate) fn frame_of(
     s: &Structure,
     core: &mut ForceCore,
@@ -159,6 +161,16 @@ pub(crate) fn frame_of(
             .push(if r > 0.0 { l / r - 1.0 } else { f64::NAN });
         frame.family.push(sp.family);
         frame.layer.push(sp.layer);
+    }
+    if !s.rest_laws.is_empty() {
+        // the activation a = 1 - L(t)/L0 of every spring (0 where no law acts)
+        let a = s
+            .springs
+            .iter()
+            .zip(rest)
+            .map(|(sp, &r)| 1.0 - r / sp.rest_length)
+            .collect();
+        frame.extra_cell_data.push(("activation".into(), a));
     }
     frame.points = x;
     Ok((frame, energy))
