@@ -122,7 +122,10 @@ fn check(case: u8, levels: usize) {
         }
     }
     // the segment (7, 12] covers 5 of the 12 mm: about 40 % of the muscle springs are active
-    assert!(active > checked / 20, "case {case}: only {active} of {checked} active");
+    assert!(
+        active > checked / 20,
+        "case {case}: only {active} of {checked} active"
+    );
     // the output frame's `activation` cell array is the reduction at the written time
     let (frame, _) = bolus::driver::ib::structure_frame(&mut it).expect("a frame");
     let (_, act) = frame

@@ -4,9 +4,9 @@
 
 use super::reader::{array2, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::schema::{length, opt};
+use super::structure_schema::spring_law;
 use super::{Domain, EsophagusConfig};
 use crate::fiber::activation::{ActivationProfile, ActivationWave, MuscleActivation};
-use crate::fiber::SpringLaw;
 use crate::io::units::{convert_between, Kind, UnitSystem};
 use crate::model::esophagus::{paper_case, BolusSpec, EsophagusStructureOptions, PAPER_LAYERS};
 use toml::Value;
@@ -273,15 +273,7 @@ pub(super) fn esophagus_section(
             _ => ok = false,
         }
     }
-    let law = opt(ctx, sec, "law", SpringLaw::Linear, |ctx, k, v| {
-        let what = "\"linear\" (paper eq. sp1) or \"appendix\" (the Appendix-A law)";
-        let s = string(ctx, k, v, what)?;
-        let law = SpringLaw::from_name(s);
-        if law.is_none() {
-            ctx.error(k, Some(v), format!("must be {what}"));
-        }
-        law
-    });
+    let law = spring_law(ctx, sec);
     let radial_tension_only = opt(ctx, sec, "radial_tension_only", true, boolean);
     let hold_top = opt(ctx, sec, "hold_top", true, boolean);
     let held = hold_top == Some(true);

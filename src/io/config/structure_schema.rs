@@ -267,15 +267,7 @@ fn tube_section(ctx: &mut Ctx, sec: &Section, domain: Option<&Domain>) -> Option
             "the fibers' Young's modulus S, a pressure > 0",
         )
         .and_then(|v| quantity(ctx, &sec.key("modulus"), v, Kind::Pressure, Range::POSITIVE));
-    let law = opt(ctx, sec, "law", SpringLaw::Linear, |ctx, k, v| {
-        let what = "\"linear\" (paper eq. sp1) or \"appendix\" (the Appendix-A law)";
-        let s = string(ctx, k, v, what)?;
-        let law = SpringLaw::from_name(s);
-        if law.is_none() {
-            ctx.error(k, Some(v), format!("must be {what}"));
-        }
-        law
-    });
+    let law = spring_law(ctx, sec);
     let radial_tension_only = flag(ctx, "radial_tension_only");
     let hold_ends = flag(ctx, "hold_ends");
     let held = hold_ends == Some(true);
@@ -333,6 +325,19 @@ fn tube_section(ctx: &mut Ctx, sec: &Section, domain: Option<&Domain>) -> Option
         },
         center: center?,
         z0: z0?,
+    })
+}
+
+/// `law`: `"linear"` (the default) or `"appendix"`.
+pub(super) fn spring_law(ctx: &mut Ctx, sec: &Section) -> Option<SpringLaw> {
+    opt(ctx, sec, "law", SpringLaw::Linear, |ctx, k, v| {
+        let what = "\"linear\" (paper eq. sp1) or \"appendix\" (the Appendix-A law)";
+        let s = string(ctx, k, v, what)?;
+        let law = SpringLaw::from_name(s);
+        if law.is_none() {
+            ctx.error(k, Some(v), format!("must be {what}"));
+        }
+        law
     })
 }
 
