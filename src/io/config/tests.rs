@@ -536,7 +536,7 @@ fn bad_structure_keys_name_key_value_and_range() {
         ),
         (
             &["structure.kind=\"sphere\""],
-            "structure.kind = \"sphere\": must be \"tube\" (a generated fiber tube) or \"ibamr\"",
+            "structure.kind = \"sphere\": must be \"tube\" (a generated fiber tube), \"esophagus\" (the five-layer esophagus of Kou et al. 2015) or \"ibamr\"",
         ),
         (
             &["structure.files=\"tube\""],
