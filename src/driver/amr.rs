@@ -276,7 +276,7 @@ pub struct AmrSetup {
 pub fn initial_hierarchy(cfg: &Config) -> Result<AmrSetup> {
     let (structure, mesh) = match &cfg.structure {
         Some(spec) => {
-            let (s, m) = super::ib::config_structure(spec).context("building the structure")?;
+            let (s, m, _) = super::ib::config_structure(spec).context("building the structure")?;
             (Some(s), m)
         }
         None => (None, None),

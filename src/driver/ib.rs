@@ -24,7 +24,7 @@ use crate::io::ibamr::read_structure;
 use crate::io::regrid_log::regrid_summary;
 use crate::io::units::Kind;
 use crate::io::vtk::StructureFrame;
-use crate::model::esophagus::{esophagus_structure, generate_esophagus};
+use crate::model::esophagus::{esophagus_structure, generate_esophagus, EsophagusMesh};
 use crate::model::{generate_tube, tube_structure, TubeMesh};
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -39,6 +39,9 @@ pub struct IbCase {
     /// The tube mesh, translated to the config's `center` and `z0` like the structure's
     /// nodes ([`TubeMesh::origin`]); `None` for IBAMR files.
     pub tube: Option<TubeMesh>,
+    /// The esophagus mesh (for `kind = "esophagus"`, translated like the structure; its
+    /// `tube` is [`IbCase::tube`]), which the esophagus diagnostics read.
+    pub esophagus: Option<EsophagusMesh>,
     /// `Config::dt()`: `time.dt`, or the stiffness rule (time units).
     pub dt: f64,
     /// The initial fluid state, for log lines (`rest`, ...).
@@ -60,7 +63,7 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
         .structure
         .as_ref()
         .context("the config has no [structure]: not an IB run")?;
-    let (structure, tube) = config_structure(spec)?;
+    let (structure, tube, esophagus) = config_structure(spec)?;
     let setup = initial_hierarchy_of(cfg, Some(&structure), tube.as_ref())?;
     let (fluid, initial) = fluid_on(cfg, &setup);
     let inter = setup
@@ -77,30 +80,36 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
     Ok(IbCase {
         integrator: it,
         tube,
+        esophagus,
         dt: cfg.dt(),
         initial,
     })
 }
 
-/// The structure of `[structure]`: a tube generated from the config and moved by
-/// `[center[0], center[1], z0]` (with its mesh), or IBAMR files read from `structure.files`.
-pub fn config_structure(spec: &StructureSpec) -> Result<(Structure, Option<TubeMesh>)> {
+/// A structure built from `[structure]`, its tube layout (generated tubes and esophagi) and
+/// its esophagus mesh (esophagi).
+pub type BuiltStructure = (Structure, Option<TubeMesh>, Option<EsophagusMesh>);
+
+/// The structure of `[structure]`: a tube or an esophagus generated from the config and moved
+/// by `[center[0], center[1], z0]` (with its mesh), or IBAMR files read from
+/// `structure.files`.
+pub fn config_structure(spec: &StructureSpec) -> Result<BuiltStructure> {
     Ok(match spec {
         StructureSpec::Tube(t) => {
             let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
             mesh.translate([t.center[0], t.center[1], t.z0]);
-            (tube_structure(&mesh, &t.options), Some(mesh))
+            (tube_structure(&mesh, &t.options), Some(mesh), None)
         }
         StructureSpec::Esophagus(e) => {
             let mut mesh = generate_esophagus(&e.spec).context("generating the esophagus")?;
             mesh.tube.translate([e.center[0], e.center[1], e.z0]);
             let s = esophagus_structure(&mesh, &e.spec, &e.options);
-            (s, Some(mesh.tube))
+            (s, Some(mesh.tube.clone()), Some(mesh))
         }
         StructureSpec::Ibamr { files, .. } => {
             let s = read_structure(files)
                 .with_context(|| format!("reading the IBAMR structure {}", files.display()))?;
-            (s, None)
+            (s, None, None)
         }
     })
 }
@@ -272,7 +281,7 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     };
     let (mut solver, mut ib) = (SolverColumns::default(), IbColumns::default());
     let mut leakage = lumen.map(LeakageColumns);
-    let mut esophagus = esophagus_columns(cfg, out)?;
+    let mut esophagus = esophagus_columns(cfg, case.esophagus, out);
     let mut observers: Vec<&mut dyn Observer> = vec![&mut solver, &mut ib];
     if let Some(l) = leakage.as_mut() {
         observers.push(l);
@@ -303,23 +312,20 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
 }
 
-/// The esophagus's observer of a run of `cfg` into `out` (`None` unless the structure is an
-/// esophagus): the mesh generated again from the config (cheap, and the structure's own
-/// nodes are already in the integrator), translated like the structure.
-fn esophagus_columns(cfg: &Config, out: &Path) -> Result<Option<EsophagusColumns>> {
-    let Some(StructureSpec::Esophagus(e)) = &cfg.structure else {
-        return Ok(None);
+/// The esophagus's observer of a run of `cfg` into `out` with the set-up's esophagus `mesh`
+/// (`None` unless the structure is an esophagus).
+fn esophagus_columns(
+    cfg: &Config,
+    mesh: Option<EsophagusMesh>,
+    out: &Path,
+) -> Option<EsophagusColumns> {
+    let (Some(StructureSpec::Esophagus(e)), Some(mesh)) = (&cfg.structure, mesh) else {
+        return None;
     };
-    let mut mesh = generate_esophagus(&e.spec).context("generating the esophagus")?;
-    mesh.tube.translate([e.center[0], e.center[1], e.z0]);
     let dx = cfg.dx();
     let geometry = EsophagusGeometry::new(mesh, e.spec.clone(), e.center, e.z0, dx[0].max(dx[1]));
     let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
-    Ok(Some(EsophagusColumns::new(
-        geometry,
-        out.join("profiles"),
-        pa,
-    )))
+    Some(EsophagusColumns::new(geometry, out.join("profiles"), pa))
 }
 
 /// The structure part of a run's summary.

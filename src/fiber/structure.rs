@@ -141,6 +141,22 @@ pub struct Target {
     pub eta: f64,
 }
 
+impl Target {
+    /// Every node of `nodes` tethered to its position in `x0` (indexed by node) with the same
+    /// `kappa` and `eta`.
+    pub fn tethers(nodes: &[usize], x0: &[[f64; 3]], kappa: f64, eta: f64) -> Vec<Target> {
+        nodes
+            .iter()
+            .map(|&node| Target {
+                node,
+                x0: x0[node],
+                kappa,
+                eta,
+            })
+            .collect()
+    }
+}
+
 /// A fiber structure: reference node positions and its elements.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Structure {

@@ -106,16 +106,12 @@ pub fn tube_structure(mesh: &TubeMesh, opts: &TubeStructureOptions) -> Structure
         .iter()
         .map(|b| Beam::new(b.nodes[0], b.nodes[1], b.nodes[2], b.stiffness))
         .collect();
-    let targets = mesh
-        .targets
-        .iter()
-        .map(|&node| Target {
-            node,
-            x0: mesh.reference[node],
-            kappa: opts.target_kappa,
-            eta: opts.target_eta,
-        })
-        .collect();
+    let targets = Target::tethers(
+        &mesh.targets,
+        &mesh.reference,
+        opts.target_kappa,
+        opts.target_eta,
+    );
     Structure {
         nodes: mesh.nodes.clone(),
         springs,

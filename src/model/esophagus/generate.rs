@@ -603,16 +603,7 @@ pub fn esophagus_structure(
         .map(|b| Beam::new(b.nodes[0], b.nodes[1], b.nodes[2], b.stiffness))
         .collect();
     let t = &mesh.tube;
-    let targets = t
-        .targets
-        .iter()
-        .map(|&node| Target {
-            node,
-            x0: t.nodes[node],
-            kappa: opts.target_kappa,
-            eta: opts.target_eta,
-        })
-        .collect();
+    let targets = Target::tethers(&t.targets, &t.nodes, opts.target_kappa, opts.target_eta);
     Structure {
         nodes: t.nodes.clone(),
         springs,
