@@ -670,4 +670,6 @@ impl fmt::Display for Config {
 #[cfg(test)]
 mod amr_tests;
 #[cfg(test)]
+mod esophagus_tests;
+#[cfg(test)]
 mod tests;
