@@ -5,7 +5,7 @@
 //! stepped on a uniform grid of `h` and on a two-level grid (base `2h`, a fixed fine box of
 //! `h` around the tube, every node interacting with the fine level).
 
-use bolus::fiber::{ActivationProfile, ActivationWave, MuscleActivation, Structure};
+use bolus::fiber::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation, Structure};
 use bolus::fluid::{FluidBc, FluidParams, NavierStokes, SideBc};
 use bolus::ib::{IbIntegrator, Interaction, Kernel, LevelIb};
 use bolus::model::convert::FAMILY_CIRCUMFERENTIAL;
@@ -23,6 +23,7 @@ const LAMBDA: f64 = 0.3;
 /// centre `z0 = 1` stand still, started long ago (`t0 = -2000`).
 fn activation() -> MuscleActivation {
     MuscleActivation {
+        strain: ActiveStrain::Reference,
         wave: ActivationWave {
             length: 2.0,
             speed: 1e-3,

@@ -358,16 +358,16 @@ fn check_of_the_cubic_pair_predicts_its_cell_steps() {
 /// against the cells, and warns for the layers sparser than half a cell there.
 #[test]
 fn check_esophagus_prints_the_node_sizing() {
-    let out = bolus(&["check", "configs/esophagus-demo-unfinished.toml"]);
+    let out = bolus(&["check", "configs/esophagus-demo.toml"]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
     let has = |s: &str| assert!(stdout.contains(s), "{s:?} not in\n{stdout}");
     has("esophagus (case 1)");
     has("sizing     node spacing around each layer's outer ring");
-    // IM: 128 nodes at 0.3 mm open to 3.271 mm: 2 pi 3.2711 / 128 = 0.1606 mm < 0.25 mm
-    has("IM  n_theta  128: 0.0147262 mm at rest, 0.160572 mm at the bolus: ok");
-    // OM's outer own ring 2.1 mm opens to sqrt(2.1^2 + 3.2711^2 - 0.3^2) = 3.8756 mm:
-    // 0.3805 mm with 64 nodes; 4 pi 3.8756 / 0.5 = 97.4
-    has("OM  n_theta   64: 0.206167 mm at rest, 0.380487 mm at the bolus: WARNING");
-    has("(n_theta >= 98 would not be)");
+    // IM: 64 nodes at 0.3 mm open to 3.2711 mm: 2 pi 3.2711 / 64 = 0.3211 mm < 0.4 mm
+    has("IM  n_theta   64: 0.0294524 mm at rest, 0.321143 mm at the bolus: ok");
+    // CM's outer own ring 4.1 mm opens to sqrt(4.1^2 + 3.2711^2 - 0.3^2) = 5.2362 mm:
+    // 0.5141 mm with 64 nodes; 4 pi 5.2362 / 0.8 = 82.3
+    has("CM  n_theta   64: 0.402517 mm at rest, 0.514087 mm at the bolus: WARNING");
+    has("(n_theta >= 83 would not be)");
 }

@@ -1,8 +1,8 @@
 //! Force-law tests: forces are minus the energy gradient (central differences), free
 //! structures carry no net force or torque, and results do not depend on the thread count.
 use bolus::fiber::{
-    ActivationProfile, ActivationWave, Beam, ForceCore, MuscleActivation, Spring, SpringLaw,
-    Structure, Target,
+    ActivationProfile, ActivationWave, ActiveStrain, Beam, ForceCore, MuscleActivation, Spring,
+    SpringLaw, Structure, Target,
 };
 
 /// Small deterministic generator (xorshift64*), so the tests need no extra dependency.
@@ -284,6 +284,7 @@ fn forces_identical_for_one_and_two_threads() {
         .map(|_| [rng.next(), rng.next(), rng.next()])
         .collect();
     let act = MuscleActivation {
+        strain: ActiveStrain::Active,
         wave: ActivationWave {
             length: 200.0,
             speed: 100.0,

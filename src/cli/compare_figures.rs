@@ -12,6 +12,15 @@ pub const MAX_P_INNER_REL_DIFF: f64 = 0.01;
 pub const MAX_CELL_STEPS_RATIO: f64 = 0.40;
 /// Smallest speedup (wall time `A / B`) of a dilation pair that passes.
 pub const MIN_SPEEDUP: f64 = 1.5;
+/// An esophagus pair (issue 14): each run's bolus volume within this of its initial value
+/// until the bolus reaches the lower end.
+pub const ESO_MAX_VOLUME_CHANGE: f64 = 0.01;
+/// Largest gap between the two bolus centroid paths, as a share of the tube length.
+pub const ESO_MAX_CENTROID_GAP: f64 = 0.02;
+/// Largest cell-steps ratio `B / A` of an esophagus pair that passes.
+pub const ESO_MAX_CELL_STEPS_RATIO: f64 = 0.5;
+/// Smallest speedup of an esophagus pair that passes (B faster than A).
+pub const ESO_MIN_SPEEDUP: f64 = 1.0;
 
 /// One run of a comparison: its config path and its summary.
 #[derive(Clone, Debug)]
@@ -37,6 +46,10 @@ pub struct Ratios {
     pub speedup: f64,
     /// `|P_inner,B - P_inner,A| / |P_inner,A|` (tube runs only).
     pub p_inner_rel_diff: Option<f64>,
+    /// Esophagus runs only: the largest gap between the centroid paths over the tube length,
+    /// and each run's bolus-volume change until the bolus reaches the lower end.
+    pub centroid_gap_rel: Option<f64>,
+    pub bolus_volume_change: Option<[f64; 2]>,
 }
 
 impl Comparison {
@@ -49,7 +62,22 @@ impl Comparison {
                 (Some(ta), Some(tb)) => Some((tb.p_inner - ta.p_inner).abs() / ta.p_inner.abs()),
                 _ => None,
             },
+            centroid_gap_rel: match (&a.esophagus, &b.esophagus) {
+                (Some(ea), Some(eb)) => Some(ea.max_centroid_gap(eb) / ea.length),
+                _ => None,
+            },
+            bolus_volume_change: match (&a.esophagus, &b.esophagus) {
+                (Some(ea), Some(eb)) => {
+                    Some([ea.volume_max_rel_change(), eb.volume_max_rel_change()])
+                }
+                _ => None,
+            },
         }
+    }
+
+    /// Whether the esophagus criteria apply (both runs are esophagus runs).
+    pub fn is_esophagus_pair(&self) -> bool {
+        self.a.summary.esophagus.is_some() && self.b.summary.esophagus.is_some()
     }
 
     /// Whether the dilation criteria apply (both runs are tube runs).
@@ -58,10 +86,20 @@ impl Comparison {
     }
 
     /// For a dilation pair: P_inner within [`MAX_P_INNER_REL_DIFF`], cell-steps ratio at most
-    /// [`MAX_CELL_STEPS_RATIO`], speedup at least [`MIN_SPEEDUP`]. Any other pair passes
-    /// (both runs completed; no criteria apply).
+    /// [`MAX_CELL_STEPS_RATIO`], speedup at least [`MIN_SPEEDUP`]. For an esophagus pair: both
+    /// bolus volumes within [`ESO_MAX_VOLUME_CHANGE`], the centroid paths within
+    /// [`ESO_MAX_CENTROID_GAP`] of the tube length, cell-steps at most
+    /// [`ESO_MAX_CELL_STEPS_RATIO`], B faster. Any other pair passes (both runs completed; no
+    /// criteria apply).
     pub fn pass(&self) -> bool {
         let r = self.ratios();
+        if let (Some(gap), Some([va, vb])) = (r.centroid_gap_rel, r.bolus_volume_change) {
+            return va <= ESO_MAX_VOLUME_CHANGE
+                && vb <= ESO_MAX_VOLUME_CHANGE
+                && gap <= ESO_MAX_CENTROID_GAP
+                && r.cell_steps_ratio <= ESO_MAX_CELL_STEPS_RATIO
+                && r.speedup > ESO_MIN_SPEEDUP;
+        }
         match r.p_inner_rel_diff {
             Some(dp) => {
                 dp <= MAX_P_INNER_REL_DIFF
@@ -86,7 +124,14 @@ impl Comparison {
         json!({
             "name": "compare",
             "pass": self.pass(),
-            "criteria": if self.is_dilation_pair() {
+            "criteria": if self.is_esophagus_pair() {
+                json!({
+                    "bolus_volume_change_max": ESO_MAX_VOLUME_CHANGE,
+                    "centroid_gap_rel_max": ESO_MAX_CENTROID_GAP,
+                    "cell_steps_ratio_max": ESO_MAX_CELL_STEPS_RATIO,
+                    "speedup_min_exclusive": ESO_MIN_SPEEDUP,
+                })
+            } else if self.is_dilation_pair() {
                 json!({
                     "p_inner_rel_diff_max": MAX_P_INNER_REL_DIFF,
                     "cell_steps_ratio_max": MAX_CELL_STEPS_RATIO,
@@ -96,6 +141,8 @@ impl Comparison {
                 Value::Null
             },
             "p_inner_rel_diff": r.p_inner_rel_diff,
+            "centroid_gap_rel": r.centroid_gap_rel,
+            "bolus_volume_change": r.bolus_volume_change,
             "cell_steps_ratio": r.cell_steps_ratio,
             "speedup": r.speedup,
             "a": side(&self.a),
@@ -253,8 +300,27 @@ impl Comparison {
                 MIN_SPEEDUP,
                 mark(r.speedup >= MIN_SPEEDUP)
             );
+        } else if let (Some(gap), Some([va, vb])) = (r.centroid_gap_rel, r.bolus_volume_change) {
+            let mark = |ok: bool| if ok { "pass" } else { "FAIL" };
+            let _ = writeln!(t, "centroid gap / tube length   {gap:.3e}");
+            let _ = writeln!(t, "bolus volume change A, B     {va:.3e}, {vb:.3e}");
+            let _ = writeln!(
+                t,
+                "esophagus criteria: bolus volume within {} % ({}), centroid paths within {} % \
+                 of the tube ({}), cell-steps <= {} % ({}), B faster ({})",
+                100.0 * ESO_MAX_VOLUME_CHANGE,
+                mark(va <= ESO_MAX_VOLUME_CHANGE && vb <= ESO_MAX_VOLUME_CHANGE),
+                100.0 * ESO_MAX_CENTROID_GAP,
+                mark(gap <= ESO_MAX_CENTROID_GAP),
+                100.0 * ESO_MAX_CELL_STEPS_RATIO,
+                mark(r.cell_steps_ratio <= ESO_MAX_CELL_STEPS_RATIO),
+                mark(r.speedup > ESO_MIN_SPEEDUP)
+            );
         } else {
-            let _ = writeln!(t, "no criteria apply (not a pair of tube runs)");
+            let _ = writeln!(
+                t,
+                "no criteria apply (not a pair of tube or esophagus runs)"
+            );
         }
         let _ = writeln!(t, "{}", if self.pass() { "PASS" } else { "FAIL" });
         t
@@ -287,6 +353,7 @@ mod tests {
             pvd: "x.pvd".into(),
             structure: None,
             phases: None,
+            esophagus: None,
             tube: p.map(|p| TubeFigures {
                 u_ri: 0.08,
                 p_inner: p,

@@ -41,6 +41,10 @@ pub struct EsophagusGeometry {
     pub lumen_rest_area: f64,
     /// Bottom end's z (the reference tube's z = 0).
     pub z0: f64,
+    /// The pressure maximum is sought over the sections at least this far (reference height)
+    /// from either end: the ends are boundaries (the held top end with the fluid above it,
+    /// the free bottom end).
+    pub end_margin: f64,
 }
 
 /// One section's row of the profile.
@@ -52,6 +56,10 @@ pub struct ProfileRow {
     pub z_ref: f64,
     /// Current height (mean z of the section's lumen nodes).
     pub z: f64,
+    /// Current height of the section's muscle (mean z of the CM layer's first ring's nodes):
+    /// the mucosa slides along the muscle, so a section's lumen and muscle can be millimetres
+    /// apart in z; the activation acts at this height.
+    pub z_muscle: f64,
     /// Lumen CSA (length²).
     pub lumen: f64,
     /// CSA of every layer, inside out.
@@ -115,6 +123,7 @@ impl EsophagusGeometry {
             r_ambient,
             lumen_rest_area,
             z0,
+            end_margin: 0.0,
         }
     }
 
@@ -128,13 +137,20 @@ impl EsophagusGeometry {
                 (*r.start(), *r.end())
             })
             .collect();
-        let nt0 = tube.ring_n_theta[0];
-        let z: Vec<f64> = (0..tube.n_z)
-            .map(|k| {
-                let base = k * tube.nodes_per_section + tube.ring_offset[0];
-                x[base..base + nt0].iter().map(|p| p[2]).sum::<f64>() / nt0 as f64
-            })
-            .collect();
+        let ring_z = |i: usize| -> Vec<f64> {
+            let nt = tube.ring_n_theta[i];
+            (0..tube.n_z)
+                .map(|k| {
+                    let base = k * tube.nodes_per_section + tube.ring_offset[i];
+                    x[base..base + nt].iter().map(|p| p[2]).sum::<f64>() / nt as f64
+                })
+                .collect()
+        };
+        let z = ring_z(0);
+        let cm_ring = bounds
+            .get(self.spec.muscles.cm_layer)
+            .map_or(0, |&(inner, _)| inner);
+        let z_muscle = ring_z(cm_ring);
         let ambient = self.ambient(p);
         let pressure = centreline_pressure(p, self.center, &z);
         let (cm, lm) = (self.spec.muscles.cm, self.spec.muscles.lm);
@@ -148,6 +164,7 @@ impl EsophagusGeometry {
                     k,
                     z_ref,
                     z: z[k],
+                    z_muscle: z_muscle[k],
                     lumen: area(0),
                     muscle: layers.get(cm_l).copied().unwrap_or(0.0)
                         + layers.get(lm_l).copied().unwrap_or(0.0),
@@ -223,13 +240,17 @@ impl EsophagusGeometry {
             head = rows[lo].z;
             tail = rows[hi].z;
         }
-        let (p_max_z, p_max) = rows.iter().fold((f64::NAN, f64::NEG_INFINITY), |m, r| {
-            if r.pressure > m.1 {
-                (r.z, r.pressure)
-            } else {
-                m
-            }
-        });
+        let (lo, hi) = (self.end_margin, self.spec.length - self.end_margin);
+        let (p_max_z, p_max) = rows.iter().filter(|r| r.z_ref >= lo && r.z_ref <= hi).fold(
+            (f64::NAN, f64::NEG_INFINITY),
+            |m, r| {
+                if r.pressure > m.1 {
+                    (r.z, r.pressure)
+                } else {
+                    m
+                }
+            },
+        );
         let segment = match self.spec.muscles.cm {
             Some(m) => {
                 let lo = m.wave.length - m.wave.speed * (profile.time - m.wave.t0);
@@ -255,7 +276,8 @@ impl EsophagusGeometry {
     }
 }
 
-/// The current z of reference height `z_ref`, linear between sections; NaN outside the tube.
+/// The muscle's current z at reference height `z_ref`, linear between sections; NaN outside
+/// the tube.
 fn current_z(rows: &[ProfileRow], z_ref: f64) -> f64 {
     let n = rows.len();
     if n < 2 || z_ref < rows[0].z_ref || z_ref > rows[n - 1].z_ref {
@@ -264,7 +286,7 @@ fn current_z(rows: &[ProfileRow], z_ref: f64) -> f64 {
     let k = rows.partition_point(|r| r.z_ref <= z_ref).clamp(1, n - 1);
     let (a, b) = (&rows[k - 1], &rows[k]);
     let s = (z_ref - a.z_ref) / (b.z_ref - a.z_ref);
-    a.z + s * (b.z - a.z)
+    a.z_muscle + s * (b.z_muscle - a.z_muscle)
 }
 
 /// Shoelace area of ring `i`'s nodes at section `k` about `center`, projected on x-y.
@@ -287,9 +309,21 @@ pub fn ring_area(
     0.5 * a
 }
 
-/// The composite pressure at `(center, z)` for every `z` of `zs` (sorted ascending):
-/// tent-weighted over the composite cells, NaN where no cell reaches.
+/// The composite pressure at `(center, z)` for every `z` of `zs` (in any order): tent-weighted
+/// over the composite cells, NaN where no cell reaches.
 pub fn centreline_pressure(p: &dyn PressureCells, center: [f64; 2], zs: &[f64]) -> Vec<f64> {
+    if zs.windows(2).any(|w| w[1] < w[0]) {
+        // a folded lumen (sections out of order in z): sample sorted, return in order
+        let mut order: Vec<usize> = (0..zs.len()).collect();
+        order.sort_by(|&a, &b| zs[a].total_cmp(&zs[b]));
+        let sorted: Vec<f64> = order.iter().map(|&i| zs[i]).collect();
+        let ps = centreline_pressure(p, center, &sorted);
+        let mut out = vec![f64::NAN; zs.len()];
+        for (k, &i) in order.iter().enumerate() {
+            out[i] = ps[k];
+        }
+        return out;
+    }
     let mut sum = vec![0.0; zs.len()];
     let mut wsum = vec![0.0; zs.len()];
     p.for_each_cell(&mut |c, dx, pc| {
@@ -331,13 +365,17 @@ impl Profile {
             self.time,
             self.ambient * pa_per_unit
         );
-        s.push_str("k,z_ref,z,lumen_csa");
+        s.push_str("k,z_ref,z,z_muscle,lumen_csa");
         for n in layer_names {
             let _ = write!(s, ",{n}_csa");
         }
         s.push_str(",muscle_csa,pressure_pa,pressure_mmhg,cm_activation,lm_activation\n");
         for r in &self.rows {
-            let _ = write!(s, "{},{:e},{:e},{:e}", r.k, r.z_ref, r.z, r.lumen);
+            let _ = write!(
+                s,
+                "{},{:e},{:e},{:e},{:e}",
+                r.k, r.z_ref, r.z, r.z_muscle, r.lumen
+            );
             for a in &r.layers {
                 let _ = write!(s, ",{a:e}");
             }
@@ -402,6 +440,21 @@ mod tests {
         for (z, p) in zs.iter().zip(&p) {
             let exact = 2.0 + 0.03 + 0.04 + 1.5 * z;
             assert!((p - exact).abs() < 1e-12, "z {z}: {p} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn the_centreline_pressure_of_a_folded_lumen_keeps_each_heights_value() {
+        let f = Field {
+            h: 0.5,
+            n: [12, 12, 40],
+            lo: [-3.0, -3.0, 0.0],
+            f: |c: [f64; 3]| 1.5 * c[2],
+        };
+        let zs = [3.2, 7.9, 5.1, 12.0, 9.3];
+        let p = centreline_pressure(&f, [0.0, 0.0], &zs);
+        for (z, p) in zs.iter().zip(&p) {
+            assert!((p - 1.5 * z).abs() < 1e-12, "z {z}: {p}");
         }
     }
 

@@ -14,7 +14,7 @@ pub mod pressure_cells;
 pub mod section;
 pub mod tube;
 
-pub use lumen::{Lumen, LumenColumns};
+pub use lumen::{EndCaps, Lumen, LumenColumns};
 pub use pressure_cells::PressureCells;
 pub use section::{measure, measure_tube, momentum_residual, Section, SectionState, TubeNodes};
 pub use tube::{exact_pressure, TubeCase, TubeFigures};

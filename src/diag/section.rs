@@ -3,7 +3,7 @@
 //! plane `y = c_y`, from the IB integrator on one level or a hierarchy ([`measure_tube`] over
 //! any [`PressureCells`]).
 use super::pressure_cells::PressureCells;
-use crate::fiber::{image_near, spring_tension, Structure};
+use crate::fiber::{image_near, spring_tension, stiffness_factor, Structure};
 use crate::ib::DeltaKernel;
 use crate::ib::IbIntegrator;
 use crate::model::convert::FAMILY_CIRCUMFERENTIAL;
@@ -121,7 +121,9 @@ pub fn measure_tube(
         }
         let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        hoop += spring_tension(sp, nodes.rest[s], l) * d[1].abs() / l;
+        let rest = nodes.rest[s];
+        let factor = stiffness_factor(&nodes.structure.rest_laws, sp, rest);
+        hoop += spring_tension(sp, rest, factor, l) * d[1].abs() / l;
     }
     hoop /= sections.len() as f64 * mesh.dz;
     // fluid: inner and outer mean pressure

@@ -6,7 +6,7 @@
 use super::amr::initial_hierarchy_of;
 use super::fluid::{figures, fluid_on};
 use super::observe::{
-    EsophagusColumns, IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns,
+    EndLeakage, EsophagusColumns, IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns,
 };
 use super::output::RunOutput;
 use super::{
@@ -14,8 +14,8 @@ use super::{
     StructureSummary,
 };
 use crate::diag::esophagus::EsophagusGeometry;
-use crate::diag::{measure, Lumen, TubeCase};
-use crate::fiber::{image_near, spring_tension, ForceCore, Structure};
+use crate::diag::{measure, EndCaps, Lumen, TubeCase};
+use crate::fiber::{image_near, spring_tension, stiffness_factor, ForceCore, Structure};
 use crate::fluid::NavierStokes;
 use crate::ib::IbIntegrator;
 use crate::ib::{IbError, LevelIb};
@@ -164,7 +164,8 @@ pub(crate) fn frame_of(
         let xj = image_near(x[sp.i], x[sp.j], &s.period);
         let l = norm(std::array::from_fn(|d| xj[d] - x[sp.i][d]));
         frame.lines.push([sp.i, sp.j]);
-        frame.tension.push(spring_tension(sp, r, l));
+        let factor = stiffness_factor(&s.rest_laws, sp, r);
+        frame.tension.push(spring_tension(sp, r, factor, l));
         frame
             .strain
             .push(if r > 0.0 { l / r - 1.0 } else { f64::NAN });
@@ -280,10 +281,20 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         adaptive: cfg.amr.max_levels > 1,
     };
     let (mut solver, mut ib) = (SolverColumns::default(), IbColumns::default());
-    let mut leakage = lumen.map(LeakageColumns);
+    let is_esophagus = matches!(cfg.structure, Some(StructureSpec::Esophagus(_)));
+    let (mut leakage, mut end_leakage) = match lumen {
+        Some(l) if is_esophagus => {
+            let caps = EndCaps::new(&l.mesh, &sim.it)?;
+            (None, Some(EndLeakage { lumen: l, caps }))
+        }
+        l => (l.map(LeakageColumns), None),
+    };
     let mut esophagus = esophagus_columns(cfg, case.esophagus, out);
     let mut observers: Vec<&mut dyn Observer> = vec![&mut solver, &mut ib];
     if let Some(l) = leakage.as_mut() {
+        observers.push(l);
+    }
+    if let Some(l) = end_leakage.as_mut() {
         observers.push(l);
     }
     if let Some(e) = esophagus.as_mut() {
@@ -309,7 +320,9 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         _ => None,
     };
     let phases = PhaseSeconds::of(&sim.it.timers, Some(sim.project_seconds));
-    Ok(totals.summary(&sim, start, Some(structure), tube, Some(phases)))
+    let mut summary = totals.summary(&sim, start, Some(structure), tube, Some(phases));
+    summary.esophagus = esophagus.map(|e| e.path);
+    Ok(summary)
 }
 
 /// The esophagus's observer of a run of `cfg` into `out` with the set-up's esophagus `mesh`
@@ -319,13 +332,23 @@ fn esophagus_columns(
     mesh: Option<EsophagusMesh>,
     out: &Path,
 ) -> Option<EsophagusColumns> {
-    let (Some(StructureSpec::Esophagus(e)), Some(mesh)) = (&cfg.structure, mesh) else {
+    let geometry = esophagus_geometry(cfg, mesh?)?;
+    let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
+    Some(EsophagusColumns::new(geometry, out.join("profiles"), pa))
+}
+
+/// What the esophagus diagnostics measure of a run of `cfg` with the set-up's esophagus
+/// `mesh` (`None` unless the structure is an esophagus): the axis, the bottom end, the
+/// coarsest x-y cell size for the ambient pressure, and two level-0 z cells as the margin at
+/// the ends within which no pressure maximum is taken.
+pub fn esophagus_geometry(cfg: &Config, mesh: EsophagusMesh) -> Option<EsophagusGeometry> {
+    let Some(StructureSpec::Esophagus(e)) = &cfg.structure else {
         return None;
     };
     let dx = cfg.dx();
-    let geometry = EsophagusGeometry::new(mesh, e.spec.clone(), e.center, e.z0, dx[0].max(dx[1]));
-    let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
-    Some(EsophagusColumns::new(geometry, out.join("profiles"), pa))
+    let mut g = EsophagusGeometry::new(mesh, e.spec.clone(), e.center, e.z0, dx[0].max(dx[1]));
+    g.end_margin = 2.0 * dx[2];
+    Some(g)
 }
 
 /// The structure part of a run's summary.

@@ -19,7 +19,7 @@ pub mod peak_memory;
 pub mod summary;
 
 pub use fluid::{fluid_run, setup};
-pub use ib::{ib_run, ib_setup, IbCase};
+pub use ib::{esophagus_geometry, ib_run, ib_setup, IbCase};
 
 use crate::fluid::NavierStokes;
 use crate::fluid::{FluidParams, ViscousScheme};
@@ -248,6 +248,7 @@ impl LoopTotals {
             structure,
             tube,
             phases,
+            esophagus: None,
         }
     }
 }

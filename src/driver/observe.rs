@@ -183,6 +183,37 @@ impl Observer for LeakageColumns {
     }
 }
 
+/// The leakage account of an open tube (docs/esophagus.md, "Leakage"): the lumen volume of
+/// the written state, the volume that left through the two end caps since t = 0
+/// ([`crate::diag::EndCaps`]) and the volume that crossed the lumen's wall,
+/// `leaked = -(V - V(0)) - end_outflow` (positive: lost from the lumen).
+pub struct EndLeakage {
+    pub lumen: Lumen,
+    pub caps: crate::diag::EndCaps,
+}
+
+impl Observer for EndLeakage {
+    fn columns(&self) -> &[&'static str] {
+        &["lumen_volume", "end_outflow_volume", "leaked_volume"]
+    }
+    fn step(&mut self, v: &StepView) {
+        let ib = v.ib.expect("an esophagus run has a structure");
+        if self.caps.advance(ib, v.dt).is_err() {
+            self.caps.outflow = f64::NAN;
+        }
+    }
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let ib = v.ib.expect("an esophagus run has a structure");
+        let volume = self.lumen.columns(&ib.x).volume;
+        let out_vol = self.caps.outflow;
+        out.extend([
+            Cell::Real(volume),
+            Cell::Real(out_vol),
+            Cell::Real(-(volume - self.lumen.volume0) - out_vol),
+        ]);
+    }
+}
+
 /// The esophagus's columns and profile files (docs/esophagus.md, "Diagnostics"): per output
 /// step the bolus's volume (the lumen's excess over rest), centroid, head and tail, the z and
 /// value (mmHg, relative to ambient) of the centreline pressure maximum, the contraction
@@ -197,6 +228,8 @@ pub struct EsophagusColumns {
     pub pa_per_unit: f64,
     /// The last row's profile, written by [`Observer::files`].
     last: Option<crate::diag::esophagus::Profile>,
+    /// The bolus at every row, for the run's summary.
+    pub path: super::summary::BolusPath,
 }
 
 impl EsophagusColumns {
@@ -206,11 +239,16 @@ impl EsophagusColumns {
         dir: std::path::PathBuf,
         pa_per_unit: f64,
     ) -> Self {
+        let path = super::summary::BolusPath {
+            length: geometry.spec.length,
+            ..Default::default()
+        };
         EsophagusColumns {
             geometry,
             dir,
             pa_per_unit,
             last: None,
+            path,
         }
     }
 }
@@ -246,6 +284,12 @@ impl Observer for EsophagusColumns {
             Cell::Real(f.segment[1]),
             Cell::Real(prof.ambient),
         ]);
+        self.path.time.push(prof.time);
+        self.path.centroid.push(f.centroid);
+        self.path.volume.push(f.volume);
+        self.path
+            .at_lower_end
+            .push(f.head <= prof.rows.first().map_or(f64::NAN, |r| r.z));
         self.last = Some(prof);
     }
     fn files(&mut self, v: &OutputView) -> std::io::Result<()> {

@@ -50,6 +50,73 @@ pub struct RunSummary {
     pub tube: Option<TubeFigures>,
     /// Where an IB run's stepping time went.
     pub phases: Option<PhaseSeconds>,
+    /// An esophagus run's bolus path (`bolus compare` judges two of them).
+    #[serde(default)]
+    pub esophagus: Option<BolusPath>,
+}
+
+/// An esophagus run's bolus at every output step (docs/esophagus.md, "Adaptive vs uniform").
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct BolusPath {
+    /// Tube length (run length units).
+    pub length: f64,
+    /// Output times.
+    pub time: Vec<f64>,
+    /// Bolus centroid z at each.
+    pub centroid: Vec<f64>,
+    /// Bolus volume at each.
+    pub volume: Vec<f64>,
+    /// Whether the bolus's head had reached the tube's lower end.
+    pub at_lower_end: Vec<bool>,
+}
+
+impl BolusPath {
+    /// `max |V - V(0)| / V(0)` over the outputs before the head reached the lower end (NaN
+    /// when a volume is NaN).
+    pub fn volume_max_rel_change(&self) -> f64 {
+        let Some(&v0) = self.volume.first() else {
+            return f64::NAN;
+        };
+        self.volume
+            .iter()
+            .zip(&self.at_lower_end)
+            .take_while(|(_, &end)| !end)
+            .map(|(v, _)| ((v - v0) / v0).abs())
+            .fold(0.0, |m, x| {
+                if m.is_nan() || x.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(x)
+                }
+            })
+    }
+
+    /// `max |z_B(t) - z_A(t)|` over the output times both paths have (matched to 1e-9 of the
+    /// time), while neither bolus has reached the lower end; NaN without a common time.
+    pub fn max_centroid_gap(&self, other: &BolusPath) -> f64 {
+        let mut gap = f64::NAN;
+        for (i, &t) in self.time.iter().enumerate() {
+            if self.at_lower_end[i] {
+                break;
+            }
+            let Some(j) = other
+                .time
+                .iter()
+                .position(|&u| (u - t).abs() <= 1e-9 * t.abs().max(1.0))
+            else {
+                continue;
+            };
+            if other.at_lower_end[j] {
+                break;
+            }
+            let d = (self.centroid[i] - other.centroid[j]).abs();
+            gap = if gap.is_nan() { d } else { gap.max(d) };
+            if d.is_nan() {
+                return f64::NAN;
+            }
+        }
+        gap
+    }
 }
 
 /// Wall time of an IB run's steps by phase, seconds (`ib::IbTimers`).

@@ -11,6 +11,11 @@ use std::sync::Arc;
 pub trait RestLength: Send + Sync {
     /// The rest length at time `t` of a spring with reference rest length `r0` at height `z`.
     fn rest_length(&self, r0: f64, z: f64, t: f64) -> f64;
+    /// The factor on the spring constant at rest length `rest` (reference `r0`):
+    /// `K(t) = factor K_0`, `K_0 = S V / r0²`. 1 (the default) keeps the reference constant.
+    fn stiffness_factor(&self, _r0: f64, _rest: f64) -> f64 {
+        1.0
+    }
 }
 
 impl<F: Fn(f64, f64, f64) -> f64 + Send + Sync> RestLength for F {
@@ -111,14 +116,45 @@ pub enum ActivationProfile {
     },
 }
 
+/// What an active fiber's strain is measured from (docs/esophagus.md, "Muscle activation").
+/// The force of a spring of reference length `L0`, rest length `L` and patch volume `V` is
+/// `F = K (l - L)`:
+/// - `Reference`: `K = S V / L0²`, the fiber stress `S (l - L)/L0` (the rest length moves, the
+///   spring constant stays);
+/// - `Active`: `K = S V / (L0 L)`, the stress `S (l - L)/L`: the paper's eq. sp1,
+///   `σ = S ε`, `ε = (l - L)/L` with `L` the (active) rest length and the fiber's undeformed
+///   cross-section `A = V/L0`;
+/// - `ActiveRest`: `K = S V / L²`, the paper's `K = S A / L` with `A = V_sp / L`, both at the
+///   active rest length `L` (the activated fiber as a fiber of the same patch volume and
+///   length `L`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActiveStrain {
+    Reference,
+    Active,
+    ActiveRest,
+}
+
+impl ActiveStrain {
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActiveStrain::Reference => "reference",
+            ActiveStrain::Active => "active",
+            ActiveStrain::ActiveRest => "active-rest",
+        }
+    }
+}
+
 /// A muscle-activation law: rest length `(1 - a(z, t)) r0` on the active segment, `r0`
-/// elsewhere.
+/// elsewhere, the strain measured as `strain` says.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MuscleActivation {
     /// The travelling segment.
     pub wave: ActivationWave,
     /// The reduction profile on it.
     pub profile: ActivationProfile,
+    /// What the strain is measured from.
+    pub strain: ActiveStrain,
 }
 
 impl MuscleActivation {
@@ -137,9 +173,32 @@ impl MuscleActivation {
     }
 }
 
+impl MuscleActivation {
+    /// The largest factor on a spring constant the law gives, `1/(1 - a0)` for
+    /// [`ActiveStrain::Active`], `1/(1 - a0)²` for [`ActiveStrain::ActiveRest`] (for the
+    /// stiffness time-step rule).
+    pub fn max_stiffness_factor(&self) -> f64 {
+        let a0 = match self.profile {
+            ActivationProfile::Uniform { a0 } | ActivationProfile::Gaussian { a0, .. } => a0,
+        };
+        match self.strain {
+            ActiveStrain::Reference => 1.0,
+            ActiveStrain::Active => 1.0 / (1.0 - a0),
+            ActiveStrain::ActiveRest => 1.0 / ((1.0 - a0) * (1.0 - a0)),
+        }
+    }
+}
+
 impl RestLength for MuscleActivation {
     fn rest_length(&self, r0: f64, z: f64, t: f64) -> f64 {
         (1.0 - self.reduction(z, t)) * r0
+    }
+    fn stiffness_factor(&self, r0: f64, rest: f64) -> f64 {
+        match self.strain {
+            ActiveStrain::Active if rest > 0.0 => r0 / rest,
+            ActiveStrain::ActiveRest if rest > 0.0 => (r0 / rest) * (r0 / rest),
+            _ => 1.0,
+        }
     }
 }
 
@@ -157,6 +216,7 @@ mod tests {
     #[test]
     fn uniform_segment_moves_down_at_c() {
         let m = MuscleActivation {
+            strain: ActiveStrain::Reference,
             wave: WAVE,
             profile: ActivationProfile::Uniform { a0: 0.4 },
         };
@@ -173,6 +233,7 @@ mod tests {
     #[test]
     fn gaussian_peaks_at_centre() {
         let m = MuscleActivation {
+            strain: ActiveStrain::Reference,
             wave: WAVE,
             profile: ActivationProfile::Gaussian {
                 a0: 0.5,
@@ -183,5 +244,23 @@ mod tests {
         let one_sigma = m.reduction(140.0, 1.0);
         assert!((one_sigma - 0.5 * (-0.5f64).exp()).abs() < 1e-15);
         assert_eq!(m.reduction(90.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn active_strain_scales_the_spring_constant_by_the_rest_length_ratio() {
+        let mut m = MuscleActivation {
+            strain: ActiveStrain::Active,
+            wave: WAVE,
+            profile: ActivationProfile::Uniform { a0: 0.6 },
+        };
+        // t = 1: the segment is (100, 160)
+        let rest = m.rest_length(2.0, 130.0, 1.0);
+        assert!((rest - 0.8).abs() < 1e-15);
+        assert!((m.stiffness_factor(2.0, rest) - 2.5).abs() < 1e-15);
+        assert_eq!(m.stiffness_factor(2.0, m.rest_length(2.0, 99.0, 1.0)), 1.0);
+        assert!((m.max_stiffness_factor() - 2.5).abs() < 1e-15);
+        m.strain = ActiveStrain::Reference;
+        assert_eq!(m.stiffness_factor(2.0, rest), 1.0);
+        assert_eq!(m.max_stiffness_factor(), 1.0);
     }
 }

@@ -12,6 +12,7 @@
 //! number of threads. All buffers live in the [`ForceCore`] and are reused across calls.
 use rayon::prelude::*;
 
+use super::activation::RestLaws;
 use super::structure::{Beam, Spring, SpringLaw, Structure, StructureError, Target};
 
 /// Elements (or nodes) per parallel work item. Fixed, so that results do not depend on the
@@ -158,15 +159,9 @@ impl ForceCore {
                 let base = c * CHUNK;
                 for (k, (e, r)) in ce.iter_mut().zip(cr.iter_mut()).enumerate() {
                     let sp = &s.springs[base + k];
-                    let rest = match sp.rest_fn {
-                        None => sp.rest_length,
-                        Some(id) => laws
-                            .get(id)
-                            .expect("rest-length laws checked by ForceCore::new")
-                            .rest_length(sp.rest_length, sp.z_ref, t),
-                    };
+                    let (rest, factor) = rest_and_factor(laws, sp, t);
                     let xj = image_near(x[sp.i], x[sp.j], period);
-                    let (f, energy) = spring_force(sp, rest, x[sp.i], xj);
+                    let (f, energy) = spring_force(sp, rest, factor, x[sp.i], xj);
                     cf[2 * k] = f;
                     cf[2 * k + 1] = neg(f);
                     *e = energy;
@@ -317,22 +312,51 @@ pub fn image_near(a: [f64; 3], b: [f64; 3], period: &[Option<f64>; 3]) -> [f64; 
     y
 }
 
-/// Scalar tension `f(l)` of a spring at current length `l` and rest length `rest` (force
-/// units, positive when stretched; zero for a compressed tension-only spring), the law of
-/// [`SpringLaw`]: `K (l - L)` (linear) or `K L² (l - L) / l²` (appendix).
-pub fn spring_tension(sp: &Spring, rest: f64, l: f64) -> f64 {
+/// Scalar tension `f(l)` of a spring at current length `l`, rest length `rest` and spring
+/// constant `factor K` ([`rest_and_factor`]) (force units, positive when stretched; zero for a
+/// compressed tension-only spring), the law of [`SpringLaw`]: `K (l - L)` (linear) or
+/// `K L² (l - L) / l²` (appendix).
+pub fn spring_tension(sp: &Spring, rest: f64, factor: f64, l: f64) -> f64 {
     let x1 = [0.0; 3];
-    let (f, _) = spring_force(sp, rest, x1, [l, 0.0, 0.0]);
+    let (f, _) = spring_force(sp, rest, factor, x1, [l, 0.0, 0.0]);
     f[0]
 }
 
+/// The rest length of `sp` at `t` and the factor on its spring constant
+/// ([`crate::fiber::RestLength::stiffness_factor`]): `(L0, 1)` without a law.
+pub fn rest_and_factor(laws: &RestLaws, sp: &Spring, t: f64) -> (f64, f64) {
+    match sp.rest_fn {
+        None => (sp.rest_length, 1.0),
+        Some(id) => {
+            let law = laws
+                .get(id)
+                .expect("rest-length laws checked by ForceCore::new");
+            let rest = law.rest_length(sp.rest_length, sp.z_ref, t);
+            (rest, law.stiffness_factor(sp.rest_length, rest))
+        }
+    }
+}
+
+/// The factor on the spring constant of `sp` at rest length `rest` (1 without a law).
+pub fn stiffness_factor(laws: &RestLaws, sp: &Spring, rest: f64) -> f64 {
+    sp.rest_fn
+        .and_then(|id| laws.get(id))
+        .map_or(1.0, |law| law.stiffness_factor(sp.rest_length, rest))
+}
+
 /// Force on the spring's first node (the second node gets its negative) and the spring's
-/// energy, for rest length `rest`.
+/// energy, for rest length `rest` and spring constant `factor K`.
 #[inline]
-fn spring_force(sp: &Spring, rest: f64, x1: [f64; 3], x2: [f64; 3]) -> ([f64; 3], f64) {
+fn spring_force(
+    sp: &Spring,
+    rest: f64,
+    factor: f64,
+    x1: [f64; 3],
+    x2: [f64; 3],
+) -> ([f64; 3], f64) {
     let d = [x2[0] - x1[0], x2[1] - x1[1], x2[2] - x1[2]];
     let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    let k = sp.stiffness;
+    let k = sp.stiffness * factor;
     if sp.tension_only && l < rest {
         return ([0.0; 3], 0.0);
     }

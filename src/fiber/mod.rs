@@ -5,6 +5,10 @@ pub mod activation;
 pub mod force;
 pub mod structure;
 
-pub use activation::{ActivationProfile, ActivationWave, MuscleActivation, RestLaws, RestLength};
-pub use force::{image_near, spring_tension, ForceCore, ForceCoreError};
+pub use activation::{
+    ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation, RestLaws, RestLength,
+};
+pub use force::{
+    image_near, rest_and_factor, spring_tension, stiffness_factor, ForceCore, ForceCoreError,
+};
 pub use structure::{Beam, Spring, SpringLaw, Structure, StructureError, Target};

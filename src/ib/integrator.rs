@@ -227,6 +227,21 @@ impl IbIntegrator {
         clamp_inside(g, self.node_tolerance, xs, self.step, self.time)
     }
 
+    /// The fluid velocity at `points` as a node there would read it,
+    /// `U(X) = sum_f u(f) delta(x_f - X) dV` with kernel widths `width` (one per point, as
+    /// [`Interaction::width`]): the interpolation of the step, for measurements between the
+    /// nodes (the flux through a surface spanned by them). Points outside the domain are
+    /// clamped as nodes are.
+    pub fn velocity_at(
+        &self,
+        points: &[[f64; 3]],
+        width: &[[f64; 3]],
+    ) -> Result<Vec<[f64; 3]>, IbError> {
+        let xs = self.inside(points)?;
+        let place = self.transfer.place(&xs, width);
+        Ok(self.transfer.interpolate(&place, &self.fluid.u, &xs))
+    }
+
     /// Largest fluid velocity component over every level (NaN once any value is NaN).
     pub fn max_fluid_velocity(&self) -> f64 {
         self.fluid

@@ -5,6 +5,7 @@ pub mod dilation;
 pub mod divergence;
 pub mod duct;
 pub mod errors;
+pub mod esophagus;
 pub mod ethier_steinman;
 pub mod kernels;
 pub mod multigrid;
@@ -42,6 +43,7 @@ pub fn names() -> &'static [&'static str] {
         "kernels",
         "dilation",
         "amr",
+        "esophagus",
     ]
 }
 
@@ -55,6 +57,7 @@ pub fn run(name: &str, quick: bool) -> anyhow::Result<Report> {
         "kernels" => kernels::report(quick),
         "dilation" => dilation::report(quick)?,
         "amr" => amr::report(quick),
+        "esophagus" => esophagus::report(quick)?,
         _ => anyhow::bail!("unknown verification '{name}'; known: {:?}", names()),
     })
 }

@@ -6,7 +6,7 @@ use super::reader::{array2, boolean, integer, quantity, string, Ctx, Range, Sect
 use super::schema::{length, opt};
 use super::structure_schema::spring_law;
 use super::{Domain, EsophagusConfig};
-use crate::fiber::activation::{ActivationProfile, ActivationWave, MuscleActivation};
+use crate::fiber::activation::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation};
 use crate::io::units::{convert_between, Kind, UnitSystem};
 use crate::model::esophagus::{paper_case, BolusSpec, EsophagusStructureOptions, PAPER_LAYERS};
 use toml::Value;
@@ -40,7 +40,9 @@ const LAYER_KEYS: [&str; 8] = [
     "beam",
 ];
 const HELICAL_KEY: &str = "helical";
-const MUSCLE_KEYS: [&str; 7] = ["profile", "a0", "speed", "segment", "t0", "lambda", "start"];
+const MUSCLE_KEYS: [&str; 8] = [
+    "profile", "a0", "speed", "segment", "t0", "lambda", "start", "strain",
+];
 
 /// Reads the esophagus section `sec`; defaults are the paper's case (`case`, 1 by default)
 /// converted from mm, g, s to the run's unit system.
@@ -338,8 +340,8 @@ pub(super) fn esophagus_section(
 
 /// `[structure.cm]` / `[structure.lm]`: `profile = "uniform" | "gaussian" | "off"`, `a0` in
 /// [0, 1), `speed` > 0, `segment` > 0, `t0`, `lambda` > 0 (gaussian), `start` in (0, L] (the
-/// reference height where the wave's front starts at `t0`, the paper's `L` by default);
-/// defaults the case's.
+/// reference height where the wave's front starts at `t0`, the paper's `L` by default),
+/// `strain = "active" | "reference"` ([`ActiveStrain`]); defaults the case's.
 /// `Some(None)`: switched off; `None`: invalid.
 fn muscle(
     ctx: &mut Ctx,
@@ -363,6 +365,21 @@ fn muscle(
     })?;
     if profile.as_deref() == Some("off") {
         return Some(None);
+    }
+    const STRAINS: &str = "\"active\", \"active-rest\" or \"reference\"";
+    let strain = opt(ctx, ms, "strain", None, |ctx, k, v| {
+        match string(ctx, k, v, STRAINS)? {
+            "active" => Some(Some(ActiveStrain::Active)),
+            "active-rest" => Some(Some(ActiveStrain::ActiveRest)),
+            "reference" => Some(Some(ActiveStrain::Reference)),
+            _ => {
+                ctx.error(k, Some(v), format!("must be {STRAINS}"));
+                None
+            }
+        }
+    })?;
+    if let Some(strain) = strain {
+        law.strain = strain;
     }
     let (mut a0, mut lambda) = match law.profile {
         ActivationProfile::Uniform { a0 } => (a0, None),

@@ -52,9 +52,28 @@ fn an_esophagus_takes_the_papers_case_and_overrides() {
     let cm = e.spec.muscles.cm.unwrap();
     assert_eq!(cm.wave.speed, 100.0);
     assert_eq!(cm.wave.length, 20.0);
-    assert!((e.spec.bolus.unwrap().volume - 200.0).abs() < 1e-12); // 0.2 mL in mm^3
-                                                                   // S_max sets the stiffness dt: 0.2 * 0.5 mm * sqrt(1e-3 / 4000)
-    assert!((c.dt() - 0.2 * 0.5 * (1e-3f64 / 4000.0).sqrt()).abs() < 1e-15);
+    // 0.2 mL in mm^3
+    assert!((e.spec.bolus.unwrap().volume - 200.0).abs() < 1e-12);
+    // S_max sets the stiffness dt; the active strain (the default) stiffens the CM's active
+    // springs by 1/(1 - 0.6): 0.2 * 0.5 mm * sqrt(1e-3 / 10000)
+    assert_eq!(cm.strain, crate::fiber::ActiveStrain::Active);
+    assert!((c.dt() - 0.2 * 0.5 * (1e-3f64 / 10000.0).sqrt()).abs() < 1e-15);
+    let r = load(
+        ESOPHAGUS,
+        &[
+            "structure.cm.strain=\"reference\"",
+            "structure.lm.strain=\"reference\"",
+        ],
+    )
+    .unwrap();
+    assert!((r.dt() - 0.2 * 0.5 * (1e-3f64 / 4000.0).sqrt()).abs() < 1e-15);
+    let Some(StructureSpec::Esophagus(er)) = &r.structure else {
+        panic!()
+    };
+    assert_eq!(
+        er.spec.muscles.cm.unwrap().strain,
+        crate::fiber::ActiveStrain::Reference
+    );
     // case 2 is Gaussian with lambda 10 mm; a key overrides a case default
     let c2 = load(ESOPHAGUS, &["structure.case=2", "structure.cm.a0=0.4"]).unwrap();
     let Some(StructureSpec::Esophagus(e2)) = &c2.structure else {
@@ -94,6 +113,11 @@ fn esophagus_errors_name_the_key() {
     let e = error_of(ESOPHAGUS, &["structure.bolus.z_bottom=15"]);
     assert!(
         e.contains("structure.bolus.z_bottom") && e.contains("<= the tube's length"),
+        "{e}"
+    );
+    let e = error_of(ESOPHAGUS, &["structure.lm.strain=\"passive\""]);
+    assert!(
+        e.contains("structure.lm.strain") && e.contains("\"active\", \"active-rest\" or"),
         "{e}"
     );
     let e = error_of(ESOPHAGUS, &["structure.case=4"]);

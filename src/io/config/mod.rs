@@ -350,7 +350,7 @@ impl StructureSpec {
     pub fn modulus(&self) -> Option<f64> {
         match self {
             StructureSpec::Tube(t) => Some(t.spec.modulus),
-            StructureSpec::Esophagus(e) => Some(e.spec.max_modulus()),
+            StructureSpec::Esophagus(e) => Some(e.spec.max_effective_modulus()),
             StructureSpec::Ibamr { modulus, .. } => *modulus,
         }
     }

@@ -17,7 +17,7 @@ pub use generate::{
 };
 pub use spec::{BolusSpec, EsophagusSpec, LayerModuli, LayerSpec, MuscleSpec, PAPER_LAYERS};
 
-use crate::fiber::activation::{ActivationProfile, ActivationWave, MuscleActivation};
+use crate::fiber::activation::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation};
 
 /// The paper's cases (section 5), in mm, g, s (moduli in Pa), on the paper's tube
 /// ([`EsophagusSpec::paper`]) with Table 4's wave (c = 100 mm/s, dL = 60 mm, t0 = 0):
@@ -35,7 +35,11 @@ pub fn paper_case(case: u8) -> Option<EsophagusSpec> {
         segment: 60.0,
         t0: 0.0,
     };
-    let law = |profile| MuscleActivation { wave, profile };
+    let law = |profile| MuscleActivation {
+        wave,
+        profile,
+        strain: ActiveStrain::Active,
+    };
     let (cm, lm) = match case {
         1 => (
             ActivationProfile::Uniform { a0: 0.6 },

@@ -223,6 +223,18 @@ impl EsophagusSpec {
             .fold(0.0, f64::max)
     }
 
+    /// The largest modulus a spring acts with: [`max_modulus`](Self::max_modulus) times the
+    /// muscles' largest factor on the spring constant (`1/(1 - a0)` when the active strain is
+    /// measured from the active rest length), for the stiffness time-step rule.
+    pub fn max_effective_modulus(&self) -> f64 {
+        let factor = [self.muscles.cm, self.muscles.lm]
+            .iter()
+            .flatten()
+            .map(|m| m.max_stiffness_factor())
+            .fold(1.0, f64::max);
+        self.max_modulus() * factor
+    }
+
     /// Number of axial sections `N_z`.
     pub fn n_z(&self) -> usize {
         (self.length / self.dz).round() as usize + 1
