@@ -425,4 +425,53 @@ mod tests {
         assert_eq!(v["a"]["config"], "a.toml");
         assert!(c.table().contains("no criteria apply"));
     }
+
+    /// A bolus path on a 50 mm tube: centroid `40 - v t`, volume `v0 (1 + drift t)`, at the
+    /// lower end from t = 0.4.
+    fn path(v: f64, drift: f64) -> crate::driver::summary::BolusPath {
+        let time: Vec<f64> = (0..=10).map(|i| 0.05 * i as f64).collect();
+        crate::driver::summary::BolusPath {
+            length: 50.0,
+            centroid: time.iter().map(|t| 40.0 - v * t).collect(),
+            volume: time.iter().map(|t| 250.0 * (1.0 + drift * t)).collect(),
+            at_lower_end: time.iter().map(|&t| t >= 0.4 - 1e-12).collect(),
+            time,
+        }
+    }
+
+    fn eso_pair(
+        a: crate::driver::summary::BolusPath,
+        b: crate::driver::summary::BolusPath,
+        cs: u64,
+        wall: f64,
+    ) -> Comparison {
+        let mut sa = summary(1000, 10.0, None);
+        sa.esophagus = Some(a);
+        let mut sb = summary(cs, wall, None);
+        sb.esophagus = Some(b);
+        pair(sa, sb)
+    }
+
+    #[test]
+    fn esophagus_criteria_each_fail_on_their_own() {
+        let ok = eso_pair(path(80.0, 0.01), path(81.0, 0.01), 400, 6.0);
+        let r = ok.ratios();
+        // the paths differ by 1 mm/s x 0.35 s (the last time before the end) = 0.35 mm
+        assert!((r.centroid_gap_rel.unwrap() - 0.35 / 50.0).abs() < 1e-12);
+        assert!(ok.is_esophagus_pair() && ok.pass(), "{}", ok.table());
+        // centroid paths 2 mm/s apart: 0.7 mm = 1.4 % of the tube, still within 2 %
+        assert!(eso_pair(path(80.0, 0.0), path(82.0, 0.0), 400, 6.0).pass());
+        // 4 mm/s apart: 2.8 %
+        assert!(!eso_pair(path(80.0, 0.0), path(84.0, 0.0), 400, 6.0).pass());
+        // B's volume drifts 4 %/s: 1.4 % by t = 0.35 (after the end it is not judged)
+        assert!(!eso_pair(path(80.0, 0.0), path(80.0, 0.04), 400, 6.0).pass());
+        assert!(eso_pair(path(80.0, 0.0), path(80.0, 0.025), 400, 6.0).pass());
+        // cell-steps above half, or not faster
+        assert!(!eso_pair(path(80.0, 0.0), path(80.0, 0.0), 600, 6.0).pass());
+        assert!(!eso_pair(path(80.0, 0.0), path(80.0, 0.0), 400, 10.0).pass());
+        // a NaN volume fails
+        let mut nan = path(80.0, 0.0);
+        nan.volume[3] = f64::NAN;
+        assert!(!eso_pair(path(80.0, 0.0), nan, 400, 6.0).pass());
+    }
 }
