@@ -252,11 +252,6 @@ pub fn esophagus_sizing(cfg: &Config, e: &crate::io::config::EsophagusConfig) ->
     let dx = cfg.dx();
     let ratio = cfg.amr.total_ratio(cfg.amr.max_levels.saturating_sub(1));
     let h = (dx[0] / ratio[0] as f64).max(dx[1] / ratio[1] as f64);
-    let a = e.spec.lumen_radius();
-    let open = e
-        .spec
-        .bolus
-        .map_or(0.0, |b| b.max_radius(a).powi(2) - a * a);
     let mut out = vec![format!(
         "node spacing around each layer's outer ring, at rest and where the bolus is widest \
          (finest x-y cells {}; nodes sparser than h/2 = {} let fluid through)",
@@ -264,19 +259,14 @@ pub fn esophagus_sizing(cfg: &Config, e: &crate::io::config::EsophagusConfig) ->
         len(0.5 * h)
     )];
     for (l, layer) in e.spec.layers.iter().enumerate() {
-        // the sparsest ring with the layer's N_theta: its outermost own ring (the next
-        // layer owns the interface ring; the last layer owns the outer wall)
-        let (ra, rb, m) = (layer.inner_radius, layer.outer_radius, layer.intervals());
-        let r = if l + 1 == e.spec.layers.len() {
-            rb
-        } else {
-            ra + (m - 1) as f64 * (rb - ra) / m as f64
-        };
+        // the sparsest ring with the layer's N_theta: its outermost own ring
+        let r = layer.outer_own_ring(l + 1 == e.spec.layers.len());
+        let r_open = e.spec.dilated_radius(r);
         let n = layer.n_theta as f64;
         let s_rest = 2.0 * std::f64::consts::PI * r / n;
-        let s_open = 2.0 * std::f64::consts::PI * (r * r + open).sqrt() / n;
+        let s_open = 2.0 * std::f64::consts::PI * r_open / n;
         let verdict = if s_open > 0.5 * h {
-            let need = (4.0 * std::f64::consts::PI * (r * r + open).sqrt() / h).ceil();
+            let need = (4.0 * std::f64::consts::PI * r_open / h).ceil();
             format!("WARNING: sparser than h/2 at the bolus (n_theta >= {need} would not be)")
         } else {
             "ok".to_string()

@@ -5,7 +5,7 @@
 use super::reader::{array2, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::schema::{length, opt};
 use super::structure_schema::spring_law;
-use super::{Domain, EsophagusConfig};
+use super::{AmrSection, Domain, EsophagusConfig};
 use crate::fiber::activation::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation};
 use crate::io::units::{convert_between, Kind, UnitSystem};
 use crate::model::esophagus::{paper_case, BolusSpec, EsophagusStructureOptions, PAPER_LAYERS};
@@ -50,6 +50,7 @@ pub(super) fn esophagus_section(
     ctx: &mut Ctx,
     sec: &Section,
     domain: Option<&Domain>,
+    amr: Option<&AmrSection>,
 ) -> Option<EsophagusConfig> {
     let sys = ctx.sys?;
     if sys == UnitSystem::Nondimensional {
@@ -125,6 +126,7 @@ pub(super) fn esophagus_section(
     // layers: [structure.layers.IM] ... ; an inner_radius only on the first (the lumen)
     let layers_sec = Section::new(ctx, &sec.key("layers"), sec.get("layers"), &PAPER_LAYERS);
     let mut prev_outer = None;
+    let mut auto_n_theta = Vec::new();
     for (li, layer) in spec.layers.iter_mut().enumerate() {
         let name = layer.name.clone();
         let mut keys: Vec<&str> = LAYER_KEYS.to_vec();
@@ -161,11 +163,21 @@ pub(super) fn esophagus_section(
             ok = false;
         }
         prev_outer = Some(layer.outer_radius);
-        if let Some(v) = ls.get("n_theta") {
-            match integer(ctx, &ls.key("n_theta"), v, Range::closed(3.0, 1e6)) {
+        match ls.get("n_theta") {
+            Some(Value::String(a)) if a == "auto" => auto_n_theta.push(li),
+            Some(v @ Value::String(_)) => {
+                ctx.error(
+                    &ls.key("n_theta"),
+                    Some(v),
+                    "must be an integer in [3, 1e6] or \"auto\" (sized for the bolus's widest)",
+                );
+                ok = false;
+            }
+            Some(v) => match integer(ctx, &ls.key("n_theta"), v, Range::closed(3.0, 1e6)) {
                 Some(n) => layer.n_theta = n as usize,
                 None => ok = false,
-            }
+            },
+            None => {}
         }
         let m = &mut layer.moduli;
         let axial_given = ls.get("axial").is_some();
@@ -186,21 +198,6 @@ pub(super) fn esophagus_section(
         // beams bend with the axial fibers unless given
         if axial_given && ls.get("beam").is_none() && m.helical == 0.0 {
             m.beam = m.axial;
-        }
-    }
-    for (i, w) in spec.layers.windows(2).enumerate() {
-        let (p, q) = (w[0].n_theta, w[1].n_theta);
-        if p.max(q) % p.min(q) != 0 {
-            ctx.error(
-                &layers_sec.key(&format!("{}.n_theta", w[1].name)),
-                Some(&Value::Integer(q as i64)),
-                format!(
-                    "must be a multiple or a divisor of layer {}'s n_theta = {p} (radial springs \
-                     cross the interface at the coarser ring's angles)",
-                    spec.layers[i].name
-                ),
-            );
-            ok = false;
         }
     }
     // muscles
@@ -273,6 +270,32 @@ pub(super) fn esophagus_section(
                 });
             }
             _ => ok = false,
+        }
+    }
+    // n_theta = "auto": sized for the bolus's widest on the finest cells
+    if !auto_n_theta.is_empty() {
+        match finest_xy_cell(domain, amr) {
+            Some(h) => {
+                for &l in &auto_n_theta {
+                    spec.layers[l].n_theta = spec.n_theta_for_dilation(l, h);
+                }
+            }
+            None => ok = false, // the domain or [amr] is invalid, reported there
+        }
+    }
+    for (i, w) in spec.layers.windows(2).enumerate() {
+        let (p, q) = (w[0].n_theta, w[1].n_theta);
+        if p.max(q) % p.min(q) != 0 {
+            ctx.error(
+                &layers_sec.key(&format!("{}.n_theta", w[1].name)),
+                Some(&Value::Integer(q as i64)),
+                format!(
+                    "must be a multiple or a divisor of layer {}'s n_theta = {p} (radial springs \
+                     cross the interface at the coarser ring's angles)",
+                    spec.layers[i].name
+                ),
+            );
+            ok = false;
         }
     }
     let law = spring_law(ctx, sec);
@@ -474,4 +497,14 @@ fn set(x: Option<f64>, slot: &mut f64, ok: &mut bool) {
         Some(x) => *slot = x,
         None => *ok = false,
     }
+}
+
+/// The finest level's larger x-y cell size, `max(dx, dy) / ratio` (the `h` of
+/// [`crate::model::esophagus::EsophagusSpec::n_theta_for_dilation`] and `bolus check`'s
+/// sizing).
+fn finest_xy_cell(domain: Option<&Domain>, amr: Option<&AmrSection>) -> Option<f64> {
+    let (d, a) = (domain?, amr?);
+    let ratio = a.total_ratio(a.max_levels.saturating_sub(1));
+    let h = |k: usize| (d.hi[k] - d.lo[k]) / d.cells[k] as f64 / ratio[k] as f64;
+    Some(h(0).max(h(1)))
 }

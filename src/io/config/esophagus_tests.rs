@@ -96,6 +96,59 @@ fn an_esophagus_takes_the_papers_case_and_overrides() {
     assert_eq!(e3.spec.layers[1].moduli.circumferential, 0.0);
 }
 
+/// `n_theta = "auto"`: the power of two keeping the layer's nodes within h/2 where the bolus
+/// is widest, computed here from the geometry, not from the code's helper.
+#[test]
+fn auto_n_theta_sizes_each_layer_for_the_dilated_state() {
+    let all: Vec<String> = ["IM", "OM", "IF", "CM", "LM"]
+        .iter()
+        .map(|l| format!("structure.layers.{l}.n_theta=\"auto\""))
+        .collect();
+    let load_all = |v: &[String]| {
+        let r: Vec<&str> = v.iter().map(String::as_str).collect();
+        load(ESOPHAGUS, &r)
+    };
+    let c = load_all(&all).unwrap();
+    let Some(StructureSpec::Esophagus(e)) = &c.structure else {
+        panic!()
+    };
+    // h = 15 mm / 30 = 0.5 mm; the bolus 200 mm^3 over 10 mm: R_max^2 - a^2 = 2 V / (pi l)
+    let open = 2.0 * 200.0 / (std::f64::consts::PI * 10.0);
+    // outermost own rings at rest (paper radii and dr): IM 0.5, OM 3.1, IF 3.8, CM 4.4, LM 5.3
+    for (l, r) in [0.5f64, 3.1, 3.8, 4.4, 5.3].iter().enumerate() {
+        let n = e.spec.layers[l].n_theta;
+        let spacing = |n: usize| 2.0 * std::f64::consts::PI * (r * r + open).sqrt() / n as f64;
+        assert!(n.is_power_of_two(), "{l}: {n}");
+        assert!(spacing(n) <= 0.25 + 1e-12, "{l}: {n} too sparse");
+        assert!(n == 8 || spacing(n / 2) > 0.25, "{l}: {n} more than needed");
+    }
+    // the IM at 0.5 mm: 4 pi sqrt(0.25 + 12.73) / 0.5 = 90.6 -> 128
+    assert_eq!(e.spec.layers[0].n_theta, 128);
+    // an adaptive grid sizes for its finest cells: h = 0.25 mm doubles the IM's
+    let mut amr = all.clone();
+    amr.extend([
+        "amr.max_levels=2".to_string(),
+        "amr.ratio=[2, 2, 1]".to_string(),
+    ]);
+    let c = load_all(&amr).unwrap();
+    let Some(StructureSpec::Esophagus(e)) = &c.structure else {
+        panic!()
+    };
+    assert_eq!(e.spec.layers[0].n_theta, 256);
+    // "auto" beside an explicit count that neither divides nor is a multiple of it
+    let e = error_of(
+        ESOPHAGUS,
+        &[
+            "structure.layers.IM.n_theta=\"auto\"",
+            "structure.layers.OM.n_theta=96",
+        ],
+    );
+    assert!(
+        e.contains("structure.layers.OM.n_theta") && e.contains("128"),
+        "{e}"
+    );
+}
+
 #[test]
 fn esophagus_errors_name_the_key() {
     let e = error_of(ESOPHAGUS, &["structure.cm.a0=1.2"]);

@@ -41,7 +41,14 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
     ctx.sys = run.as_ref().map(|r| r.units);
     let domain = domain_section(&mut ctx, top.get("domain"));
     let fluid = fluid_section(&mut ctx, top.get("fluid"));
-    let structure = structure_section(&mut ctx, top.get("structure"), dir, domain.as_ref());
+    let amr = super::amr_schema::amr_section(&mut ctx, top.get("amr"), domain.as_ref());
+    let structure = structure_section(
+        &mut ctx,
+        top.get("structure"),
+        dir,
+        domain.as_ref(),
+        amr.as_ref(),
+    );
     let rule = match &structure {
         Some(None) => DtRule::Cfl,
         Some(Some(s)) if s.modulus().is_none() => DtRule::NeedsDt,
@@ -52,7 +59,6 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
     let output = output_section(&mut ctx, top.get("output"), run.as_ref());
     let solver = solver_section(&mut ctx, top.get("solver"));
     let ib = ib_section(&mut ctx, top.get("ib"));
-    let amr = super::amr_schema::amr_section(&mut ctx, top.get("amr"), domain.as_ref());
     if top.get("ib").is_some() && matches!(structure, Some(None)) {
         ctx.warn("[ib] has no effect without a [structure]");
     }

@@ -178,6 +178,7 @@ pub(super) fn structure_section(
     v: Option<&Value>,
     dir: &Path,
     domain: Option<&Domain>,
+    amr: Option<&AmrSection>,
 ) -> Option<Option<StructureSpec>> {
     let Some(v) = v else {
         return Some(None);
@@ -206,7 +207,7 @@ pub(super) fn structure_section(
         }
         "esophagus" => {
             let sec = Section::new(ctx, "structure", Some(v), &ESOPHAGUS_KEYS);
-            esophagus_section(ctx, &sec, domain).map(|e| Some(StructureSpec::Esophagus(e)))
+            esophagus_section(ctx, &sec, domain, amr).map(|e| Some(StructureSpec::Esophagus(e)))
         }
         "ibamr" => {
             let sec = Section::new(ctx, "structure", Some(v), &IBAMR_KEYS);

@@ -82,6 +82,17 @@ impl LayerSpec {
     pub fn intervals(&self) -> usize {
         (((self.outer_radius - self.inner_radius) / self.dr).round() as usize).max(1)
     }
+
+    /// Rest radius of the layer's outermost own ring, its sparsest with its `N_θ`: the next
+    /// layer owns the interface ring; the last layer (`last`) owns the outer wall.
+    pub fn outer_own_ring(&self, last: bool) -> f64 {
+        let (a, b, m) = (self.inner_radius, self.outer_radius, self.intervals());
+        if last {
+            b
+        } else {
+            a + (m - 1) as f64 * (b - a) / m as f64
+        }
+    }
 }
 
 /// The initial bolus: the lumen opened over `[z_bottom, z_bottom + length]` (reference
@@ -208,6 +219,25 @@ impl EsophagusSpec {
     /// Lumen radius at rest (layer 0's inner radius).
     pub fn lumen_radius(&self) -> f64 {
         self.layers[0].inner_radius
+    }
+
+    /// Where the bolus is widest, the radius of a ring at rest radius `r` (the plane-strain
+    /// map `r -> sqrt(r² + R_max² - a²)`); `r` without a bolus.
+    pub fn dilated_radius(&self, r: f64) -> f64 {
+        let a = self.lumen_radius();
+        let open = self.bolus.map_or(0.0, |b| b.max_radius(a).powi(2) - a * a);
+        (r * r + open).sqrt()
+    }
+
+    /// The `N_θ` that keeps layer `l`'s nodes at most `h/2` apart where the bolus is widest,
+    /// rounded up to a power of two (so that any two such layers' counts divide each other),
+    /// at least 8: `2^ceil(log2(4 π R / h))`, `R` the dilated radius of the layer's outermost
+    /// own ring.
+    pub fn n_theta_for_dilation(&self, l: usize, h: f64) -> usize {
+        let last = l + 1 == self.layers.len();
+        let r = self.dilated_radius(self.layers[l].outer_own_ring(last));
+        let need = (4.0 * std::f64::consts::PI * r / h).ceil() as usize;
+        need.max(8).next_power_of_two()
     }
 
     /// Outer radius at rest.
