@@ -26,7 +26,7 @@ fn short_demo() -> &'static bolus::verify::esophagus::Run {
         let r = run(&cfg).expect("the demo runs");
         let s = &r.samples;
         assert_eq!(
-            figures::reach_index(s, 1e-9),
+            figures::reach_index(s),
             s.len(),
             "the bolus must not reach the lower end by t = 0.15 s"
         );

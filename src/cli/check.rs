@@ -266,7 +266,7 @@ pub fn esophagus_sizing(cfg: &Config, e: &crate::io::config::EsophagusConfig) ->
         let s_rest = 2.0 * std::f64::consts::PI * r / n;
         let s_open = 2.0 * std::f64::consts::PI * r_open / n;
         let verdict = if s_open > 0.5 * h {
-            let need = (4.0 * std::f64::consts::PI * r_open / h).ceil();
+            let need = e.spec.min_n_theta_at_bolus(l, h);
             format!("WARNING: sparser than h/2 at the bolus (n_theta >= {need} would not be)")
         } else {
             "ok".to_string()

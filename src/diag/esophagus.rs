@@ -94,6 +94,8 @@ pub struct BolusFigures {
     pub head: f64,
     /// Highest z of the bolus (its tail).
     pub tail: f64,
+    /// Whether the bolus's head has reached the tube's lower end (the lowest section).
+    pub at_lower_end: bool,
     /// z of the largest centreline pressure over the tube.
     pub p_max_z: f64,
     /// The largest centreline pressure (relative to ambient).
@@ -269,6 +271,7 @@ impl EsophagusGeometry {
             centroid: if vol > 0.0 { mom / vol } else { f64::NAN },
             head,
             tail,
+            at_lower_end: head <= rows[0].z,
             p_max_z,
             p_max,
             segment,

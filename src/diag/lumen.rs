@@ -103,11 +103,13 @@ impl EndCaps {
         let t = &self.mesh;
         let nt = t.ring_n_theta[0];
         let ends = [(0, -1.0), (t.n_z - 1, 1.0)];
-        let mut pts = Vec::with_capacity(2 * (2 * nt + 1));
-        let mut rings = Vec::with_capacity(2);
-        for &(k, _) in &ends {
+        let ring = |k: usize| {
             let base = k * t.nodes_per_section + t.ring_offset[0];
-            let ring = &it.x[base..base + nt];
+            &it.x[base..base + nt]
+        };
+        let mut pts = Vec::with_capacity(2 * (2 * nt + 1));
+        for &(k, _) in &ends {
+            let ring = ring(k);
             let c = mean(ring);
             pts.extend_from_slice(ring);
             pts.push(c);
@@ -119,20 +121,20 @@ impl EndCaps {
                     (c[2] + p[2] + q[2]) / 3.0,
                 ]);
             }
-            rings.push((ring.to_vec(), c));
         }
         let w = vec![self.width; pts.len()];
         let u = it.velocity_at(&pts, &w)?;
         let stride = 2 * nt + 1;
         let mut total = 0.0;
-        for (e, (&(_, sign), (ring, c))) in ends.iter().zip(&rings).enumerate() {
+        for (e, &(k, sign)) in ends.iter().enumerate() {
+            let (ring, c) = (ring(k), pts[e * stride + nt]);
             let u = &u[e * stride..(e + 1) * stride];
             let (v_ring, g) = (&u[..nt], &u[nt + 1..]);
             let v_c = mean(v_ring);
             let mut q = 0.0;
             for j in 0..nt {
                 let jn = (j + 1) % nt;
-                let (a, b) = (sub(ring[j], *c), sub(ring[jn], *c));
+                let (a, b) = (sub(ring[j], c), sub(ring[jn], c));
                 let area = [
                     0.5 * (a[1] * b[2] - a[2] * b[1]),
                     0.5 * (a[2] * b[0] - a[0] * b[2]),

@@ -287,9 +287,7 @@ impl Observer for EsophagusColumns {
         self.path.time.push(prof.time);
         self.path.centroid.push(f.centroid);
         self.path.volume.push(f.volume);
-        self.path
-            .at_lower_end
-            .push(f.head <= prof.rows.first().map_or(f64::NAN, |r| r.z));
+        self.path.at_lower_end.push(f.at_lower_end);
         self.last = Some(prof);
     }
     fn files(&mut self, v: &OutputView) -> std::io::Result<()> {

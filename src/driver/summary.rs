@@ -82,40 +82,32 @@ impl BolusPath {
             .zip(&self.at_lower_end)
             .take_while(|(_, &end)| !end)
             .map(|(v, _)| ((v - v0) / v0).abs())
-            .fold(0.0, |m, x| {
-                if m.is_nan() || x.is_nan() {
-                    f64::NAN
-                } else {
-                    m.max(x)
-                }
-            })
+            .fold(0.0, crate::ib::integrator::nan_max)
     }
 
     /// `max |z_B(t) - z_A(t)|` over the output times both paths have (matched to 1e-9 of the
-    /// time), while neither bolus has reached the lower end; NaN without a common time.
+    /// time), while neither bolus has reached the lower end; NaN without a common time or
+    /// with a NaN centroid.
     pub fn max_centroid_gap(&self, other: &BolusPath) -> f64 {
-        let mut gap = f64::NAN;
+        let mut gap: Option<f64> = None;
         for (i, &t) in self.time.iter().enumerate() {
             if self.at_lower_end[i] {
                 break;
             }
-            let Some(j) = other
-                .time
-                .iter()
-                .position(|&u| (u - t).abs() <= 1e-9 * t.abs().max(1.0))
-            else {
+            let near = |u: f64| (u - t).abs() <= 1e-9 * t.abs().max(1.0);
+            let Some(j) = other.time.iter().position(|&u| near(u)) else {
                 continue;
             };
             if other.at_lower_end[j] {
                 break;
             }
             let d = (self.centroid[i] - other.centroid[j]).abs();
-            gap = if gap.is_nan() { d } else { gap.max(d) };
             if d.is_nan() {
                 return f64::NAN;
             }
+            gap = Some(gap.map_or(d, |g| g.max(d)));
         }
-        gap
+        gap.unwrap_or(f64::NAN)
     }
 }
 

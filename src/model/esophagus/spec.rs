@@ -229,15 +229,18 @@ impl EsophagusSpec {
         (r * r + open).sqrt()
     }
 
-    /// The `N_θ` that keeps layer `l`'s nodes at most `h/2` apart where the bolus is widest,
-    /// rounded up to a power of two (so that any two such layers' counts divide each other),
-    /// at least 8: `2^ceil(log2(4 π R / h))`, `R` the dilated radius of the layer's outermost
-    /// own ring.
-    pub fn n_theta_for_dilation(&self, l: usize, h: f64) -> usize {
+    /// The fewest nodes around layer `l` that keep them at most `h/2` apart where the bolus is
+    /// widest: `ceil(4 π R / h)`, `R` the dilated radius of the layer's outermost own ring.
+    pub fn min_n_theta_at_bolus(&self, l: usize, h: f64) -> usize {
         let last = l + 1 == self.layers.len();
         let r = self.dilated_radius(self.layers[l].outer_own_ring(last));
-        let need = (4.0 * std::f64::consts::PI * r / h).ceil() as usize;
-        need.max(8).next_power_of_two()
+        (4.0 * std::f64::consts::PI * r / h).ceil() as usize
+    }
+
+    /// [`min_n_theta_at_bolus`](Self::min_n_theta_at_bolus) rounded up to a power of two (so
+    /// that any two such layers' counts divide each other), at least 8.
+    pub fn n_theta_for_dilation(&self, l: usize, h: f64) -> usize {
+        self.min_n_theta_at_bolus(l, h).max(8).next_power_of_two()
     }
 
     /// Outer radius at rest.

@@ -2,6 +2,8 @@
 //! "Verification"), computed from the samples of one run; pure functions of the samples, so
 //! each is tested on a made-up history it must accept and one it must reject.
 
+use crate::ib::integrator::nan_max;
+
 /// One output time of an esophagus run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
@@ -16,8 +18,9 @@ pub struct Sample {
     pub p_max_z: f64,
     /// The CM contraction segment's current ends (NaN when not on the tube).
     pub segment: [f64; 2],
-    /// Current z of the tube's lower end (its lowest section's lumen).
-    pub bottom: f64,
+    /// Whether the bolus's head has reached the tube's lower end
+    /// ([`crate::diag::esophagus::BolusFigures::at_lower_end`]).
+    pub at_lower_end: bool,
     /// The watched segment: lumen CSA at the watched height, its rest CSA, the CM reduction
     /// ratio and the muscle CSA there.
     pub watch_lumen: f64,
@@ -28,19 +31,10 @@ pub struct Sample {
     pub leaked: f64,
 }
 
-impl Sample {
-    /// The bolus has reached the lower end: its head is at the lowest section.
-    pub fn at_lower_end(&self, tol: f64) -> bool {
-        self.head <= self.bottom + tol
-    }
-}
-
-/// The index of the first sample whose bolus reached the lower end (`tol`: how close its head
-/// must be, length units), or the number of samples when none did.
-pub fn reach_index(s: &[Sample], tol: f64) -> usize {
-    s.iter()
-        .position(|x| x.at_lower_end(tol))
-        .unwrap_or(s.len())
+/// The index of the first sample whose bolus reached the lower end, or the number of samples
+/// when none did.
+pub fn reach_index(s: &[Sample]) -> usize {
+    s.iter().position(|x| x.at_lower_end).unwrap_or(s.len())
 }
 
 /// `max |V(t) - V(0)| / V(0)` over the samples before `end` (NaN propagates: a NaN volume
@@ -145,14 +139,6 @@ pub fn emptied_fraction(s: &[Sample]) -> f64 {
     1.0 - v1 / v0
 }
 
-fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.max(b)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,7 +174,7 @@ mod tests {
                     tail: c + 5.0,
                     p_max_z: seg_lo + 2.0,
                     segment: [seg_lo, seg_lo + 20.0],
-                    bottom: 0.0,
+                    at_lower_end: c - 5.0 <= 0.0,
                     watch_lumen: 0.3 + excess,
                     watch_rest: 0.3,
                     watch_activation: if active { 0.6 } else { 0.0 },
@@ -202,7 +188,7 @@ mod tests {
     #[test]
     fn a_bolus_at_the_wave_speed_passes_and_one_that_flows_back_fails() {
         let s = history(100.0, false);
-        let end = reach_index(&s, 1e-9);
+        let end = reach_index(&s);
         assert_eq!(end, 35, "head at the end when the centroid is at 5");
         assert!(max_rel_volume_change(&s, end) < 1e-12);
         let ratio = speed_ratio(&s, wave_on_index(&s), end, 100.0);
@@ -226,7 +212,7 @@ mod tests {
     #[test]
     fn a_slow_bolus_and_a_misplaced_peak_are_caught() {
         let s = history(60.0, false);
-        let end = reach_index(&s, 1e-9);
+        let end = reach_index(&s);
         let ratio = speed_ratio(&s, 0, end, 100.0);
         assert!((ratio - 0.6).abs() < 1e-12, "{ratio}");
         let mut m = s.clone();

@@ -138,7 +138,7 @@ fn sample(
         tail: f.tail,
         p_max_z: f.p_max_z,
         segment: f.segment,
-        bottom: rows[0].z,
+        at_lower_end: f.at_lower_end,
         watch_lumen: rows[kl].lumen,
         watch_rest: geo.lumen_rest_area,
         watch_activation: rows[km].activation[0],
@@ -154,7 +154,7 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
     use figures::*;
     let s = &r.samples;
     let tol = r.dz_cell;
-    let end = reach_index(s, 1e-9);
+    let end = reach_index(s);
     let contact = wave_on_index(s);
     let vol = max_rel_volume_change(s, end);
     let leak = max_rel_leak(s, end);
