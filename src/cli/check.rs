@@ -220,9 +220,21 @@ fn structure_text(st: &StructureSpec, sys: UnitSystem) -> String {
                     len(b.max_radius(sp.lumen_radius()))
                 );
             }
-            if sp.hold_top {
+            if let Some(o) = sp.outlet {
                 text += &format!(
-                    "; top end held (kappa {}, eta {})",
+                    "; lower end open to a lumen radius {} over z in [0, {}]",
+                    len(o.radius),
+                    len(o.length)
+                );
+            }
+            if sp.hold_top || sp.hold_bottom {
+                let ends = match (sp.hold_top, sp.hold_bottom) {
+                    (true, true) => "both ends",
+                    (true, false) => "top end",
+                    _ => "bottom end",
+                };
+                text += &format!(
+                    "; {ends} held (kappa {}, eta {})",
                     format(e.options.target_kappa, Kind::Stiffness, sys),
                     format(e.options.target_eta, Kind::Damping, sys)
                 );

@@ -37,8 +37,9 @@ pub struct EsophagusGeometry {
     pub spec: EsophagusSpec,
     /// Cells farther than this from the axis are ambient.
     pub r_ambient: f64,
-    /// Rest CSA of the lumen (ring 0 at the reference positions).
-    pub lumen_rest_area: f64,
+    /// Rest CSA of the lumen at every section (ring 0 at the reference positions; larger
+    /// over an open lower end).
+    pub lumen_rest_area: Vec<f64>,
     /// Bottom end's z (the reference tube's z = 0).
     pub z0: f64,
     /// The pressure maximum is sought over the sections at least this far (reference height)
@@ -116,7 +117,9 @@ impl EsophagusGeometry {
         h0: f64,
     ) -> Self {
         let t = &mesh.tube;
-        let lumen_rest_area = ring_area(t, &t.reference, 0, 0, center);
+        let lumen_rest_area = (0..t.n_z)
+            .map(|k| ring_area(t, &t.reference, 0, k, center))
+            .collect();
         let r_ambient = spec.max_outer_radius() + 2.0 * h0;
         EsophagusGeometry {
             mesh,
@@ -212,7 +215,8 @@ impl EsophagusGeometry {
         let n = rows.len();
         let excess: Vec<f64> = rows
             .iter()
-            .map(|r| (r.lumen - self.lumen_rest_area).max(0.0))
+            .zip(&self.lumen_rest_area)
+            .map(|(r, rest)| (r.lumen - rest).max(0.0))
             .collect();
         let dz = |k: usize| {
             let lo = rows[k.saturating_sub(1)].z;

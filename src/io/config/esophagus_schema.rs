@@ -8,10 +8,12 @@ use super::structure_schema::spring_law;
 use super::{AmrSection, Domain, EsophagusConfig};
 use crate::fiber::activation::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation};
 use crate::io::units::{convert_between, Kind, UnitSystem};
-use crate::model::esophagus::{paper_case, BolusSpec, EsophagusStructureOptions, PAPER_LAYERS};
+use crate::model::esophagus::{
+    paper_case, BolusSpec, EsophagusStructureOptions, OutletSpec, PAPER_LAYERS,
+};
 use toml::Value;
 
-pub(super) const ESOPHAGUS_KEYS: [&str; 16] = [
+pub(super) const ESOPHAGUS_KEYS: [&str; 18] = [
     "kind",
     "case",
     "length",
@@ -20,12 +22,14 @@ pub(super) const ESOPHAGUS_KEYS: [&str; 16] = [
     "law",
     "radial_tension_only",
     "hold_top",
+    "hold_bottom",
     "target_kappa",
     "target_eta",
     "center",
     "z0",
     "layers",
     "bolus",
+    "outlet",
     "cm",
     "lm",
 ];
@@ -272,6 +276,48 @@ pub(super) fn esophagus_section(
             _ => ok = false,
         }
     }
+    // an open lower end
+    if let Some(v) = sec.get("outlet") {
+        let os = Section::new(ctx, &sec.key("outlet"), Some(v), &["radius", "length"]);
+        let a = spec.lumen_radius();
+        let radius = os
+            .req(
+                ctx,
+                "radius",
+                "the lumen's rest radius at the bottom end, a length > the lumen radius",
+            )
+            .and_then(|v| {
+                quantity(
+                    ctx,
+                    &os.key("radius"),
+                    v,
+                    Kind::Length,
+                    Range {
+                        lo: Some((a, false)),
+                        hi: None,
+                    },
+                )
+            });
+        let olen = os
+            .req(
+                ctx,
+                "length",
+                "the opening's axial extent from the bottom end, a length in (0, tube length]",
+            )
+            .and_then(|v| {
+                quantity(
+                    ctx,
+                    &os.key("length"),
+                    v,
+                    Kind::Length,
+                    Range::open_closed(0.0, spec.length),
+                )
+            });
+        match (radius, olen) {
+            (Some(radius), Some(length)) => spec.outlet = Some(OutletSpec { radius, length }),
+            _ => ok = false,
+        }
+    }
     // n_theta = "auto": sized for the bolus's widest on the finest cells
     if !auto_n_theta.is_empty() {
         match finest_xy_cell(domain, amr) {
@@ -301,10 +347,15 @@ pub(super) fn esophagus_section(
     let law = spring_law(ctx, sec);
     let radial_tension_only = opt(ctx, sec, "radial_tension_only", true, boolean);
     let hold_top = opt(ctx, sec, "hold_top", true, boolean);
-    let held = hold_top == Some(true);
+    let hold_bottom = opt(ctx, sec, "hold_bottom", false, boolean);
+    let held = hold_top == Some(true) || hold_bottom == Some(true);
     for k in ["target_kappa", "target_eta"] {
-        if let (Some(v), Some(false)) = (sec.get(k), hold_top) {
-            ctx.error(&sec.key(k), Some(v), "only used with hold_top = true");
+        if let (Some(v), Some(false), Some(false)) = (sec.get(k), hold_top, hold_bottom) {
+            ctx.error(
+                &sec.key(k),
+                Some(v),
+                "only used with hold_top or hold_bottom = true",
+            );
             ok = false;
         }
     }
@@ -321,8 +372,8 @@ pub(super) fn esophagus_section(
             ctx.error(
                 &sec.key("target_kappa"),
                 None,
-                "missing; required with hold_top = true (the default): the tether stiffness \
-                 kappa of the top end's nodes, a force per length > 0",
+                "missing; required with hold_top = true (the default) or hold_bottom = true: \
+                 the tether stiffness kappa of the held end's nodes, a force per length > 0",
             );
             None
         }
@@ -344,6 +395,7 @@ pub(super) fn esophagus_section(
         ok = false;
     }
     spec.hold_top = hold_top?;
+    spec.hold_bottom = hold_bottom?;
     if !ok {
         return None;
     }

@@ -54,6 +54,20 @@ fn an_esophagus_takes_the_papers_case_and_overrides() {
     assert_eq!(cm.wave.length, 20.0);
     // 0.2 mL in mm^3
     assert!((e.spec.bolus.unwrap().volume - 200.0).abs() < 1e-12);
+    assert_eq!(e.spec.outlet, None);
+    let c = load(
+        ESOPHAGUS,
+        &[
+            "structure.outlet.radius=\"2 mm\"",
+            "structure.outlet.length=\"0.5 cm\"",
+        ],
+    )
+    .unwrap();
+    let Some(StructureSpec::Esophagus(o)) = &c.structure else {
+        panic!("not an esophagus")
+    };
+    let outlet = o.spec.outlet.unwrap();
+    assert_eq!((outlet.radius, outlet.length), (2.0, 5.0));
     // S_max sets the stiffness dt; the active strain (the default) stiffens the CM's active
     // springs by 1/(1 - 0.6): 0.2 * 0.5 mm * sqrt(1e-3 / 10000)
     assert_eq!(cm.strain, crate::fiber::ActiveStrain::Active);
@@ -178,6 +192,34 @@ fn esophagus_errors_name_the_key() {
     let e = error_of(ESOPHAGUS, &["structure.cm.profile=\"gaussian\""]);
     assert!(
         e.contains("structure.cm.lambda") && e.contains("missing"),
+        "{e}"
+    );
+    // an open lower end: its radius above the lumen's, its length inside the tube
+    let e = error_of(
+        ESOPHAGUS,
+        &[
+            "structure.outlet.radius=\"0.2 mm\"",
+            "structure.outlet.length=4",
+        ],
+    );
+    assert!(
+        e.contains("structure.outlet.radius") && e.contains("> 0.3"),
+        "{e}"
+    );
+    let e = error_of(
+        ESOPHAGUS,
+        &[
+            "structure.outlet.radius=2",
+            "structure.outlet.length=\"3 cm\"",
+        ],
+    );
+    assert!(
+        e.contains("structure.outlet.length") && e.contains("(0, 20]"),
+        "{e}"
+    );
+    let e = error_of(ESOPHAGUS, &["structure.outlet.radius=2"]);
+    assert!(
+        e.contains("structure.outlet.length") && e.contains("missing"),
         "{e}"
     );
     // the bolus's wall outside the box

@@ -23,6 +23,11 @@
 //!   `p_i = max(1, round(dz tan α / (r_i dθ_i)))`, the lattice direction nearest the helix
 //!   angle `α` against the axis; [`EsophagusMesh::helix_angles`] reports the angle each ring
 //!   gets.
+//!
+//! An open lower end ([`super::OutletSpec`]) maps every reference ring at section `k` to
+//! radius `sqrt(r² + c(z_k))`; rest lengths are then the reference nodes' chords and beams get
+//! the reference curvature, while the patches above keep their volumes (the map keeps each
+//! annulus's area at every height).
 
 use std::f64::consts::PI;
 
@@ -120,6 +125,9 @@ pub struct EsoBeam {
     pub stiffness: f64,
     /// Layer index.
     pub layer: u16,
+    /// Preferred discrete curvature `X1 - 2 X2 + X3` of the reference nodes (zero on a
+    /// cylinder; the open lower end's flare bends the axial lines).
+    pub curvature: [f64; 3],
 }
 
 /// Why an [`EsophagusSpec`] cannot be generated.
@@ -262,15 +270,25 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
         ring_offset.push(nps);
         nps += nt;
     }
-    // nodes, opened by the plane-strain map r -> sqrt(r^2 + R_b(z)^2 - a^2)
+    // reference rings, the cylinder's opened at the outlet by r -> sqrt(r^2 + c(z)); nodes,
+    // opened further by the bolus's plane-strain map r -> sqrt(r^2 + R_b(z)^2 - a^2)
     let a = spec.lumen_radius();
+    let rest_open: Vec<f64> = (0..n_z).map(|k| spec.rest_opening(k as f64 * dz)).collect();
+    let rr = |i: usize, k: usize| {
+        let (r, c) = (ring_radius[i], rest_open[k]);
+        if c == 0.0 {
+            r
+        } else {
+            (r * r + c).sqrt()
+        }
+    };
     let mut reference = Vec::with_capacity(nps * n_z);
     let mut nodes = Vec::with_capacity(nps * n_z);
     for k in 0..n_z {
         let z = k as f64 * dz;
         let open = spec.bolus.map_or(0.0, |b| b.opening(a, z));
         for (i, &nt) in ring_n_theta.iter().enumerate() {
-            let r0 = ring_radius[i];
+            let r0 = rr(i, k);
             let r = (r0 * r0 + open).sqrt();
             for j in 0..nt {
                 let (sn, cs) = (2.0 * PI * j as f64 / nt as f64).sin_cos();
@@ -305,12 +323,13 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
                 let (m0, m1) = (nt / nc, nt1 / nc);
                 let dth_c = 2.0 * PI / nc as f64;
                 let r1 = ring_radius[i + 1];
+                // the annulus's area, which the outlet's map keeps
                 let area = 0.5 * dth_c * (r1 * r1 - r * r);
                 for k in 0..n_z {
                     for j in 0..nc {
                         springs.push(EsoSpring {
                             nodes: [idx(i, m0 * j, k), idx(i + 1, m1 * j, k)],
-                            rest_length: r1 - r,
+                            rest_length: rr(i + 1, k) - rr(i, k),
                             volume: area * z_weight(k),
                             modulus: s,
                             layer,
@@ -357,12 +376,12 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
                 })
             };
             if m.circumferential > 0.0 {
-                let rest = 2.0 * r * (0.5 * dth).sin();
+                let chord = 2.0 * (0.5 * dth).sin();
                 for k in 0..n_z {
                     for j in 0..nt {
                         push(
                             [idx(i, j, k), idx(i, (j + 1) % nt, k)],
-                            rest,
+                            chord * rr(i, k),
                             sector * z_weight(k),
                             Family::Circumferential,
                             k as f64 * dz,
@@ -375,7 +394,7 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
                     for j in 0..nt {
                         push(
                             [idx(i, j, k), idx(i, j, k + 1)],
-                            dz,
+                            dz.hypot(rr(i, k + 1) - rr(i, k)),
                             sector * dz,
                             Family::Axial,
                             (k as f64 + 0.5) * dz,
@@ -386,9 +405,11 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
             if m.helical > 0.0 {
                 let p = ((dz * spec.helix_angle.tan() / (r * dth)).round() as usize).max(1);
                 helix_step[i] = p;
-                let chord = 2.0 * r * (0.5 * p as f64 * dth).sin();
-                let rest = (chord * chord + dz * dz).sqrt();
+                let cos_p = (p as f64 * dth).cos();
                 for k in 0..n_z - 1 {
+                    // the chord from (r_k, θ) to (r_{k+1}, θ ± p dθ) a section up
+                    let (r0, r1) = (rr(i, k), rr(i, k + 1));
+                    let rest = (r0 * r0 + r1 * r1 - 2.0 * r0 * r1 * cos_p + dz * dz).sqrt();
                     for j in 0..nt {
                         let z = (k as f64 + 0.5) * dz;
                         let from = idx(i, j, k);
@@ -416,12 +437,16 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
                     let end = k == 1 || k + 2 == n_z;
                     let volume = sector * dz * if end { 1.5 } else { 1.0 };
                     for j in 0..nt {
+                        let n = [idx(i, j, k - 1), idx(i, j, k), idx(i, j, k + 1)];
+                        let x = |m: usize| reference[n[m]];
+                        let curvature = std::array::from_fn(|d| x(0)[d] - 2.0 * x(1)[d] + x(2)[d]);
                         beams.push(EsoBeam {
-                            nodes: [idx(i, j, k - 1), idx(i, j, k), idx(i, j, k + 1)],
+                            nodes: n,
                             volume,
                             bending_coefficient: c_b,
                             stiffness: volume * c_b / dz.powi(4),
                             layer,
+                            curvature,
                         });
                     }
                 }
@@ -429,11 +454,13 @@ pub fn generate_esophagus(spec: &EsophagusSpec) -> Result<EsophagusMesh, Esophag
         }
     }
 
-    let targets = if spec.hold_top {
-        ((n_z - 1) * nps..n_z * nps).collect()
-    } else {
-        Vec::new()
-    };
+    let mut targets: Vec<usize> = Vec::new();
+    if spec.hold_bottom {
+        targets.extend(0..nps);
+    }
+    if spec.hold_top {
+        targets.extend((n_z - 1) * nps..n_z * nps);
+    }
     let tube = TubeMesh {
         inner_radius: a,
         outer_radius: spec.outer_radius(),
@@ -566,8 +593,9 @@ fn check(spec: &EsophagusSpec) -> Result<(), EsophagusError> {
 /// The fiber structure of an esophagus: every [`EsoSpring`] a [`Spring`] with
 /// `K = S V / L²`, family id [`Family`] and layer id; the CM layer's circumferential springs
 /// get the CM contraction law and the LM layer's axial springs the LM shortening law
-/// (registered with the structure, [`crate::fiber::RestLaws`]); beams straight; the top
-/// section's nodes targets at their initial positions.
+/// (registered with the structure, [`crate::fiber::RestLaws`]); the top
+/// section's nodes targets at their initial positions; beams with the reference nodes'
+/// curvature.
 pub fn esophagus_structure(
     mesh: &EsophagusMesh,
     spec: &EsophagusSpec,
@@ -600,7 +628,10 @@ pub fn esophagus_structure(
     let beams = mesh
         .beams
         .iter()
-        .map(|b| Beam::new(b.nodes[0], b.nodes[1], b.nodes[2], b.stiffness))
+        .map(|b| Beam {
+            curvature: b.curvature,
+            ..Beam::new(b.nodes[0], b.nodes[1], b.nodes[2], b.stiffness)
+        })
         .collect();
     let t = &mesh.tube;
     let targets = Target::tethers(&t.targets, &t.nodes, opts.target_kappa, opts.target_eta);

@@ -15,7 +15,9 @@ pub use generate::{
     esophagus_structure, generate_esophagus, EsoBeam, EsoSpring, EsophagusError, EsophagusMesh,
     EsophagusStructureOptions, Family,
 };
-pub use spec::{BolusSpec, EsophagusSpec, LayerModuli, LayerSpec, MuscleSpec, PAPER_LAYERS};
+pub use spec::{
+    BolusSpec, EsophagusSpec, LayerModuli, LayerSpec, MuscleSpec, OutletSpec, PAPER_LAYERS,
+};
 
 use crate::fiber::activation::{ActivationProfile, ActivationWave, ActiveStrain, MuscleActivation};
 
@@ -93,10 +95,25 @@ mod tests {
         s
     }
 
+    /// `short(case)` with its lower end open to 1.5 mm over 4 mm.
+    fn short_open(case: u8) -> EsophagusSpec {
+        EsophagusSpec {
+            outlet: Some(OutletSpec {
+                radius: 1.5,
+                length: 4.0,
+            }),
+            ..short(case)
+        }
+    }
+
     #[test]
     fn every_layer_and_family_tiles_its_layer() {
-        for case in [1, 3] {
-            let spec = short(case);
+        for spec in [short(1), short(3), short_open(1), short_open(3)] {
+            let case = if spec.layers[0].moduli.helical > 0.0 {
+                3
+            } else {
+                1
+            };
             let mesh = generate_esophagus(&spec).unwrap();
             let mut sums: HashMap<(u16, Family), f64> = HashMap::new();
             for s in &mesh.springs {
@@ -180,6 +197,51 @@ mod tests {
                 let r_lumen = (a * a + bolus.opening(a, k as f64 * t.dz)).sqrt();
                 assert!((r * r - r0 * r0 - (r_lumen * r_lumen - a * a)).abs() < 1e-12);
             }
+        }
+    }
+
+    /// The open lower end: the reference lumen is `R_o` at the bottom, `a` from `ℓ` up, each
+    /// annulus keeps its area at every height (the patches' volumes are the cylinder's), and
+    /// the rest lengths are the reference chords: at rest there is no force.
+    #[test]
+    fn the_open_lower_end_keeps_annulus_areas_and_rests_without_force() {
+        for case in [1, 3] {
+            let spec = short_open(case);
+            let mesh = generate_esophagus(&spec).unwrap();
+            let t = &mesh.tube;
+            let nps = t.nodes_per_section;
+            let radius = |k: usize, i: usize| {
+                let x = t.reference[k * nps + t.ring_offset[i]];
+                x[0].hypot(x[1])
+            };
+            assert!((radius(0, 0) - 1.5).abs() < 1e-12);
+            let k_top = (4.0 / t.dz).ceil() as usize;
+            for k in 0..t.n_z {
+                for i in 0..t.ring_radius.len() {
+                    let (r, r0) = (radius(k, i), t.ring_radius[i]);
+                    let c = spec.rest_opening(k as f64 * t.dz);
+                    assert!((r * r - r0 * r0 - c).abs() < 1e-12, "ring {i} section {k}");
+                    if k >= k_top {
+                        assert_eq!(r, r0);
+                    }
+                }
+            }
+            let opts = EsophagusStructureOptions {
+                law: crate::fiber::SpringLaw::Linear,
+                radial_tension_only: false,
+                target_kappa: 1.0,
+                target_eta: 0.0,
+            };
+            let s = esophagus_structure(&mesh, &spec, &opts);
+            let mut core = ForceCore::new(&s).unwrap();
+            core.compute(&s, &t.reference, None, -1.0).unwrap();
+            let fmax = core
+                .forces()
+                .iter()
+                .flatten()
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            // K L ~ 1e3 (below): round-off only
+            assert!(fmax < 1e-9, "case {case}: largest force at rest {fmax}");
         }
     }
 

@@ -132,6 +132,32 @@ impl BolusSpec {
     }
 }
 
+/// An open lower end (a relaxed lower sphincter): the tube's rest geometry near its bottom
+/// end is the plane-strain map `r -> sqrt(r² + c(z))` of the cylinder, with
+/// `c(z) = (R_o² - a²) cos²(π z / (2 ℓ))` for `z < ℓ` and 0 above, so the lumen's rest
+/// radius rises smoothly from `a` at `z = ℓ` to `R_o` at the bottom end `z = 0`. The map keeps
+/// every annulus's area at every height, so the wall's volume, and every patch's, is the
+/// cylinder's (docs/esophagus.md, "The open lower end").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutletSpec {
+    /// The lumen's rest radius `R_o` at the bottom end (> the lumen radius `a`).
+    pub radius: f64,
+    /// The axial extent `ℓ` of the opening, from the bottom end.
+    pub length: f64,
+}
+
+impl OutletSpec {
+    /// `c(z) >= 0`, the rest geometry's opening at reference height `z` for a lumen of rest
+    /// radius `a`.
+    pub fn opening(&self, a: f64, z: f64) -> f64 {
+        if !(0.0..self.length).contains(&z) {
+            return 0.0;
+        }
+        let w = (0.5 * std::f64::consts::PI * z / self.length).cos();
+        (self.radius * self.radius - a * a) * w * w
+    }
+}
+
 /// The circular muscle's contraction and the longitudinal muscle's shortening (DESIGN §1.5):
 /// the CM layer's circumferential springs and the LM layer's axial springs take these
 /// rest-length laws (heights measured from the tube's bottom end).
@@ -161,8 +187,13 @@ pub struct EsophagusSpec {
     pub helix_angle: f64,
     /// Hold every node of the top section (`z = L`) by a target point.
     pub hold_top: bool,
+    /// Hold every node of the bottom section (`z = 0`) by a target point too (the paper's
+    /// lower end is free).
+    pub hold_bottom: bool,
     /// The initial bolus, if any.
     pub bolus: Option<BolusSpec>,
+    /// An open lower end, if any (the paper's tube is a cylinder: `None`).
+    pub outlet: Option<OutletSpec>,
     /// Muscle activation.
     pub muscles: MuscleSpec,
 }
@@ -206,7 +237,9 @@ impl EsophagusSpec {
             dz: 0.4,
             helix_angle: std::f64::consts::FRAC_PI_4,
             hold_top: true,
+            hold_bottom: false,
             bolus: None,
+            outlet: None,
             muscles: MuscleSpec {
                 cm: None,
                 lm: None,
@@ -273,16 +306,22 @@ impl EsophagusSpec {
         (self.length / self.dz).round() as usize + 1
     }
 
-    /// Outer radius of the wall where the bolus is widest (the incompressible wall moved by the
-    /// plane-strain map), or the resting outer radius without a bolus.
+    /// The rest geometry's opening `c(z)` at reference height `z` ([`OutletSpec::opening`];
+    /// 0 without an outlet): a ring of cylinder radius `r` stands at `sqrt(r² + c(z))`.
+    pub fn rest_opening(&self, z: f64) -> f64 {
+        self.outlet
+            .map_or(0.0, |o| o.opening(self.lumen_radius(), z))
+    }
+
+    /// Outer radius of the wall where it is widest: where the bolus is widest (the
+    /// incompressible wall moved by the plane-strain map) or at an open lower end, or the
+    /// resting outer radius without either.
     pub fn max_outer_radius(&self) -> f64 {
-        let b = self.outer_radius();
-        match self.bolus {
-            Some(bolus) => {
-                let a = self.lumen_radius();
-                (b * b + bolus.max_radius(a).powi(2) - a * a).sqrt()
-            }
-            None => b,
-        }
+        let (a, b) = (self.lumen_radius(), self.outer_radius());
+        let bolus = self
+            .bolus
+            .map_or(0.0, |bolus| bolus.max_radius(a).powi(2) - a * a);
+        let outlet = self.outlet.map_or(0.0, |o| o.radius * o.radius - a * a);
+        (b * b + bolus.max(outlet)).sqrt()
     }
 }
