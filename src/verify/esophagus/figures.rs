@@ -83,6 +83,17 @@ pub fn wave_on_index(s: &[Sample]) -> usize {
         .unwrap_or(s.len())
 }
 
+/// The first sample at or after `t_full`, the time the whole contraction segment is on the
+/// tube (`t0 + dL / c`): from then on the contraction is established. Before it the segment
+/// is still entering the tube, shorter than `dL`, and the bolus is squeezed mostly by its own
+/// stretched wall, so its pressure can be largest inside it; the paper's "peak pressure at
+/// the contraction region" is a statement about the running transport.
+pub fn established_index(s: &[Sample], t_full: f64) -> usize {
+    s.iter()
+        .position(|x| x.time >= t_full * (1.0 - 1e-9))
+        .unwrap_or(s.len())
+}
+
 /// Whether at every sample in `[from, end)` the pressure maximum lies inside the contraction
 /// segment (within `tol`) and behind (above) the bolus's tail (within `tol`). Samples with no
 /// segment on the tube fail. Returns the verdict and the number of samples judged.
@@ -223,6 +234,25 @@ mod tests {
         );
         m[3].p_max_z = f64::NAN;
         assert!(!peak_in_contraction(&m, 0, end, 1.0).0, "NaN fails");
+        // before the contraction is established the peak may sit inside the bolus; from
+        // then on it may not
+        let mut c = s.clone();
+        for x in &mut c[..4] {
+            x.p_max_z = x.centroid;
+        }
+        let from = established_index(&c, 0.04);
+        assert_eq!(from, 4);
+        assert!(peak_in_contraction(&c, from, end, 1.0).0);
+        c[from].p_max_z = c[from].centroid;
+        assert!(
+            !peak_in_contraction(&c, from, end, 1.0).0,
+            "peak once established"
+        );
+        assert_eq!(established_index(&c, 1.0), c.len(), "never established");
+        assert!(
+            !peak_in_contraction(&c, c.len(), end, 1.0).0,
+            "nothing judged fails"
+        );
         let mut v = s.clone();
         v[4].volume = f64::NAN;
         assert!(max_rel_volume_change(&v, end).is_nan());

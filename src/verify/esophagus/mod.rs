@@ -8,8 +8,9 @@
 //!   `V(0)`, largest over the same samples;
 //! - `bolus_speed_over_wave_speed`: the centroid's least-squares speed from the first sample
 //!   with the contraction on the tube to the head's arrival, over the wave speed;
-//! - `peak_in_contraction`: at every sample of that window, the centreline pressure maximum
-//!   inside the CM segment and above the bolus's tail (one level-0 cell of slack in z);
+//! - `peak_in_contraction`: at every sample from the whole CM segment's being on the tube
+//!   (`t0 + dL / c`) to the head's arrival, the centreline pressure maximum inside the CM
+//!   segment and above the bolus's tail (one level-0 cell of slack in z);
 //! - `four_stages`: rest, dilation, contraction, relaxation of the lumen at the height midway
 //!   between the lower end and the bolus's initial head ([`figures::four_stages`]);
 //! - `emptied_fraction`: `1 - V(t_end) / V(0)`.
@@ -56,6 +57,8 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// Wave speed of the CM contraction (length/time).
     pub wave_speed: f64,
+    /// When the whole CM segment is on the tube, `t0 + dL / c`.
+    pub wave_full_time: f64,
     /// Level-0 z cell size (the slack of the pressure-peak test).
     pub dz_cell: f64,
     pub steps: u64,
@@ -104,6 +107,7 @@ pub fn run(config: &Config) -> anyhow::Result<Run> {
     Ok(Run {
         samples,
         wave_speed: cm.wave.speed,
+        wave_full_time: cm.wave.t0 + cm.wave.segment / cm.wave.speed,
         dz_cell: config.dx()[2],
         steps,
         wall_seconds: start.elapsed().as_secs_f64(),
@@ -140,7 +144,7 @@ fn sample(
         segment: f.segment,
         at_lower_end: f.at_lower_end,
         watch_lumen: rows[kl].lumen,
-        watch_rest: geo.lumen_rest_area,
+        watch_rest: geo.lumen_rest_area[kl],
         watch_activation: rows[km].activation[0],
         watch_muscle: rows[km].muscle,
         leaked: -(volume - lumen.volume0) - caps.outflow,
@@ -149,24 +153,27 @@ fn sample(
 
 /// The figures of a finished run, with the verdict. A `partial` run (the quick one, cut
 /// before the bolus reaches the lower end) is judged on the volume, the speed and the
-/// pressure peak only; its stages and emptying are reported, not judged.
+/// pressure peak only (the peak when it reaches the established contraction, else `null`);
+/// its stages and emptying are reported, not judged.
 pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
     use figures::*;
     let s = &r.samples;
     let tol = r.dz_cell;
     let end = reach_index(s);
-    let contact = wave_on_index(s);
     let vol = max_rel_volume_change(s, end);
     let leak = max_rel_leak(s, end);
-    let ratio = speed_ratio(s, contact, end, r.wave_speed);
-    let (peak, judged) = peak_in_contraction(s, contact, end, tol);
+    let ratio = speed_ratio(s, wave_on_index(s), end, r.wave_speed);
+    let (peak, judged) = peak_in_contraction(s, established_index(s, r.wave_full_time), end, tol);
     // the watched section must open by at least 30 % of the initial bolus's mean excess CSA
     let min_peak = 0.3 * s[0].volume / (s[0].tail - s[0].head);
     let (stages, found) = four_stages(s, min_peak);
     let emptied = emptied_fraction(s);
+    // a partial run may end before the contraction is established: its peak is then not
+    // judged (reported as null)
+    let peak_judged = judged > 0 || !partial;
     let pass = vol <= MAX_VOLUME_REL_CHANGE
         && ratio >= MIN_SPEED_RATIO
-        && peak
+        && (peak || !peak_judged)
         && (partial || (stages && emptied >= MIN_EMPTIED));
     let t = |i: Option<usize>| i.map_or(f64::NAN, |i| s[i].time);
     let t_reach = s.get(end).map_or(f64::NAN, |x| x.time);
@@ -174,7 +181,14 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
     fig.insert("bolus_volume_max_rel_change".into(), json!(vol));
     fig.insert("leak_max_rel".into(), json!(leak));
     fig.insert("bolus_speed_over_wave_speed".into(), json!(ratio));
-    fig.insert("peak_in_contraction".into(), json!(peak));
+    fig.insert(
+        "peak_in_contraction".into(),
+        if peak_judged {
+            json!(peak)
+        } else {
+            Value::Null
+        },
+    );
     fig.insert("peak_samples_judged".into(), json!(judged));
     fig.insert("four_stages".into(), json!(stages));
     fig.insert(
@@ -223,7 +237,13 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
     let _ = writeln!(
         text,
         "bolus speed / wave speed {ratio:.3} (>= {MIN_SPEED_RATIO}); pressure peak in the \
-         contraction behind the tail: {peak} ({judged} samples)"
+         contraction behind the tail: {} ({judged} samples from t = {:.3})",
+        if peak_judged {
+            peak.to_string()
+        } else {
+            "not judged".to_string()
+        },
+        r.wave_full_time
     );
     let _ = writeln!(
         text,
