@@ -95,6 +95,27 @@ mod tests {
         s
     }
 
+    /// Linear springs, tethers of stiffness 1.
+    fn linear_options(radial_tension_only: bool) -> EsophagusStructureOptions {
+        EsophagusStructureOptions {
+            law: crate::fiber::SpringLaw::Linear,
+            radial_tension_only,
+            target_kappa: 1.0,
+            target_eta: 0.0,
+        }
+    }
+
+    /// The largest force component on `s` with its nodes at `mesh`'s reference positions,
+    /// before the activation starts (t = -1).
+    fn largest_force_at_rest(s: &crate::fiber::Structure, mesh: &EsophagusMesh) -> f64 {
+        let mut core = ForceCore::new(s).unwrap();
+        core.compute(s, &mesh.tube.reference, None, -1.0).unwrap();
+        core.forces()
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+
     /// `short(case)` with its lower end open to 1.5 mm over 4 mm.
     fn short_open(case: u8) -> EsophagusSpec {
         EsophagusSpec {
@@ -226,20 +247,8 @@ mod tests {
                     }
                 }
             }
-            let opts = EsophagusStructureOptions {
-                law: crate::fiber::SpringLaw::Linear,
-                radial_tension_only: false,
-                target_kappa: 1.0,
-                target_eta: 0.0,
-            };
-            let s = esophagus_structure(&mesh, &spec, &opts);
-            let mut core = ForceCore::new(&s).unwrap();
-            core.compute(&s, &t.reference, None, -1.0).unwrap();
-            let fmax = core
-                .forces()
-                .iter()
-                .flatten()
-                .fold(0.0f64, |m, x| m.max(x.abs()));
+            let s = esophagus_structure(&mesh, &spec, &linear_options(false));
+            let fmax = largest_force_at_rest(&s, &mesh);
             // K L ~ 1e3 (below): round-off only
             assert!(fmax < 1e-9, "case {case}: largest force at rest {fmax}");
         }
@@ -249,13 +258,7 @@ mod tests {
     fn the_structure_carries_layers_families_and_activation() {
         let spec = short(2);
         let mesh = generate_esophagus(&spec).unwrap();
-        let opts = EsophagusStructureOptions {
-            law: crate::fiber::SpringLaw::Linear,
-            radial_tension_only: true,
-            target_kappa: 1.0,
-            target_eta: 0.0,
-        };
-        let s = esophagus_structure(&mesh, &spec, &opts);
+        let s = esophagus_structure(&mesh, &spec, &linear_options(true));
         s.validate().unwrap();
         assert_eq!(s.rest_laws.len(), 2);
         assert_eq!(s.targets.len(), mesh.tube.nodes_per_section);
@@ -270,13 +273,7 @@ mod tests {
         }
         // at rest the structure (not opened) has no force but the beams' zero curvature:
         // nodes at the reference positions give zero spring force at t < 0
-        let mut core = ForceCore::new(&s).unwrap();
-        core.compute(&s, &mesh.tube.reference, None, -1.0).unwrap();
-        let fmax = core
-            .forces()
-            .iter()
-            .flatten()
-            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let fmax = largest_force_at_rest(&s, &mesh);
         // a muscle spring's force scale is K L = S V / L ~ 4000 Pa x 0.1 mm^3 / 0.4 mm = 1e3:
         // round-off of its length is ~1e-13 of that
         assert!(fmax < 1e-9, "largest force at rest {fmax}");
