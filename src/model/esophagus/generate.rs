@@ -171,7 +171,7 @@ pub enum EsophagusError {
 /// are empty), the ring layers, and the elements.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EsophagusMesh {
-    /// Layout, nodes (opened by the bolus), reference nodes, targets (the top section).
+    /// Layout, nodes (opened by the bolus), reference nodes, targets (the held end sections: top, and bottom with `hold_bottom`).
     pub tube: TubeMesh,
     /// Layer of every ring.
     pub ring_layer: Vec<u16>,
@@ -593,8 +593,8 @@ fn check(spec: &EsophagusSpec) -> Result<(), EsophagusError> {
 /// The fiber structure of an esophagus: every [`EsoSpring`] a [`Spring`] with
 /// `K = S V / L²`, family id [`Family`] and layer id; the CM layer's circumferential springs
 /// get the CM contraction law and the LM layer's axial springs the LM shortening law
-/// (registered with the structure, [`crate::fiber::RestLaws`]); the top
-/// section's nodes targets at their initial positions; beams with the reference nodes'
+/// (registered with the structure, [`crate::fiber::RestLaws`]); the held
+/// end sections' nodes targets at their initial positions; beams with the reference nodes'
 /// curvature.
 pub fn esophagus_structure(
     mesh: &EsophagusMesh,
