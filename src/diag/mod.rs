@@ -7,9 +7,15 @@
 //!   fiber force balance across a plane, the momentum residual of a steady state;
 //! - [`tube`]: the exact inner pressure of a dilated tube and a tube run's end figures;
 //! - [`lumen`]: the lumen volume and the leakage account;
-//! - [`esophagus`]: the esophagus's CSA and centreline-pressure profiles and bolus figures.
+//! - [`esophagus`]: the esophagus's CSA and centreline-pressure profiles and bolus figures;
+//! - [`manometry`]: simulated high-resolution manometry on the axis;
+//! - [`plane`]: the fluid's composite cells in a plane y = y0;
+//! - [`clinical`]: the Chicago Classification's figures of a manometry record.
+pub mod clinical;
 pub mod esophagus;
 pub mod lumen;
+pub mod manometry;
+pub mod plane;
 pub mod pressure_cells;
 pub mod section;
 pub mod tube;

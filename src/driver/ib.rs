@@ -5,6 +5,7 @@
 
 use super::amr::initial_hierarchy_of;
 use super::fluid::{figures, fluid_on};
+use super::manometry::{ManometryColumns, PlaneFiles};
 use super::observe::{
     EndLeakage, EsophagusColumns, IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns,
 };
@@ -290,6 +291,13 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         l => (l.map(LeakageColumns), None),
     };
     let mut esophagus = esophagus_columns(cfg, case.esophagus, out);
+    let (mut manometry, mut plane) = match &esophagus {
+        Some(e) => {
+            let (m, p) = manometry_observers(cfg, e.geometry.clone(), out);
+            (Some(m), Some(p))
+        }
+        None => (None, None),
+    };
     let mut observers: Vec<&mut dyn Observer> = vec![&mut solver, &mut ib];
     if let Some(l) = leakage.as_mut() {
         observers.push(l);
@@ -299,6 +307,12 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     }
     if let Some(e) = esophagus.as_mut() {
         observers.push(e);
+    }
+    if let Some(m) = manometry.as_mut() {
+        observers.push(m);
+    }
+    if let Some(p) = plane.as_mut() {
+        observers.push(p);
     }
     let totals = run_loop(
         cfg,
@@ -335,6 +349,34 @@ fn esophagus_columns(
     let geometry = esophagus_geometry(cfg, mesh?)?;
     let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
     Some(EsophagusColumns::new(geometry, out.join("profiles"), pa))
+}
+
+/// The simulated manometry (`OUTDIR/manometry.csv`, sensors and interval of `[output]`) and
+/// the plane through the axis (`OUTDIR/slices`) of an esophagus run measured by `geometry`.
+fn manometry_observers(
+    cfg: &Config,
+    geometry: EsophagusGeometry,
+    out: &Path,
+) -> (ManometryColumns, PlaneFiles) {
+    let sys = cfg.run.units;
+    let pa = sys.unit_in_si(Kind::Pressure.dim());
+    let length = Kind::Length.default_unit(sys).to_string();
+    let units = [length.clone(), Kind::Time.default_unit(sys).to_string()];
+    let plane = PlaneFiles {
+        axis: geometry.center,
+        dir: out.join("slices"),
+        pa_per_unit: pa,
+        units: [length, Kind::Velocity.default_unit(sys).to_string()],
+    };
+    let m = ManometryColumns::new(
+        geometry,
+        cfg.output.manometry_spacing,
+        cfg.output.manometry_interval,
+        pa,
+        out.join("manometry.csv"),
+        units,
+    );
+    (m, plane)
 }
 
 /// What the esophagus diagnostics measure of a run of `cfg` with the set-up's esophagus

@@ -12,6 +12,7 @@ pub mod amr;
 pub mod bc;
 pub mod fluid;
 pub mod ib;
+pub mod manometry;
 pub mod monitor;
 pub mod observe;
 pub mod output;

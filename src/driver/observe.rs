@@ -265,6 +265,7 @@ impl Observer for EsophagusColumns {
             "segment_lo_z",
             "segment_hi_z",
             "ambient_pressure",
+            "bolus_at_lower_end",
         ]
     }
     fn step(&mut self, _v: &StepView) {}
@@ -283,6 +284,7 @@ impl Observer for EsophagusColumns {
             Cell::Real(f.segment[0]),
             Cell::Real(f.segment[1]),
             Cell::Real(prof.ambient),
+            Cell::Count(u64::from(f.at_lower_end)),
         ]);
         self.path.time.push(prof.time);
         self.path.centroid.push(f.centroid);

@@ -235,6 +235,13 @@ pub struct Output {
     pub dir: PathBuf,
     /// Steps between outputs; 0 writes only the last step.
     pub every: u64,
+    /// Whether a run ends by making its plots (`bolus plot`, docs/plots.md).
+    pub plots: bool,
+    /// Distance between the simulated manometry's sensors along the axis (length; an
+    /// esophagus run's `manometry.csv`, docs/manometry.md).
+    pub manometry_spacing: f64,
+    /// Time between manometry samples (time).
+    pub manometry_interval: f64,
 }
 
 /// `[solver] viscous`: how a hierarchy advances the viscous term (docs/amr.md, "Time step on

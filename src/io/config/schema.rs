@@ -1,11 +1,11 @@
 //! The schema: raw table → [`Config`], collecting every problem before giving up.
 
-use super::reader::{array2, array3, integer, quantity, string, Ctx, Range, Section};
+use super::reader::{array2, array3, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::structure_schema::{ib_section, structure_checks, structure_section};
 use super::*;
 use crate::fluid::profile::paraboloid_integral;
 use crate::ib::DeltaKernel;
-use crate::io::units::{format, format_number, Kind};
+use crate::io::units::{convert_between, format, format_number, Kind, UnitSystem};
 use toml::{Table, Value};
 
 const TOP_KEYS: [&str; 10] = [
@@ -834,7 +834,18 @@ fn check_net_flux(ctx: &mut Ctx, faces: &[FaceBc; 6], dom: &Domain) {
 }
 
 fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) -> Option<Output> {
-    let sec = Section::new(ctx, "output", v, &["dir", "every"]);
+    let sec = Section::new(
+        ctx,
+        "output",
+        v,
+        &[
+            "dir",
+            "every",
+            "plots",
+            "manometry_spacing",
+            "manometry_interval",
+        ],
+    );
     let default_dir = PathBuf::from("out").join(run.map_or("run", |r| r.name.as_str()));
     let dir = opt(ctx, &sec, "dir", default_dir, |ctx, k, v| {
         let s = string(ctx, k, v, "a directory path")?;
@@ -847,9 +858,27 @@ fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) ->
     let every = opt(ctx, &sec, "every", 0, |ctx, k, v| {
         integer(ctx, k, v, Range::at_least(0.0))
     });
+    let plots = opt(ctx, &sec, "plots", true, boolean);
+    // clinical defaults: sensors 1 cm apart sampled at 100 Hz (high-resolution manometry)
+    let (spacing0, interval0) = match ctx.sys {
+        Some(sys) if sys != UnitSystem::Nondimensional => (
+            convert_between(10.0, Kind::Length, UnitSystem::MmGS, sys),
+            convert_between(0.01, Kind::Time, UnitSystem::MmGS, sys),
+        ),
+        _ => (1.0, 0.01),
+    };
+    let spacing = opt(ctx, &sec, "manometry_spacing", spacing0, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Length, Range::POSITIVE)
+    });
+    let interval = opt(ctx, &sec, "manometry_interval", interval0, |ctx, k, v| {
+        quantity(ctx, k, v, Kind::Time, Range::POSITIVE)
+    });
     Some(Output {
         dir: dir?,
         every: every? as u64,
+        plots: plots?,
+        manometry_spacing: spacing?,
+        manometry_interval: interval?,
     })
 }
 

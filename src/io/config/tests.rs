@@ -26,6 +26,9 @@ fn cavity_loads_and_resolves() {
     let c = load(CAVITY, &[]).unwrap();
     assert_eq!(c.run.name, "cavity");
     assert_eq!(c.run.units, UnitSystem::Cgs);
+    // manometry defaults: 1 cm and 10 ms in the run's units; plots on
+    assert_eq!((c.output.manometry_spacing, c.output.manometry_interval), (1.0, 0.01));
+    assert!(c.output.plots);
     assert_eq!(c.domain.cells, [32, 32, 32]);
     assert_eq!(c.domain.hi, [1.0; 3]);
     assert_eq!(c.domain.max_box_size, [16; 3]);
@@ -317,6 +320,15 @@ fn range_and_type_errors_name_the_key() {
             "output.every=-1",
             "output.every = -1: must be an integer >= 0",
         ),
+        (
+            "output.manometry_spacing=\"0 mm\"",
+            "output.manometry_spacing = \"0 mm\": must be > 0",
+        ),
+        (
+            "output.manometry_interval=-1",
+            "output.manometry_interval = -1: must be > 0",
+        ),
+        ("output.plots=1", "output.plots = 1: must be"),
         ("time.dt=\"0 s\"", "time.dt = \"0 s\": must be > 0"),
         (
             "boundary.x_lo=slip",

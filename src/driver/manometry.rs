@@ -1,0 +1,117 @@
+//! The run's simulated manometry ([`crate::diag::manometry`]) and its plane y = axis
+//! ([`crate::diag::plane`]): observers of an esophagus run writing `OUTDIR/manometry.csv`
+//! (every sample so far, rewritten atomically at each output step) and
+//! `OUTDIR/slices/plane_<step>.csv` (docs/manometry.md, docs/plots.md).
+
+use super::observe::{Cell, Observer, OutputView, StepView};
+use crate::diag::esophagus::EsophagusGeometry;
+use crate::diag::manometry::{sensor_heights, Manometry};
+use crate::diag::plane::{plane_csv, plane_y};
+use crate::io::atomic::write_atomic;
+use std::path::PathBuf;
+
+/// Samples the manometry every `interval` of simulated time (at the first step at or past
+/// each multiple of it, and at t = 0).
+pub struct ManometryColumns {
+    geometry: EsophagusGeometry,
+    /// The samples so far.
+    pub record: Manometry,
+    interval: f64,
+    next: f64,
+    pa_per_unit: f64,
+    path: PathBuf,
+    units: [String; 2],
+}
+
+impl ManometryColumns {
+    /// Sensors `spacing` apart over the tube of `geometry`, sampled every `interval`, written
+    /// to `path`; `units` names the run's length and time units.
+    pub fn new(
+        geometry: EsophagusGeometry,
+        spacing: f64,
+        interval: f64,
+        pa_per_unit: f64,
+        path: PathBuf,
+        units: [String; 2],
+    ) -> Self {
+        let z = sensor_heights(geometry.z0, geometry.spec.length, spacing);
+        ManometryColumns {
+            geometry,
+            record: Manometry::new(z),
+            interval,
+            next: 0.0,
+            pa_per_unit,
+            path,
+            units,
+        }
+    }
+
+    fn sample(&mut self, x: &[[f64; 3]], fluid: &crate::fluid::NavierStokes) {
+        let prof = self.geometry.profile(x, fluid, fluid.time);
+        self.record
+            .sample(&self.geometry, &prof, fluid, self.pa_per_unit);
+        self.next = ((fluid.time / self.interval + 1e-9).floor() + 1.0) * self.interval;
+    }
+}
+
+impl Observer for ManometryColumns {
+    fn columns(&self) -> &[&'static str] {
+        &[]
+    }
+    fn step(&mut self, v: &StepView) {
+        if v.fluid.time >= self.next - 1e-9 * self.interval {
+            let ib = v.ib.expect("an esophagus run has a structure");
+            self.sample(&ib.x, v.fluid);
+        }
+    }
+    fn row(&mut self, v: &OutputView, _out: &mut Vec<Cell>) {
+        if self.record.is_empty() {
+            let ib = v.ib.expect("an esophagus run has a structure");
+            self.sample(&ib.x, v.fluid);
+        }
+    }
+    fn files(&mut self, _v: &OutputView) -> std::io::Result<()> {
+        let text = self.record.csv(&self.units[0], &self.units[1]);
+        write_atomic(&self.path, text.as_bytes())
+    }
+}
+
+/// Writes the plane `y = axis y` of every output step to `dir/plane_<step>.csv`, pressure in Pa.
+pub struct PlaneFiles {
+    /// The tube's axis (x, y; length): the plane is y = axis y.
+    pub axis: [f64; 2],
+    /// `OUTDIR/slices`.
+    pub dir: PathBuf,
+    /// Pa per pressure unit.
+    pub pa_per_unit: f64,
+    /// Names the length and velocity units, for the file's comment line.
+    pub units: [String; 2],
+}
+
+impl Observer for PlaneFiles {
+    fn columns(&self) -> &[&'static str] {
+        &[]
+    }
+    fn step(&mut self, _v: &StepView) {}
+    fn row(&mut self, _v: &OutputView, _out: &mut Vec<Cell>) {}
+    fn files(&mut self, v: &OutputView) -> std::io::Result<()> {
+        std::fs::create_dir_all(&self.dir)?;
+        let cells = plane_y(v.fluid, self.axis[1]);
+        let units = format!(
+            "x, z, dx, dz in {}; p in Pa; uz in {}",
+            self.units[0], self.units[1]
+        );
+        let text = plane_csv(
+            &cells,
+            v.fluid.time,
+            self.axis,
+            &units,
+            self.pa_per_unit,
+            1.0,
+        );
+        write_atomic(
+            &self.dir.join(format!("plane_{:06}.csv", v.step)),
+            text.as_bytes(),
+        )
+    }
+}
