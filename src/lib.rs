@@ -13,6 +13,7 @@ pub mod fluid;
 pub mod ib;
 pub mod io;
 pub mod model;
+pub mod plot;
 pub mod rng;
 pub mod verify;
 

@@ -19,7 +19,9 @@ use std::process::{Command, Stdio};
 /// error against the exact steady state, the force-balance error and the leakage; then the
 /// ratios cell-steps B/A, wall time A/B and the relative P_inner difference. For a pair of
 /// tube runs (A uniform, B adaptive) it passes when P_inner agrees within 1 %, B needs at
-/// most 40 % of A's cell-steps and is at least 1.5 times faster. Exits 1 when it does not
+/// most 40 % of A's cell-steps and is at least 1.5 times faster. For a pair of esophagus runs
+/// it also writes DIR/plots/compare_<step>.png, both runs' CSA and centreline pressure
+/// overlaid (A solid, B dashed) at four times. Exits 1 when it does not
 /// pass or a run fails, 2 on an invalid config.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
@@ -73,6 +75,15 @@ pub fn execute(args: &CompareArgs, a: &Config, b: &Config) -> anyhow::Result<Com
     let dir_b = args.out.join(format!("b_{}", b.run.name));
     let sa = run_child(&args.a, &dir_a, "A")?;
     let sb = run_child(&args.b, &dir_b, "B")?;
+    if dir_a.join("profiles").is_dir() && dir_b.join("profiles").is_dir() {
+        let plots = args.out.join("plots");
+        let made = crate::plot::overlay_profiles(&dir_a, &dir_b, ["A", "B"], &plots)?;
+        eprintln!(
+            "compare: {} overlays of the two runs' CSA and pressure in {}",
+            made.len(),
+            plots.display()
+        );
+    }
     Ok(Comparison {
         a: Side {
             config: args.a.display().to_string(),

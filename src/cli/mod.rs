@@ -1,4 +1,4 @@
-//! The `bolus` command line: `run`, `check`, `verify`, `compare`, `bench`.
+//! The `bolus` command line: `run`, `check`, `verify`, `compare`, `bench`, `plot`.
 //!
 //! Exit status: 0 success; 1 a run or check failed (including a verification that did not
 //! pass); 2 invalid input (bad arguments, an invalid config, an unknown verification).
@@ -8,6 +8,7 @@ pub mod check;
 pub mod check_amr;
 pub mod compare;
 pub mod compare_figures;
+pub mod plot;
 pub mod run;
 pub mod verify;
 
@@ -33,6 +34,7 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     Compare(compare::CompareArgs),
     Bench(bench::BenchArgs),
+    Plot(plot::PlotArgs),
 }
 
 /// Parses `std::env::args` and runs the command; returns the process exit status.
@@ -62,6 +64,7 @@ where
         Command::Verify(a) => verify::main(a),
         Command::Compare(a) => compare::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::Plot(a) => plot::main(a),
     };
     match rayon::ThreadPoolBuilder::new().build() {
         Ok(pool) => pool.install(command),

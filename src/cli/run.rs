@@ -61,9 +61,19 @@ pub fn execute_with(cfg: &Config, out_dir: &Path, progress: bool) -> anyhow::Res
     run_simulation(cfg, out_dir, progress)
 }
 
-/// The seam to the simulation driver: runs and prints the summary on stdout.
+/// The seam to the simulation driver: runs and prints the summary on stdout; then, with
+/// `output.plots`, makes the run's plots and (an esophagus run) prints its `summary.md`.
 fn run_simulation(cfg: &Config, out: &Path, progress: bool) -> anyhow::Result<()> {
     let summary = crate::driver::run(cfg, out, progress)?;
     print!("{summary}");
+    if cfg.output.plots {
+        let (plots, text) = crate::plot::finish(out, None)?;
+        if !plots.is_empty() {
+            println!("plots: {} in {}", plots.len(), out.join("plots").display());
+        }
+        if let Some(text) = text {
+            println!("\n{text}");
+        }
+    }
     Ok(())
 }
