@@ -1,6 +1,7 @@
 //! Verification problems behind `bolus verify NAME`.
 
 pub mod amr;
+pub mod cases;
 pub mod dilation;
 pub mod divergence;
 pub mod duct;
@@ -44,6 +45,7 @@ pub fn names() -> &'static [&'static str] {
         "dilation",
         "amr",
         "esophagus",
+        "cases",
     ]
 }
 
@@ -58,6 +60,7 @@ pub fn run(name: &str, quick: bool) -> anyhow::Result<Report> {
         "dilation" => dilation::report(quick)?,
         "amr" => amr::report(quick),
         "esophagus" => esophagus::report(quick)?,
+        "cases" => cases::report(quick)?,
         _ => anyhow::bail!("unknown verification '{name}'; known: {:?}", names()),
     })
 }
