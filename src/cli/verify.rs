@@ -6,7 +6,10 @@ use serde_json::{Map, Value};
 
 /// Run a verification problem (or all of them) and report its figures
 ///
-/// `bolus verify all` runs every registered verification in order. Exits 0 when every check passes, 1 when one fails, 2 when NAME is unknown or a check
+/// Checks: multigrid, divergence, ethier-steinman, duct, kernels, dilation, amr, esophagus;
+/// `bolus verify all` runs them in order. Studies, run by name only (several full runs,
+/// tens of minutes, no CI-sized twin): cases (the paper's three cases on the demo's grid).
+/// Exits 0 when every check passes, 1 when one fails, 2 when NAME is unknown or a check
 /// cannot run.
 #[derive(Debug, Args)]
 pub struct VerifyArgs {

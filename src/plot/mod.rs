@@ -4,8 +4,10 @@
 //! - `bolus_volume.png`: the bolus volume, the volume out through the lower end and the
 //!   leaked volume against time;
 //! - `profile_<step>.png` at the chosen times: CSA of the lumen, of every layer and of the
-//!   muscle, and the centreline pressure (mmHg) against z, with the contraction segment and
-//!   the bolus's head and tail marked (the paper's Figs. 8, 12, 17);
+//!   muscle against the sections' current heights (the lumen's for the lumen, IM and OM, the
+//!   muscle's for IF, CM, LM and the muscle: the mucosa slides along the muscle), and the
+//!   centreline pressure (mmHg) against z, with the contraction segment and the bolus's head
+//!   and tail marked (the paper's Figs. 8, 12, 17);
 //! - `hrm.png`: the simulated manometry, pressure against time and sensor height (viridis,
 //!   linear between sensors), isobars at 20 and 30 mmHg, the bolus's head and tail;
 //! - `plane_<step>.png` at the chosen times: `u_z` and `p` in the plane y = axis with the
@@ -203,17 +205,28 @@ pub fn profile_panels(
             );
         }
         cols.push(("muscle_csa".into(), "muscle (CM + LM)".into()));
+        // the mucosa slides along the muscle: the lumen and the mucosa's layers are drawn at
+        // the sections' lumen heights, the IF and the muscle at the muscle's
+        let zm = g.table.col("z_muscle").unwrap_or_else(|| z.clone());
         for (i, (col, label)) in cols.iter().enumerate() {
+            let at = if ["lumen_csa", "IM_csa", "OM_csa"].contains(&col.as_str()) {
+                &z
+            } else {
+                &zm
+            };
             csa.series.push(Series {
                 name: tag(label),
-                points: z.iter().copied().zip(column(g, col)?).collect(),
-                color: PALETTE[i % PALETTE.len()],
+                points: at.iter().copied().zip(column(g, col)?).collect(),
+                color: PALETTE[(i + if dashed { 4 } else { 0 }) % PALETTE.len()],
                 dashed,
             });
         }
+        // the centreline pressure is a field of z: in height order
+        let mut pz: Vec<(f64, f64)> = z.iter().copied().zip(column(g, "pressure_mmhg")?).collect();
+        pz.sort_by(|a, b| a.0.total_cmp(&b.0));
         pressure.series.push(Series {
             name: tag("centreline"),
-            points: z.iter().copied().zip(column(g, "pressure_mmhg")?).collect(),
+            points: pz,
             color: PALETTE[if dashed { 4 } else { 0 }],
             dashed,
         });

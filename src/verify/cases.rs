@@ -5,15 +5,23 @@
 //!
 //! - "case 2 shows a distinct muscle-CSA peak overlapping the pressure peak where case 1 shows
 //!   a plateau": per profile the muscle CSA's rise over its t = 0 value, `ΔA_k`, over the
-//!   sections whose muscle lies in the CM segment; its peakedness `Q = max ΔA / mean ΔA` (1
-//!   for a plateau). `case2_muscle_csa_peak` = mean `Q` of case 2 over mean `Q` of case 1;
-//!   `case2_peak_offset` = mean distance from the largest `ΔA`'s height to the pressure
-//!   maximum's. It holds when the ratio is at least [`MIN_PEAK_RATIO`] and the offset at most
-//!   the Gaussian's `lambda`;
-//! - "case 3 shows no distinct pressure peak": per profile the pressure maximum's prominence
-//!   over the median centreline pressure of the tube, `p_max - median p`;
-//!   `case3_pressure_peak_ratio` = mean prominence of case 3 over that of case 1. It holds
-//!   when at most [`MAX_PROMINENCE_RATIO`].
+//!   sections whose muscle lies in the CM segment, and its half-maximum width: the length of
+//!   muscle height (in order) over which `ΔA >= max ΔA / 2`, over the segment's length (a
+//!   plateau is wide, a distinct peak narrow). `case2_muscle_csa_peak` = case 1's mean width
+//!   over case 2's (case 2's peakedness relative to case 1's); `case2_peak_offset` = the mean
+//!   distance from the largest `ΔA`'s height to the pressure maximum's. It holds when the
+//!   ratio is at least [`MIN_PEAK_RATIO`] and the offset at most the Gaussian's `lambda`;
+//! - "case 3 shows no distinct pressure peak": per profile the half-maximum width of the
+//!   centreline pressure, the length of z (current heights, in order) over which
+//!   `p >= p_max / 2`, over the CM segment's current length: a distinct peak is narrow, a
+//!   plateau as wide as the segment or wider. `case3_pressure_peak_ratio` = case 1's mean
+//!   width over case 3's (case 3's peakedness relative to case 1's); it holds when at most
+//!   [`MAX_PEAKEDNESS_RATIO`].
+//!
+//! The demo's CM and LM segments are 20 mm, a third of the paper's 60 mm, so case 2's Gaussian
+//! is scaled with them: `lambda` = 10 mm x 20/60 (the paper's `lambda` over its segment),
+//! else the Gaussian would span the whole segment and leave nothing to tell from case 1's
+//! uniform activation.
 
 use super::esophagus::DEMO;
 use crate::diag::esophagus::{BolusFigures, Profile};
@@ -23,10 +31,14 @@ use anyhow::Context;
 use serde_json::{json, Map};
 use std::fmt::Write;
 
-/// Case 2's muscle-CSA peakedness must be at least this multiple of case 1's.
+/// Case 2's muscle-CSA peakedness (1 / half-maximum width) must be at least this multiple of
+/// case 1's.
 pub const MIN_PEAK_RATIO: f64 = 1.25;
-/// Case 3's pressure prominence must be at most this share of case 1's.
-pub const MAX_PROMINENCE_RATIO: f64 = 0.5;
+/// Case 3's pressure peakedness (1 / half-maximum width) must be at most this share of
+/// case 1's.
+pub const MAX_PEAKEDNESS_RATIO: f64 = 0.67;
+/// The paper's CM and LM segment (mm), to which its `lambda` = 10 mm belongs.
+pub const PAPER_SEGMENT_MM: f64 = 60.0;
 /// End of the quick run (s): the contraction is established from 0.2 s.
 pub const QUICK_T_END: f64 = 0.3;
 
@@ -88,49 +100,62 @@ pub fn run_case(config: &Config, case: u8) -> anyhow::Result<CaseRun> {
     })
 }
 
-/// Mean over the window of the muscle-CSA peakedness `max ΔA / mean ΔA` within the CM
-/// segment, and of the distance from the largest `ΔA`'s height (the muscle's) to the pressure
-/// maximum's; NaN when a profile has no section in the segment or `mean ΔA <= 0`.
-pub fn muscle_peakedness(r: &CaseRun) -> (f64, f64) {
-    let (mut q, mut off) = (0.0, 0.0);
+/// The half-maximum width of `points` (height, value; sorted here): the summed lengths of
+/// the intervals between consecutive points at both of whose ends the value is at least half
+/// the largest.
+fn half_width(points: &mut [(f64, f64)]) -> f64 {
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let half = 0.5 * points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    points
+        .windows(2)
+        .filter(|w| w[0].1 >= half && w[1].1 >= half)
+        .map(|w| w[1].0 - w[0].0)
+        .sum()
+}
+
+/// Mean over the window of the muscle-CSA rise's half-maximum width within the CM segment
+/// over the segment's length, and of the distance from the largest rise's height (the
+/// muscle's) to the pressure maximum's; NaN when a profile has no section in the segment, a
+/// NaN CSA or no rise.
+pub fn muscle_half_width(r: &CaseRun) -> (f64, f64) {
+    let (mut w, mut off) = (0.0, 0.0);
     for (p, f) in &r.window {
-        let rise: Vec<(f64, f64)> = p
+        let mut rise: Vec<(f64, f64)> = p
             .rows
             .iter()
             .zip(&r.initial.rows)
             .filter(|(row, _)| row.z_muscle >= f.segment[0] && row.z_muscle <= f.segment[1])
             .map(|(row, r0)| (row.z_muscle, row.muscle - r0.muscle))
             .collect();
-        if rise.is_empty() {
+        if rise.is_empty() || rise.iter().any(|x| x.1.is_nan()) {
             return (f64::NAN, f64::NAN);
         }
-        let mean = rise.iter().map(|x| x.1).sum::<f64>() / rise.len() as f64;
         let (z_max, max) =
             rise.iter().copied().fold(
                 (f64::NAN, f64::NEG_INFINITY),
                 |a, b| if b.1 > a.1 { b } else { a },
             );
-        if mean <= 0.0 || max.is_nan() {
+        if max <= 0.0 {
             return (f64::NAN, f64::NAN);
         }
-        q += max / mean;
+        w += half_width(&mut rise) / (f.segment[1] - f.segment[0]);
         off += (z_max - f.p_max_z).abs();
     }
     let n = r.window.len() as f64;
-    (q / n, off / n)
+    (w / n, off / n)
 }
 
-/// Mean over the window of `p_max - median p` of the centreline pressure (pressure units).
-pub fn pressure_prominence(r: &CaseRun) -> f64 {
+/// Mean over the window of the centreline pressure's half-maximum width over the CM segment's
+/// length: the summed lengths of the intervals between consecutive sections (in height
+/// order) at both of whose ends `p >= p_max / 2`; NaN with a NaN pressure or `p_max <= 0`.
+pub fn pressure_half_width(r: &CaseRun) -> f64 {
     let mut sum = 0.0;
     for (p, f) in &r.window {
-        let mut ps: Vec<f64> = p.rows.iter().map(|x| x.pressure).collect();
-        if ps.iter().any(|x| x.is_nan()) {
+        let mut zp: Vec<(f64, f64)> = p.rows.iter().map(|x| (x.z, x.pressure)).collect();
+        if zp.iter().any(|x| x.1.is_nan()) || f.p_max <= 0.0 {
             return f64::NAN;
         }
-        ps.sort_by(f64::total_cmp);
-        let median = ps[ps.len() / 2];
-        sum += f.p_max - median;
+        sum += half_width(&mut zp) / (f.segment[1] - f.segment[0]);
     }
     sum / r.window.len() as f64
 }
@@ -143,6 +168,22 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         if quick {
             o.push(format!("time.t_end={QUICK_T_END}"));
         }
+        if case == 2 {
+            // the paper's lambda scaled with the demo's segment (mm-g-s, the demo's units)
+            let cfg = Config::from_str(DEMO, "configs/esophagus-demo.toml (built in)", &o)?;
+            let Some(StructureSpec::Esophagus(e)) = &cfg.structure else {
+                anyhow::bail!("the demo is an esophagus");
+            };
+            for (key, m) in [("cm", &e.spec.muscles.cm), ("lm", &e.spec.muscles.lm)] {
+                let m = m.context("the demo has both muscles")?;
+                if let crate::fiber::activation::ActivationProfile::Gaussian { lambda, .. } =
+                    m.profile
+                {
+                    let scaled = lambda * m.wave.segment / PAPER_SEGMENT_MM;
+                    o.push(format!("structure.{key}.lambda=\"{scaled} mm\""));
+                }
+            }
+        }
         let cfg = Config::from_str(DEMO, "configs/esophagus-demo.toml (built in)", &o)?;
         let r = run_case(&cfg, case)?;
         anyhow::ensure!(
@@ -151,23 +192,24 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         );
         runs.push(r);
     }
-    let (q1, _) = muscle_peakedness(&runs[0]);
-    let (q2, off2) = muscle_peakedness(&runs[1]);
-    let (q3, _) = muscle_peakedness(&runs[2]);
-    let pr: Vec<f64> = runs.iter().map(pressure_prominence).collect();
-    let peak_ratio = q2 / q1;
-    let prominence_ratio = pr[2] / pr[0];
+    let (q1, _) = muscle_half_width(&runs[0]);
+    let (q2, off2) = muscle_half_width(&runs[1]);
+    let (q3, _) = muscle_half_width(&runs[2]);
+    let w: Vec<f64> = runs.iter().map(pressure_half_width).collect();
+    let peak_ratio = q1 / q2;
+    let peakedness_ratio = w[0] / w[2];
     let lambda = runs[1].lambda;
     let case2 = peak_ratio >= MIN_PEAK_RATIO && off2 <= lambda;
-    let case3 = prominence_ratio <= MAX_PROMINENCE_RATIO;
+    let case3 = peakedness_ratio <= MAX_PEAKEDNESS_RATIO;
     let mut fig = Map::new();
     fig.insert("case2_muscle_csa_peak".into(), json!(peak_ratio));
     fig.insert("case2_peak_offset".into(), json!(off2));
     fig.insert("case2_holds".into(), json!(case2));
-    fig.insert("case3_pressure_peak_ratio".into(), json!(prominence_ratio));
+    fig.insert("case3_pressure_peak_ratio".into(), json!(peakedness_ratio));
     fig.insert("case3_holds".into(), json!(case3));
-    fig.insert("muscle_peakedness".into(), json!([q1, q2, q3]));
-    fig.insert("pressure_prominence".into(), json!(pr));
+    fig.insert("muscle_half_width".into(), json!([q1, q2, q3]));
+    fig.insert("pressure_half_width".into(), json!(w));
+    fig.insert("case2_lambda".into(), json!(lambda));
     fig.insert(
         "window_samples".into(),
         json!(runs.iter().map(|r| r.window.len()).collect::<Vec<_>>()),
@@ -184,23 +226,24 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     for (i, r) in runs.iter().enumerate() {
         let _ = writeln!(
             text,
-            "case {}: {} samples, muscle-CSA peakedness {:.3}, pressure prominence {:.4} ({:.1} s)",
+            "case {}: {} samples, muscle-CSA rise's half-maximum width {:.3}, pressure's {:.3} \
+             of the segment ({:.1} s)",
             r.case,
             r.window.len(),
             [q1, q2, q3][i],
-            pr[i],
+            w[i],
             r.wall_seconds
         );
     }
     let _ = writeln!(
         text,
-        "case 2 muscle-CSA peak: {peak_ratio:.3} x case 1's (>= {MIN_PEAK_RATIO}), {off2:.2} from \
+        "case 2 muscle-CSA peakedness: {peak_ratio:.3} x case 1's (>= {MIN_PEAK_RATIO}), {off2:.2} from \
          the pressure maximum (<= lambda {lambda}): {case2}"
     );
     let _ = writeln!(
         text,
-        "case 3 pressure prominence: {prominence_ratio:.3} of case 1's (<= \
-         {MAX_PROMINENCE_RATIO}): {case3}"
+        "case 3 pressure peakedness: {peakedness_ratio:.3} of case 1's (<= \
+         {MAX_PEAKEDNESS_RATIO}): {case3}"
     );
     Ok(super::Report {
         name: "cases".into(),
@@ -263,8 +306,8 @@ mod tests {
     }
 
     #[test]
-    fn a_plateau_is_one_and_a_peak_more_and_where_it_is() {
-        // uniform rise of 2 over the segment: Q = 1
+    fn a_muscle_plateau_is_wide_and_a_peak_narrow_and_where_it_is() {
+        // a rise of 2 over the whole segment [10, 30]: width 20 of 20
         let plateau = run(
             |z| {
                 if (10.0..=30.0).contains(&z) {
@@ -277,26 +320,43 @@ mod tests {
             20.0,
             1.0,
         );
-        let (q, _) = muscle_peakedness(&plateau);
-        assert!((q - 1.0).abs() < 1e-12, "{q}");
-        // a triangle of height 2 centred at 24 on the segment: max/mean = 2 / (mean of the
-        // hat over 21 sections) and the offset to a pressure maximum at 20 is 4
-        let hat = |z: f64| 10.0 + (2.0 - (z - 24.0).abs() / 5.0).max(0.0);
-        let peaked = run(hat, |_| 0.0, 20.0, 1.0);
-        let (q, off) = muscle_peakedness(&peaked);
-        let mean = (10..=30).map(|k| hat(k as f64) - 10.0).sum::<f64>() / 21.0;
-        assert!((q - 2.0 / mean).abs() < 1e-12 && q > 2.0, "{q}");
+        let (w, _) = muscle_half_width(&plateau);
+        assert!((w - 1.0).abs() < 1e-12, "{w}");
+        // a tent of height 2 and half-width 5 at z = 24: rise >= 1 on [21.5, 26.5], at whole
+        // z [22, 26], width 4 of 20; 4 from a pressure maximum at 20
+        let tent = run(
+            |z| 10.0 + (2.0 - 0.4 * (z - 24.0).abs()).max(0.0),
+            |_| 0.0,
+            20.0,
+            1.0,
+        );
+        let (w, off) = muscle_half_width(&tent);
+        assert!((w - 0.2).abs() < 1e-12, "{w}");
         assert!((off - 4.0).abs() < 1e-12, "{off}");
         // no rise: NaN, which no bound accepts
-        assert!(muscle_peakedness(&run(|_| 10.0, |_| 0.0, 20.0, 1.0))
+        assert!(muscle_half_width(&run(|_| 10.0, |_| 0.0, 20.0, 1.0))
             .0
             .is_nan());
     }
 
     #[test]
-    fn the_prominence_is_the_maximum_over_the_median() {
-        // p = 1 everywhere but a bump to 5 at z = 20: prominence 4
-        let r = run(|_| 10.0, |z| if z == 20.0 { 5.0 } else { 1.0 }, 20.0, 5.0);
-        assert!((pressure_prominence(&r) - 4.0).abs() < 1e-12);
+    fn the_half_width_of_a_plateau_and_of_a_peak() {
+        // a plateau of 4 over z in [10, 30] (the segment): width 20 of 20
+        let plateau = run(
+            |_| 10.0,
+            |z| if (10.0..=30.0).contains(&z) { 4.0 } else { 0.0 },
+            20.0,
+            4.0,
+        );
+        assert!((pressure_half_width(&plateau) - 1.0).abs() < 1e-12);
+        // a tent of height 4 and half-width 5 at z = 20: p >= 2 on [17.5, 22.5], sampled at
+        // whole z: [18, 22], width 4 of 20
+        let tent = run(
+            |_| 10.0,
+            |z| (4.0 - 0.8 * (z - 20.0).abs()).max(0.0),
+            20.0,
+            4.0,
+        );
+        assert!((pressure_half_width(&tent) - 0.2).abs() < 1e-12);
     }
 }

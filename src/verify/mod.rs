@@ -45,8 +45,14 @@ pub fn names() -> &'static [&'static str] {
         "dilation",
         "amr",
         "esophagus",
-        "cases",
     ]
+}
+
+/// Studies `bolus verify NAME` also runs, but `bolus verify all` does not: each is several
+/// full runs (tens of minutes) with no CI-sized twin; the functions that make their figures
+/// are unit-tested. `cases`: the paper's three cases on the demo's grid ([`cases`]).
+pub fn studies() -> &'static [&'static str] {
+    &["cases"]
 }
 
 /// Run verification `name` (`quick`: the CI-sized variant).
@@ -61,6 +67,10 @@ pub fn run(name: &str, quick: bool) -> anyhow::Result<Report> {
         "amr" => amr::report(quick),
         "esophagus" => esophagus::report(quick)?,
         "cases" => cases::report(quick)?,
-        _ => anyhow::bail!("unknown verification '{name}'; known: {:?}", names()),
+        _ => anyhow::bail!(
+            "unknown verification '{name}'; known: {:?}, and the studies {:?}",
+            names(),
+            studies()
+        ),
     })
 }

@@ -27,7 +27,10 @@ fn cavity_loads_and_resolves() {
     assert_eq!(c.run.name, "cavity");
     assert_eq!(c.run.units, UnitSystem::Cgs);
     // manometry defaults: 1 cm and 10 ms in the run's units; plots on
-    assert_eq!((c.output.manometry_spacing, c.output.manometry_interval), (1.0, 0.01));
+    assert_eq!(
+        (c.output.manometry_spacing, c.output.manometry_interval),
+        (1.0, 0.01)
+    );
     assert!(c.output.plots);
     assert_eq!(c.domain.cells, [32, 32, 32]);
     assert_eq!(c.domain.hi, [1.0; 3]);
