@@ -110,21 +110,21 @@ fn a_killed_run_is_plotted_from_the_steps_it_wrote() {
     assert!(err.contains("profile_") && err.contains("NaN"), "{err}");
 }
 
+/// `bolus run` of the demo into `out` with `--set` of each of `sets`.
+fn run_demo(out: &Path, sets: &[&str]) -> std::process::Output {
+    let mut args = vec!["run", "configs/esophagus-demo.toml", "-q", "--out"];
+    args.push(out.to_str().unwrap());
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    bolus(&args)
+}
+
 #[test]
 fn a_finished_run_ends_with_its_plots_and_summary() {
     let dir = fresh_dir("plot-finished");
     let out = dir.join("run");
-    let r = bolus(&[
-        "run",
-        "configs/esophagus-demo.toml",
-        "-q",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "time.t_end=0.012",
-        "--set",
-        "output.every=100",
-    ]);
+    let r = run_demo(&out, &["time.t_end=0.012", "output.every=100"]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     let stdout = text(&r.stdout);
     assert!(stdout.contains("## Clinical figures"), "{stdout}");
@@ -136,17 +136,7 @@ fn a_finished_run_ends_with_its_plots_and_summary() {
     assert_eq!(png_size(&made[3]), (1000, 900));
     // output.plots = false makes none
     let out2 = dir.join("quiet");
-    let r = bolus(&[
-        "run",
-        "configs/esophagus-demo.toml",
-        "-q",
-        "--out",
-        out2.to_str().unwrap(),
-        "--set",
-        "time.t_end=0.002",
-        "--set",
-        "output.plots=false",
-    ]);
+    let r = run_demo(&out2, &["time.t_end=0.002", "output.plots=false"]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     assert!(!out2.join("plots").exists() && !out2.join("summary.md").exists());
 }

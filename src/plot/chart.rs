@@ -50,8 +50,8 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(120, 120, 120),
 ];
 
-/// The range of `xs` widened by 5 % (1 either side when flat); an error on a non-finite value.
-pub fn padded_range(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f64, f64)> {
+/// The smallest and largest of `xs`; an error naming `what` on a non-finite value or none.
+pub fn finite_bounds(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in xs {
         if !x.is_finite() {
@@ -63,6 +63,12 @@ pub fn padded_range(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f6
     if lo > hi {
         bail!("{what}: no values");
     }
+    Ok((lo, hi))
+}
+
+/// The range of `xs` widened by 5 % (1 either side when flat); an error on a non-finite value.
+pub fn padded_range(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f64, f64)> {
+    let (lo, hi) = finite_bounds(xs, what)?;
     let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
     Ok((lo - pad, hi + pad))
 }

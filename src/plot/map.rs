@@ -3,7 +3,7 @@
 //! viridis for a magnitude (the manometry map), a blue–white–red diverging scale symmetric
 //! about 0 for a signed field (`u_z`, `p`).
 
-use super::chart::{padded_range, Series};
+use super::chart::{finite_bounds, padded_range, Series};
 use super::font::{ensure_font, FONT};
 use anyhow::{bail, Result};
 use plotters::prelude::*;
@@ -171,16 +171,9 @@ pub fn maps_png(path: &Path, title: &str, panels: &[MapPanel], size: (u32, u32))
     Ok(())
 }
 
-/// The smallest and largest of `xs` (an error when not finite or empty).
+/// The extent of `xs` (an error when not finite, empty or of zero length).
 fn bounds(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f64, f64)> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in xs {
-        if !x.is_finite() {
-            bail!("{what}: a coordinate is {x}");
-        }
-        lo = lo.min(x);
-        hi = hi.max(x);
-    }
+    let (lo, hi) = finite_bounds(xs, what)?;
     if lo >= hi {
         bail!("{what}: an empty extent");
     }
