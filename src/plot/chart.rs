@@ -5,6 +5,7 @@
 
 use super::font::{ensure_font, FONT};
 use anyhow::{bail, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -71,6 +72,23 @@ pub fn padded_range(xs: impl IntoIterator<Item = f64>, what: &str) -> Result<(f6
     let (lo, hi) = finite_bounds(xs, what)?;
     let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
     Ok((lo - pad, hi + pad))
+}
+
+/// The chart's legend: its curves' labels in the upper right, on a translucent white box.
+pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
 }
 
 /// `(lo, hi)` with a quarter more on the right, where the legend goes.
@@ -155,13 +173,7 @@ pub fn panels_png(path: &Path, title: &str, panels: &[Panel], size: (u32, u32)) 
                     });
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font((FONT, 12))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()?;
+            draw_legend(&mut chart)?;
         }
         root.present()?;
     }

@@ -3,7 +3,7 @@
 //! viridis for a magnitude (the manometry map), a blue–white–red diverging scale symmetric
 //! about 0 for a signed field (`u_z`, `p`).
 
-use super::chart::{finite_bounds, padded_range, Series};
+use super::chart::{draw_legend, finite_bounds, padded_range, Series};
 use super::font::{ensure_font, FONT};
 use anyhow::{bail, Result};
 use plotters::prelude::*;
@@ -155,13 +155,7 @@ pub fn maps_png(path: &Path, title: &str, panels: &[MapPanel], size: (u32, u32))
                 }
             }
             if !p.isolines.is_empty() || !p.overlay.is_empty() {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .label_font((FONT, 12))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .draw()?;
+                draw_legend(&mut chart)?;
             }
             colour_bar(&bar, &p.scale, &p.value_label)?;
         }
