@@ -1,5 +1,5 @@
 //! The layer rule of docs/architecture.md: a layer imports only the layers below it. Nothing in
-//! `amr`, `analytic`, `fiber`, `model`, `fluid`, `ib`, `diag`, `io` or `rng` names
+//! `amr`, `analytic`, `fiber`, `model`, `fluid`, `ib`, `diag`, `plot`, `io` or `rng` names
 //! `crate::driver`, `crate::verify` or `crate::cli` (in code or in doc links), and `fluid` does
 //! not name `crate::ib`. The check reads the sources, so a new file is covered the day it lands.
 
@@ -51,13 +51,14 @@ fn offences(paths: &[&str], names: &[&str]) -> Vec<String> {
     bad
 }
 
-const LOWER: [&str; 9] = [
+const LOWER: [&str; 10] = [
     "src/analytic",
     "src/fiber",
     "src/model",
     "src/fluid",
     "src/ib",
     "src/diag",
+    "src/plot",
     "src/io",
     "src/rng.rs",
     "amr/src",
