@@ -6,6 +6,7 @@
 use super::font::{ensure_font, FONT};
 use anyhow::{bail, Result};
 use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -96,10 +97,31 @@ fn legend_room((lo, hi): (f64, f64)) -> (f64, f64) {
     (lo, hi + 0.25 * (hi - lo))
 }
 
+/// Renders the PNG `path` of `size` pixels atomically: a white page titled `title` (the
+/// embedded font) drawn on by `draw`, written to a sibling `.partial.png` and renamed over
+/// `path`, so a reader never sees half a plot.
+pub(super) fn titled_png(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
+) -> Result<()> {
+    ensure_font();
+    let tmp = path.with_extension("partial.png");
+    {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(title, (FONT, 22))?;
+        draw(&root)?;
+        root.present()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
 /// Draws `panels` stacked top to bottom into the PNG `path` of `size` pixels, written
 /// atomically (a sibling `.partial.png` renamed over it).
 pub fn panels_png(path: &Path, title: &str, panels: &[Panel], size: (u32, u32)) -> Result<()> {
-    ensure_font();
     let what = |p: &Panel, s: &Series| format!("{}: {} / {}", path.display(), p.title, s.name);
     let mut ranges = Vec::new();
     for p in panels {
@@ -120,11 +142,7 @@ pub fn panels_png(path: &Path, title: &str, panels: &[Panel], size: (u32, u32)) 
         )?;
         ranges.push((x, y));
     }
-    let tmp = path.with_extension("partial.png");
-    {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(title, (FONT, 22))?;
+    titled_png(path, size, title, |root| {
         let areas = root.split_evenly((panels.len(), 1));
         for ((p, area), (x, y)) in panels.iter().zip(&areas).zip(&ranges) {
             let mut chart = ChartBuilder::on(area)
@@ -175,8 +193,6 @@ pub fn panels_png(path: &Path, title: &str, panels: &[Panel], size: (u32, u32)) 
             }
             draw_legend(&mut chart)?;
         }
-        root.present()?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+        Ok(())
+    })
 }

@@ -3,8 +3,8 @@
 //! viridis for a magnitude (the manometry map), a blue–white–red diverging scale symmetric
 //! about 0 for a signed field (`u_z`, `p`).
 
-use super::chart::{draw_legend, finite_bounds, padded_range, Series};
-use super::font::{ensure_font, FONT};
+use super::chart::{draw_legend, finite_bounds, padded_range, titled_png, Series};
+use super::font::FONT;
 use anyhow::{bail, Result};
 use plotters::prelude::*;
 use std::path::Path;
@@ -95,7 +95,6 @@ pub struct MapPanel {
 /// Draws `panels` side by side into the PNG `path` of `size` pixels (atomically, as
 /// [`super::chart::panels_png`]); a NaN value of a rectangle is an error.
 pub fn maps_png(path: &Path, title: &str, panels: &[MapPanel], size: (u32, u32)) -> Result<()> {
-    ensure_font();
     let mut ranges = Vec::new();
     for p in panels {
         let what = format!("{}: {}", path.display(), p.title);
@@ -104,11 +103,7 @@ pub fn maps_png(path: &Path, title: &str, panels: &[MapPanel], size: (u32, u32))
         let y = bounds(p.rects.iter().flat_map(|r| r.y), &what)?;
         ranges.push((x, y));
     }
-    let tmp = path.with_extension("partial.png");
-    {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(title, (FONT, 22))?;
+    titled_png(path, size, title, |root| {
         let areas = root.split_evenly((1, panels.len()));
         for ((p, area), (x, y)) in panels.iter().zip(&areas).zip(&ranges) {
             let (main, bar) = area.split_horizontally(area.dim_in_pixel().0.saturating_sub(140));
@@ -159,10 +154,8 @@ pub fn maps_png(path: &Path, title: &str, panels: &[MapPanel], size: (u32, u32))
             }
             colour_bar(&bar, &p.scale, &p.value_label)?;
         }
-        root.present()?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// The extent of `xs` (an error when not finite, empty or of zero length).

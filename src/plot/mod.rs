@@ -56,27 +56,26 @@ pub fn chosen_profiles<'a>(profiles: &'a [StepFile], times: Option<&[f64]>) -> V
     out
 }
 
-/// Every plot of the run in `dir` into `dir/plots`, at the chosen `times` (default
+/// Every plot of the run `files` into `<its dir>/plots`, at the chosen `times` (default
 /// [`chosen_profiles`]); returns the files made.
-pub fn plot_run(dir: &Path, times: Option<&[f64]>) -> Result<Vec<PathBuf>> {
-    let files = RunFiles::read(dir)?;
-    let out = dir.join("plots");
+pub fn plot_run(files: &RunFiles, times: Option<&[f64]>) -> Result<Vec<PathBuf>> {
+    let out = files.dir.join("plots");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let name = run_name(dir);
+    let name = files.name.clone();
     let mut made = Vec::new();
-    if let Some(p) = volume_plot(&files, &name, &out)? {
+    if let Some(p) = volume_plot(files, &name, &out)? {
         made.push(p);
     }
     for f in chosen_profiles(&files.profiles, times) {
         let path = out.join(format!("profile_{:06}.png", f.step));
-        let panels = profile_panels(&files, f, &name, None)?;
+        let panels = profile_panels(files, f, &name, None)?;
         let title = format!("{name}: t = {:.3} s", f.time);
         panels_png(&path, &title, &panels, (1000, 900))?;
         made.push(path);
     }
     if let Some(m) = files.manometry.as_ref().filter(|m| m.len() >= 2) {
         let path = out.join("hrm.png");
-        let front = report::run_clinical(dir, &files)?
+        let front = report::run_clinical(files)
             .map(|c| c.cfv_isobar)
             .filter(|&l| l != CFV_ISOBAR_MMHG);
         hrm_plot(m, &name, &files.length_unit, front, &path)?;
@@ -84,7 +83,7 @@ pub fn plot_run(dir: &Path, times: Option<&[f64]>) -> Result<Vec<PathBuf>> {
     }
     for f in chosen_profiles(&files.planes, times) {
         let path = out.join(format!("plane_{:06}.png", f.step));
-        plane_plot(&files, f, &name, &path)?;
+        plane_plot(files, f, &name, &path)?;
         made.push(path);
     }
     Ok(made)
@@ -490,15 +489,15 @@ pub fn overlay_profiles(a: &Path, b: &Path, names: [&str; 2], out: &Path) -> Res
 /// for an esophagus run, `dir/summary.md` ([`report::summary_md`]), written atomically;
 /// returns the plots and the summary's text.
 pub fn finish(dir: &Path, times: Option<&[f64]>) -> Result<(Vec<PathBuf>, Option<String>)> {
-    let plots = plot_run(dir, times)?;
-    let cfg = report::effective_config(dir)?;
+    let files = RunFiles::read(dir)?;
+    let plots = plot_run(&files, times)?;
     if !matches!(
-        cfg.structure,
+        files.config.structure,
         Some(crate::io::config::StructureSpec::Esophagus(_))
     ) {
         return Ok((plots, None));
     }
-    let text = report::summary_md(dir, &plots)?;
+    let text = report::summary_md(&files, &plots);
     crate::io::atomic::write_atomic(&dir.join("summary.md"), text.as_bytes())
         .with_context(|| format!("writing {}", dir.join("summary.md").display()))?;
     Ok((plots, Some(text)))

@@ -4,6 +4,7 @@
 
 use crate::diag::manometry::Manometry;
 use crate::diag::plane::PlaneCell;
+use crate::io::config::Config;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -78,6 +79,10 @@ pub struct StepFile {
 #[derive(Clone, Debug)]
 pub struct RunFiles {
     pub dir: PathBuf,
+    /// The run's name ([`super::run_name`]).
+    pub name: String,
+    /// The run's validated config, read back from `<name>.effective.toml`.
+    pub config: Config,
     pub history: Table,
     /// The profiles, by step.
     pub profiles: Vec<StepFile>,
@@ -117,10 +122,14 @@ fn step_files(dir: &Path, prefix: &str) -> Result<Vec<StepFile>> {
 }
 
 impl RunFiles {
-    /// Reads the run in `dir` (a finished or an interrupted one).
+    /// Reads the run in `dir` (a finished or an interrupted one), each file once.
     pub fn read(dir: &Path) -> Result<RunFiles> {
         let history = Table::read(&dir.join("history.csv"))
             .with_context(|| format!("{} does not hold a run", dir.display()))?;
+        let name = super::run_name(dir);
+        let path = dir.join(format!("{name}.effective.toml"));
+        let config =
+            Config::from_file(&path, &[]).with_context(|| format!("reading {}", path.display()))?;
         let text = std::fs::read_to_string(dir.join("manometry.csv")).ok();
         let length_unit = text
             .as_deref()
@@ -136,6 +145,8 @@ impl RunFiles {
         };
         Ok(RunFiles {
             dir: dir.to_path_buf(),
+            name,
+            config,
             history,
             profiles: step_files(&dir.join("profiles"), "profile_")?,
             manometry,

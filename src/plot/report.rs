@@ -6,33 +6,23 @@
 
 use super::read::RunFiles;
 use crate::diag::clinical::{clinical, distal_sensors, Clinical, NormalRange, NORMAL};
-use crate::io::config::{Config, StructureSpec};
+use crate::io::config::StructureSpec;
 use crate::io::units::Kind;
-use anyhow::{Context, Result};
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-/// The run's validated config, read back from `dir/<name>.effective.toml`.
-pub fn effective_config(dir: &Path) -> Result<Config> {
-    let name = super::run_name(dir);
-    let path = dir.join(format!("{name}.effective.toml"));
-    Config::from_file(&path, &[]).with_context(|| format!("reading {}", path.display()))
-}
-
-/// The clinical figures of the run in `dir` (`None` for a run without an esophagus or a
+/// The clinical figures of the run `files` (`None` for a run without an esophagus or a
 /// manometry record of two samples).
-pub fn run_clinical(dir: &Path, files: &RunFiles) -> Result<Option<Clinical>> {
-    let cfg = effective_config(dir)?;
+pub fn run_clinical(files: &RunFiles) -> Option<Clinical> {
+    let cfg = &files.config;
     let Some(StructureSpec::Esophagus(e)) = &cfg.structure else {
-        return Ok(None);
+        return None;
     };
-    let Some(m) = files.manometry.as_ref().filter(|m| m.len() >= 2) else {
-        return Ok(None);
-    };
+    let m = files.manometry.as_ref().filter(|m| m.len() >= 2)?;
     let cm_per_unit = cfg.run.units.unit_in_si(Kind::Length.dim()) / 0.01;
     let onset = e.spec.muscles.cm.as_ref().map_or(0.0, |c| c.wave.t0);
     let distal = distal_sensors(m, e.z0, e.spec.length);
-    Ok(Some(clinical(m, distal, cm_per_unit, onset)))
+    Some(clinical(m, distal, cm_per_unit, onset))
 }
 
 /// `value` against `range`: "below", "within", "above".
@@ -57,11 +47,9 @@ fn range_text(r: &NormalRange) -> String {
     }
 }
 
-/// The summary's text for the run in `dir` with the plots `plots` (paths inside `dir`).
-pub fn summary_md(dir: &Path, plots: &[PathBuf]) -> Result<String> {
-    let files = RunFiles::read(dir)?;
-    let cfg = effective_config(dir)?;
-    let name = super::run_name(dir);
+/// The summary's text for the run `files` with the plots `plots` (paths inside its directory).
+pub fn summary_md(files: &RunFiles, plots: &[PathBuf]) -> String {
+    let (dir, cfg, name) = (&files.dir, &files.config, &files.name);
     let u = files.length_unit.clone();
     let mut s = format!("# {name}: summary\n\n");
     let t = files.history.col("time").unwrap_or_default();
@@ -88,7 +76,7 @@ pub fn summary_md(dir: &Path, plots: &[PathBuf]) -> Result<String> {
         }
         s.push_str(".\n\n");
     }
-    if let Some(c) = run_clinical(dir, &files)? {
+    if let Some(c) = run_clinical(files) {
         let m = files.manometry.as_ref().expect("run_clinical had a record");
         let cm = cfg.run.units.unit_in_si(Kind::Length.dim()) / 0.01;
         let zs: Vec<String> = c.distal.iter().map(|&i| format!("{}", m.z[i])).collect();
@@ -191,5 +179,5 @@ pub fn summary_md(dir: &Path, plots: &[PathBuf]) -> Result<String> {
             let _ = writeln!(s, "- `{}`", rel.display());
         }
     }
-    Ok(s)
+    s
 }
