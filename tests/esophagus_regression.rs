@@ -10,8 +10,10 @@ use std::sync::OnceLock;
 /// Leakage bound: the volume that crossed the lumen's wall over the initial bolus volume
 /// (measured 0.0536, docs/esophagus.md, "Regression bounds").
 const MAX_LEAK: f64 = 0.08;
-/// Bolus-volume bound: `max |V - V(0)| / V(0)` (measured 0.0189).
-const MAX_VOLUME_CHANGE: f64 = 0.03;
+/// Bolus-volume bound: `max |V - V(0)| / V(0)` of the body's bolus volume (measured 0.00902;
+/// the whole tube's, the outlet's breathing included, 0.0189: docs/esophagus.md, "Bolus
+/// volume").
+const MAX_VOLUME_CHANGE: f64 = 0.015;
 
 /// The demo's first 0.15 s, run once for both tests.
 fn short_demo() -> &'static bolus::verify::esophagus::Run {

@@ -18,6 +18,11 @@
 //!   `e_k = max(A_k - A_0, 0)`; volume `Σ e_k Δz_k` (trapezoid in the current heights),
 //!   centroid `Σ z_k e_k Δz_k / Σ e_k Δz_k`; head and tail: the lowest and highest `z` of the
 //!   connected run of sections around the largest excess where `e_k >= 5 %` of it.
+//! - The body: the sections at or above the open lower end's outlet (`z_ref >= ℓ`, the
+//!   `[structure.outlet]` length; every section without one). Its bolus volume is the same
+//!   sum over the body's sections: the outlet's wide rest lumen (a relaxed lower sphincter)
+//!   breathes with the bolus's pressure before any bolus arrives (docs/esophagus.md, "Bolus
+//!   volume"), which is the outlet's elasticity, not bolus.
 
 use super::PressureCells;
 use crate::model::esophagus::{EsophagusMesh, EsophagusSpec};
@@ -89,6 +94,8 @@ pub struct Profile {
 pub struct BolusFigures {
     /// Volume of the lumen's excess over rest (length³).
     pub volume: f64,
+    /// The same over the body's sections (above the outlet; length³).
+    pub body_volume: f64,
     /// Centroid z of the excess (NaN without a bolus).
     pub centroid: f64,
     /// Lowest z of the bolus (its head: it moves down).
@@ -97,6 +104,9 @@ pub struct BolusFigures {
     pub tail: f64,
     /// Whether the bolus's head has reached the tube's lower end (the lowest section).
     pub at_lower_end: bool,
+    /// Whether the bolus's head has reached the body's lowest section (the outlet's top; the
+    /// tube's lowest section without an outlet).
+    pub at_body_end: bool,
     /// z of the largest centreline pressure over the tube.
     pub p_max_z: f64,
     /// The largest centreline pressure (relative to ambient).
@@ -209,6 +219,16 @@ impl EsophagusGeometry {
         }
     }
 
+    /// Index of the body's lowest section: the first with `z_ref >= ℓ` (the outlet's length;
+    /// 0 without an outlet).
+    pub fn body_lowest_section(&self) -> usize {
+        let l = self.spec.outlet.map_or(0.0, |o| o.length);
+        let t = &self.mesh.tube;
+        (0..t.n_z)
+            .find(|&k| k as f64 * t.dz >= l - 1e-9 * t.dz)
+            .unwrap_or(0)
+    }
+
     /// The bolus, pressure and segment figures of `profile`.
     pub fn figures(&self, profile: &Profile) -> BolusFigures {
         let rows = &profile.rows;
@@ -223,10 +243,14 @@ impl EsophagusGeometry {
             let hi = rows[(k + 1).min(n - 1)].z;
             0.5 * (hi - lo)
         };
-        let (mut vol, mut mom) = (0.0, 0.0);
+        let body_lo = self.body_lowest_section();
+        let (mut vol, mut mom, mut body) = (0.0, 0.0, 0.0);
         for k in 0..n {
             vol += excess[k] * dz(k);
             mom += rows[k].z * excess[k] * dz(k);
+            if k >= body_lo {
+                body += excess[k] * dz(k);
+            }
         }
         let (kmax, emax) =
             excess
@@ -276,6 +300,8 @@ impl EsophagusGeometry {
             head,
             tail,
             at_lower_end: head <= rows[0].z,
+            body_volume: body,
+            at_body_end: head <= rows[body_lo.min(n - 1)].z,
             p_max_z,
             p_max,
             segment,
@@ -404,7 +430,7 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::esophagus::{generate_esophagus, paper_case, BolusSpec};
+    use crate::model::esophagus::{generate_esophagus, paper_case, BolusSpec, OutletSpec};
 
     /// A pressure field `p(x)` on cubes of side `h` over a box.
     struct Field<F: Fn([f64; 3]) -> f64> {
@@ -516,5 +542,51 @@ mod tests {
         );
         assert!((fig.volume - 30.0).abs() / 30.0 < 5e-3, "{}", fig.volume);
         assert!(fig.head >= 2.0 && fig.head < 3.0 && fig.tail > 6.0 && fig.tail <= 7.0);
+    }
+
+    #[test]
+    fn the_body_volume_leaves_out_the_outlet() {
+        let mut spec = paper_case(1).unwrap();
+        spec.length = 12.0;
+        spec.dz = 0.5;
+        spec.outlet = Some(OutletSpec {
+            radius: 0.9,
+            length: 2.0,
+        });
+        let zero = Field {
+            h: 0.5,
+            n: [4, 4, 4],
+            lo: [-1.0, -1.0, 0.0],
+            f: |_| 0.0,
+        };
+        let at = |z_bottom: f64| {
+            let mut spec = spec.clone();
+            spec.bolus = Some(BolusSpec {
+                volume: 30.0,
+                length: 5.0,
+                z_bottom,
+            });
+            let mesh = generate_esophagus(&spec).unwrap();
+            let geo = EsophagusGeometry::new(mesh.clone(), spec, [0.0, 0.0], 0.0, 0.5);
+            assert_eq!(geo.body_lowest_section(), 4);
+            (geo, mesh.tube.nodes)
+        };
+        // a bolus wholly in the body: the same volume; then the outlet's sections (z < 2 mm)
+        // dilated by 20 %: the tube's volume grows, the body's does not
+        let (geo, mut x) = at(4.0);
+        let f = geo.figures(&geo.profile(&x, &zero, 0.0));
+        assert!((f.body_volume - f.volume).abs() < 1e-12 && !f.at_body_end);
+        for p in x.iter_mut().filter(|p| p[2] < 1.9) {
+            p[0] *= 1.2;
+            p[1] *= 1.2;
+        }
+        let g = geo.figures(&geo.profile(&x, &zero, 0.0));
+        assert!(g.volume > f.volume + 1.0, "{} vs {}", g.volume, f.volume);
+        assert!((g.body_volume - f.body_volume).abs() < 1e-12);
+        // a bolus whose head is in the outlet: at the body's end, not at the tube's
+        let (geo, x) = at(0.5);
+        let f = geo.figures(&geo.profile(&x, &zero, 0.0));
+        assert!(f.at_body_end && !f.at_lower_end, "{f:?}");
+        assert!(f.body_volume < f.volume - 1.0, "{f:?}");
     }
 }

@@ -266,6 +266,8 @@ impl Observer for EsophagusColumns {
             "segment_hi_z",
             "ambient_pressure",
             "bolus_at_lower_end",
+            "bolus_body_volume",
+            "bolus_at_body_end",
         ]
     }
     fn step(&mut self, _v: &StepView) {}
@@ -285,11 +287,13 @@ impl Observer for EsophagusColumns {
             Cell::Real(f.segment[1]),
             Cell::Real(prof.ambient),
             Cell::Count(u64::from(f.at_lower_end)),
+            Cell::Real(f.body_volume),
+            Cell::Count(u64::from(f.at_body_end)),
         ]);
         self.path.time.push(prof.time);
         self.path.centroid.push(f.centroid);
-        self.path.volume.push(f.volume);
-        self.path.at_lower_end.push(f.at_lower_end);
+        self.path.volume.push(f.body_volume);
+        self.path.at_lower_end.push(f.at_body_end);
         self.last = Some(prof);
     }
     fn files(&mut self, v: &OutputView) -> std::io::Result<()> {

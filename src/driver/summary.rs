@@ -64,15 +64,17 @@ pub struct BolusPath {
     pub time: Vec<f64>,
     /// Bolus centroid z at each.
     pub centroid: Vec<f64>,
-    /// Bolus volume at each.
+    /// The bolus's volume in the body (above an open lower end's outlet) at each
+    /// ([`crate::diag::esophagus::BolusFigures::body_volume`]).
     pub volume: Vec<f64>,
-    /// Whether the bolus's head had reached the tube's lower end.
+    /// Whether the bolus's head had reached the body's lower end (the outlet's top, or the
+    /// tube's lower end without an outlet).
     pub at_lower_end: Vec<bool>,
 }
 
 impl BolusPath {
-    /// `max |V - V(0)| / V(0)` over the outputs before the head reached the lower end (NaN
-    /// when a volume is NaN).
+    /// `max |V - V(0)| / V(0)` over the outputs before the head reached the body's lower end
+    /// (NaN when a volume is NaN).
     pub fn volume_max_rel_change(&self) -> f64 {
         let Some(&v0) = self.volume.first() else {
             return f64::NAN;
@@ -86,7 +88,7 @@ impl BolusPath {
     }
 
     /// `max |z_B(t) - z_A(t)|` over the output times both paths have (matched to 1e-9 of the
-    /// time), while neither bolus has reached the lower end; NaN without a common time or
+    /// time), while neither bolus has reached the body's lower end; NaN without a common time or
     /// with a NaN centroid.
     pub fn max_centroid_gap(&self, other: &BolusPath) -> f64 {
         let mut gap: Option<f64> = None;

@@ -139,22 +139,32 @@ pub fn summary_md(files: &RunFiles, plots: &[PathBuf]) -> String {
     }
     if let Some(v) = files.history.col("bolus_volume") {
         let v0 = v.first().copied().unwrap_or(f64::NAN);
-        let at_end = files.history.col("bolus_at_lower_end");
+        // the conservation figure: the body's volume until the head reaches the body's lower
+        // end (runs written before those columns: the tube's, until its lower end)
+        let (body, at_end) = match (
+            files.history.col("bolus_body_volume"),
+            files.history.col("bolus_at_body_end"),
+        ) {
+            (Some(b), Some(e)) => (b, Some(e)),
+            _ => (v.clone(), files.history.col("bolus_at_lower_end")),
+        };
+        let b0 = body.first().copied().unwrap_or(f64::NAN);
         let until = at_end
             .as_ref()
             .and_then(|e| e.iter().position(|&x| x > 0.5))
             .unwrap_or(v.len())
             .max(1);
-        let change = v[..until]
+        let change = body[..until]
             .iter()
-            .map(|x| ((x - v0) / v0).abs())
+            .map(|x| ((x - b0) / b0).abs())
             .fold(0.0, crate::ib::integrator::nan_max);
         let last = v.last().copied().unwrap_or(f64::NAN);
         let _ = writeln!(
             s,
             "\n## Bolus\n\n- built: {v0:.2} {u}³ (the lumen's excess over rest at t = 0)\n- \
-             largest relative change until the head reaches the lower end: {:.4} ({} of {} \
-             outputs)\n- emptied: {:.3} of it has left the tube at the last output (t = {:.4} s)",
+             largest relative change in the body (above the outlet) until the head reaches \
+             the body's lower end: {:.4} ({} of {} outputs)\n- emptied: {:.3} of it has left \
+             the tube at the last output (t = {:.4} s)",
             change,
             until,
             v.len(),

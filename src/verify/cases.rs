@@ -24,11 +24,11 @@
 //! uniform activation.
 
 use super::esophagus::DEMO;
+use super::{nan_max, Figures, Report};
 use crate::diag::esophagus::{BolusFigures, Profile};
 use crate::driver::{esophagus_geometry, ib_setup};
 use crate::io::config::{Config, StructureSpec};
 use anyhow::Context;
-use serde_json::{json, Map};
 use std::fmt::Write;
 
 /// Case 2's muscle-CSA peakedness (1 / half-maximum width) must be at least this multiple of
@@ -105,7 +105,7 @@ pub fn run_case(config: &Config, case: u8) -> anyhow::Result<CaseRun> {
 /// the largest.
 fn half_width(points: &mut [(f64, f64)]) -> f64 {
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let half = 0.5 * points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let half = 0.5 * points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, nan_max);
     points
         .windows(2)
         .filter(|w| w[0].1 >= half && w[1].1 >= half)
@@ -161,7 +161,7 @@ pub fn pressure_half_width(r: &CaseRun) -> f64 {
 }
 
 /// `bolus verify cases [--quick]`.
-pub fn report(quick: bool) -> anyhow::Result<super::Report> {
+pub fn report(quick: bool) -> anyhow::Result<Report> {
     let mut runs = Vec::new();
     for case in 1..=3u8 {
         let mut o = vec![format!("structure.case={case}")];
@@ -201,23 +201,23 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
     let lambda = runs[1].lambda;
     let case2 = peak_ratio >= MIN_PEAK_RATIO && off2 <= lambda;
     let case3 = peakedness_ratio <= MAX_PEAKEDNESS_RATIO;
-    let mut fig = Map::new();
-    fig.insert("case2_muscle_csa_peak".into(), json!(peak_ratio));
-    fig.insert("case2_peak_offset".into(), json!(off2));
-    fig.insert("case2_holds".into(), json!(case2));
-    fig.insert("case3_pressure_peak_ratio".into(), json!(peakedness_ratio));
-    fig.insert("case3_holds".into(), json!(case3));
-    fig.insert("muscle_half_width".into(), json!([q1, q2, q3]));
-    fig.insert("pressure_half_width".into(), json!(w));
-    fig.insert("case2_lambda".into(), json!(lambda));
-    fig.insert(
-        "window_samples".into(),
-        json!(runs.iter().map(|r| r.window.len()).collect::<Vec<_>>()),
-    );
-    fig.insert(
-        "wall_seconds".into(),
-        json!(runs.iter().map(|r| r.wall_seconds).collect::<Vec<_>>()),
-    );
+    let mut fig = Figures::new();
+    fig.put("case2_muscle_csa_peak", peak_ratio)
+        .put("case2_peak_offset", off2)
+        .put("case2_holds", case2)
+        .put("case3_pressure_peak_ratio", peakedness_ratio)
+        .put("case3_holds", case3)
+        .put("muscle_half_width", [q1, q2, q3])
+        .put("pressure_half_width", &w)
+        .put("case2_lambda", lambda)
+        .put(
+            "window_samples",
+            runs.iter().map(|r| r.window.len()).collect::<Vec<_>>(),
+        )
+        .put(
+            "wall_seconds",
+            runs.iter().map(|r| r.wall_seconds).collect::<Vec<_>>(),
+        );
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -245,12 +245,7 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         "case 3 pressure peakedness: {peakedness_ratio:.3} of case 1's (<= \
          {MAX_PEAKEDNESS_RATIO}): {case3}"
     );
-    Ok(super::Report {
-        name: "cases".into(),
-        pass: case2 && case3,
-        figures: fig,
-        text,
-    })
+    Ok(Report::new("cases", case2 && case3, fig, text))
 }
 
 #[cfg(test)]
@@ -285,10 +280,12 @@ mod tests {
     fn figures(p_max_z: f64, p_max: f64) -> BolusFigures {
         BolusFigures {
             volume: 1.0,
+            body_volume: 1.0,
             centroid: 5.0,
             head: 0.0,
             tail: 10.0,
             at_lower_end: false,
+            at_body_end: false,
             p_max_z,
             p_max,
             segment: [10.0, 30.0],

@@ -1,6 +1,7 @@
 //! Discrete divergence after projection: random fields and every step of the flow problems.
 
 use super::multigrid::random_fill;
+use super::{nan_max, Figures, Report};
 use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc};
 use bolus_amr::{Geometry, PatchLevel};
@@ -27,25 +28,21 @@ pub fn random_projection(n: i64, periodic: bool) -> f64 {
 
 /// `bolus verify divergence`: random fields (walls and periodic) and every step of the
 /// Ethier–Steinman and duct runs.
-pub fn report(quick: bool) -> super::Report {
+pub fn report(quick: bool) -> Report {
     let n = if quick { 32 } else { 64 };
     let walls = random_projection(n, false);
     let periodic = random_projection(n, true);
     let es = super::ethier_steinman::run(if quick { 16 } else { 32 }, 16, FluidParams::default()).0;
     let duct = super::duct::run(8, 0.25, 0.1);
-    let worst = walls
-        .max(periodic)
-        .max(es.max_rel_div)
-        .max(duct.max_rel_div);
-    let mut fig = serde_json::Map::new();
-    fig.insert("max_rel_div".into(), serde_json::json!(worst));
-    fig.insert("random_walls".into(), serde_json::json!(walls));
-    fig.insert("random_periodic".into(), serde_json::json!(periodic));
-    fig.insert(
-        "ethier_steinman_steps".into(),
-        serde_json::json!(es.max_rel_div),
-    );
-    fig.insert("duct_steps".into(), serde_json::json!(duct.max_rel_div));
+    let worst = [walls, periodic, es.max_rel_div, duct.max_rel_div]
+        .into_iter()
+        .fold(0.0, nan_max);
+    let mut fig = Figures::new();
+    fig.put("max_rel_div", worst)
+        .put("random_walls", walls)
+        .put("random_periodic", periodic)
+        .put("ethier_steinman_steps", es.max_rel_div)
+        .put("duct_steps", duct.max_rel_div);
     let text = format!(
         "max |div u| h / max |u| after projection (<= 1e-10)\n\
          random field, {n}^3, walls:     {walls:.2e}\n\
@@ -54,10 +51,5 @@ pub fn report(quick: bool) -> super::Report {
          duct 48x8x8, every step:        {:.2e}\n",
         es.n, es.max_rel_div, duct.max_rel_div
     );
-    super::Report {
-        name: "divergence".into(),
-        pass: worst <= 1e-10,
-        figures: fig,
-        text,
-    }
+    Report::new("divergence", worst <= 1e-10, fig, text)
 }

@@ -4,6 +4,7 @@
 use crate::analytic::Duct;
 use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, VelocityProfile};
+use crate::verify::nan_max;
 use bolus_amr::{Centring, Geometry, PatchLevel};
 use std::sync::Arc;
 
@@ -61,10 +62,10 @@ fn profile_errors(ns: &NavierStokes, duct: &Duct, g: f64) -> (f64, f64, f64) {
             let z = geom.coord(2, f[2], Centring::Cell);
             let e = (ux.patch(p).get(f[0], f[1], f[2]) - duct.velocity(g, y, z)).abs() / umax;
             if 3 * f[0] >= nx && 3 * f[0] <= 2 * nx {
-                interior = interior.max(e);
+                interior = nan_max(interior, e);
             }
             if f[0] >= nx - 3 {
-                outlet = outlet.max(e);
+                outlet = nan_max(outlet, e);
             }
         }
     }
@@ -73,7 +74,7 @@ fn profile_errors(ns: &NavierStokes, duct: &Duct, g: f64) -> (f64, f64, f64) {
         for p in 0..u.num_patches() {
             for f in u.owned_points(p) {
                 if f[0] == nx - 1 {
-                    transverse = transverse.max(u.patch(p).get(f[0], f[1], f[2]).abs() / umax);
+                    transverse = nan_max(transverse, u.patch(p).get(f[0], f[1], f[2]).abs() / umax);
                 }
             }
         }
@@ -125,7 +126,7 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
         let last = s + 1 == steps;
         let before = last.then(|| ns.u[0].clone());
         let st = ns.step(dt, None);
-        max_div = max_div.max(st.max_rel_div);
+        max_div = nan_max(max_div, st.max_rel_div);
         if let Some(b) = before {
             steady = middle_third_change(&ns, &b) / dt;
         }
@@ -186,15 +187,12 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
 pub fn report(quick: bool) -> super::Report {
     let n = if quick { 16 } else { 32 };
     let r = run(n, 1.5, 0.02);
-    let mut fig = serde_json::Map::new();
-    fig.insert("flux_rel_err".into(), serde_json::json!(r.flux_rel_err));
-    fig.insert("dpdx_rel_err".into(), serde_json::json!(r.dpdx_rel_err));
-    fig.insert(
-        "steady_residual".into(),
-        serde_json::json!(r.steady_residual),
-    );
-    fig.insert("max_rel_div".into(), serde_json::json!(r.max_rel_div));
-    fig.insert("cells_across".into(), serde_json::json!(n));
+    let mut fig = super::Figures::new();
+    fig.put("flux_rel_err", r.flux_rel_err)
+        .put("dpdx_rel_err", r.dpdx_rel_err)
+        .put("steady_residual", r.steady_residual)
+        .put("max_rel_div", r.max_rel_div)
+        .put("cells_across", n);
     let pass = r.flux_rel_err <= 0.02 && r.steady_residual <= 1e-3 && r.max_rel_div <= 1e-10;
     let text = format!(
         "Square duct H = 1, length 6H, {n} cells across ({}x{n}x{n}), Re = 50, series inflow, zero-traction outlet\n\
@@ -204,12 +202,7 @@ pub fn report(quick: bool) -> super::Report {
          max_rel_div over all steps = {:.2e}\n",
         6 * n, r.steps, r.steady_residual, r.dpdx_rel_err, r.flux_rel_err, r.max_rel_div
     );
-    super::Report {
-        name: "duct".into(),
-        pass,
-        figures: fig,
-        text,
-    }
+    super::Report::new("duct", pass, fig, text)
 }
 
 /// `max |u - b| / max |u|` over the faces of every component in the middle third
@@ -225,8 +218,8 @@ fn middle_third_change(ns: &NavierStokes, b: &[bolus_amr::LevelData; 3]) -> f64 
                 let x = g.coord(0, q[0], c);
                 if (2.0..=4.0).contains(&x) {
                     let v = a.get(q[0], q[1], q[2]);
-                    change = change.max((v - o.get(q[0], q[1], q[2])).abs());
-                    umax = umax.max(v.abs());
+                    change = nan_max(change, (v - o.get(q[0], q[1], q[2])).abs());
+                    umax = nan_max(umax, v.abs());
                 }
             }
         }

@@ -2,6 +2,7 @@
 
 use crate::fluid::NavierStokes;
 use crate::fluid::VelocityProfile;
+use crate::verify::nan_max;
 use bolus_amr::{Centring, IBox, LevelData};
 
 /// An exact solution: velocity (through [`VelocityProfile`], whose face averages are the
@@ -75,7 +76,7 @@ pub fn composite_errors(levels: &[LevelView], ex: &dyn Exact, t: f64, dt: f64) -
                         hi[e] += 0.5 * g.dx[e];
                     }
                     let e = (a.get(q[0], q[1], q[2]) - ex.face_average(d, lo, hi, t)).abs();
-                    linf = linf.max(e);
+                    linf = nan_max(linf, e);
                     l2 += e * e * dv;
                     vol += dv;
                 }
@@ -105,7 +106,7 @@ pub fn composite_errors(levels: &[LevelView], ex: &dyn Exact, t: f64, dt: f64) -
     for (v, e, dv) in &cells {
         let err = ((v - mean_num) - (e - mean_ex)).abs();
         pl2 += err * err * dv;
-        plinf = plinf.max(err);
+        plinf = nan_max(plinf, err);
     }
     Errors {
         u_linf: linf,

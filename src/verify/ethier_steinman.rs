@@ -1,6 +1,7 @@
 //! Ethier–Steinman convergence study (docs/verification.md, "Ethier–Steinman"): orders of
 //! velocity and pressure errors.
 
+use super::{nan_max, Figures, Report};
 use crate::analytic::ethier_steinman::EthierSteinman;
 use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc};
@@ -70,7 +71,7 @@ pub fn run(n: i64, max_box: i64, params: FluidParams) -> (EsRun, NavierStokes) {
     let mut max_cycles = 0;
     for _ in 0..steps {
         let st = ns.step(dt, None);
-        max_div = max_div.max(st.max_rel_div);
+        max_div = nan_max(max_div, st.max_rel_div);
         max_cycles = max_cycles.max(st.poisson.cycles);
     }
     let e = super::errors::errors(&ns, &es, dt);
@@ -105,7 +106,7 @@ pub fn max_diff(a: &NavierStokes, b: &NavierStokes) -> f64 {
         for p in 0..y.num_patches() {
             for q in y.owned_points(p) {
                 let v = gx[&q];
-                m = m.max((v - y.patch(p).get(q[0], q[1], q[2])).abs());
+                m = nan_max(m, (v - y.patch(p).get(q[0], q[1], q[2])).abs());
             }
         }
     }
@@ -119,7 +120,7 @@ fn order(a: f64, b: f64) -> f64 {
 /// `bolus verify ethier-steinman`: errors on 16^3, 32^3, 64^3 (quick: 8^3, 16^3, 32^3) at
 /// t = 0.1 with dt proportional to h; orders from the two finest grids; the level split into
 /// 8 patches against one patch after the same number of solver cycles.
-pub fn report(quick: bool) -> super::Report {
+pub fn report(quick: bool) -> Report {
     let ns_list: &[i64] = if quick { &[8, 16, 32] } else { &[16, 32, 64] };
     let runs: Vec<EsRun> = ns_list
         .iter()
@@ -134,30 +135,27 @@ pub fn report(quick: bool) -> super::Report {
     let (_, one) = run(split_n, split_n, fixed.clone());
     let (_, many) = run(split_n, split_n / 2, fixed);
     let split = max_diff(&one, &many);
-    let mut fig = serde_json::Map::new();
-    let mut put = |k: &str, v: f64| {
-        fig.insert(k.to_string(), serde_json::json!(v));
-    };
+    let mut fig = Figures::new();
     let (ou_inf, ou_l2, op_l2) = (
         order(m.err_u_linf, f.err_u_linf),
         order(m.err_u_l2, f.err_u_l2),
         order(m.err_p_l2, f.err_p_l2),
     );
-    put("order_u_linf", ou_inf);
-    put("order_u_l2", ou_l2);
-    put("order_p_l2", op_l2);
-    put("order_p_linf", order(m.err_p_linf, f.err_p_linf));
-    put("order_u_linf_coarse", order(c.err_u_linf, m.err_u_linf));
-    put("order_u_l2_coarse", order(c.err_u_l2, m.err_u_l2));
-    put("order_p_l2_coarse", order(c.err_p_l2, m.err_p_l2));
+    fig.put("order_u_linf", ou_inf);
+    fig.put("order_u_l2", ou_l2);
+    fig.put("order_p_l2", op_l2);
+    fig.put("order_p_linf", order(m.err_p_linf, f.err_p_linf));
+    fig.put("order_u_linf_coarse", order(c.err_u_linf, m.err_u_linf));
+    fig.put("order_u_l2_coarse", order(c.err_u_l2, m.err_u_l2));
+    fig.put("order_p_l2_coarse", order(c.err_p_l2, m.err_p_l2));
     let fine_key = format!("err_u_linf_{}", f.n);
-    put(&fine_key, f.err_u_linf);
-    put(&format!("err_u_l2_{}", f.n), f.err_u_l2);
-    put(&format!("err_p_l2_{}", f.n), f.err_p_l2);
-    put("patch_split_max_diff", split);
-    let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
-    put("max_rel_div", div);
-    put("patches_split", many.hier.levels[0].num_patches() as f64);
+    fig.put(&fine_key, f.err_u_linf);
+    fig.put(&format!("err_u_l2_{}", f.n), f.err_u_l2);
+    fig.put(&format!("err_p_l2_{}", f.n), f.err_p_l2);
+    fig.put("patch_split_max_diff", split);
+    let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
+    fig.put("max_rel_div", div);
+    fig.put("patches_split", many.hier.levels[0].num_patches() as f64);
     let pass = ou_inf >= 1.8 && ou_l2 >= 1.8 && op_l2 >= 1.5 && split <= 1e-12 && div <= 1e-10;
     let mut text = String::from("Ethier-Steinman, [-1,1]^3, t = 0.1, dt = 0.2/N, nu = 1\n");
     text +=
@@ -196,10 +194,5 @@ pub fn report(quick: bool) -> super::Report {
         "patch split {split_n}^3: 1 vs {} patches, 6 cycles per solve: max diff {split:.2e} (<= 1e-12)\n",
         many.hier.levels[0].num_patches()
     );
-    super::Report {
-        name: "ethier-steinman".into(),
-        pass,
-        figures: fig,
-        text,
-    }
+    Report::new("ethier-steinman", pass, fig, text)
 }

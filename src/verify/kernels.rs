@@ -2,11 +2,11 @@
 //! adjointness on a level of patches with every kind of physical boundary (docs/ib.md).
 
 use super::multigrid::random_fill;
+use super::{nan_max, nan_min, Figures, Report};
 use crate::fluid::{FluidBc, SideBc, UniformVelocity};
 use crate::ib::{DeltaKernel, Kernel, LevelIb, Stencil1, ALL_KERNELS};
 use bolus_amr::geom::Centring;
 use bolus_amr::{Geometry, LevelData, PatchHierarchy, PatchLevel};
-use serde_json::{json, Map, Value};
 use std::sync::Arc;
 
 /// Deterministic uniform numbers in [0, 1).
@@ -47,20 +47,18 @@ pub struct Moments {
 impl Moments {
     /// Worst error among the identities the kernel satisfies.
     pub fn worst(&self) -> f64 {
-        let mut w = self.sum_err.max(self.first_moment_err);
+        let mut w = nan_max(self.sum_err, self.first_moment_err);
         if let Some(e) = self.even_odd_err {
-            w = w.max(e);
+            w = nan_max(w, e);
         }
         if let Some(c) = self.sum_sq_exact {
-            w = w
-                .max((self.sum_sq_min - c).abs())
-                .max((self.sum_sq_max - c).abs());
+            w = nan_max(w, (self.sum_sq_min - c).abs());
+            w = nan_max(w, (self.sum_sq_max - c).abs());
         }
         if let Some(c) = self.m2_exact {
-            w = w
-                .max((self.m2_min - c).abs())
-                .max((self.m2_max - c).abs())
-                .max(self.m3_abs_max);
+            w = nan_max(w, (self.m2_min - c).abs());
+            w = nan_max(w, (self.m2_max - c).abs());
+            w = nan_max(w, self.m3_abs_max);
         }
         w
     }
@@ -105,17 +103,17 @@ pub fn moments(k: Kernel, n: usize) -> Moments {
                 m2 += r * r * w;
                 m3 += r * r * r * w;
             }
-            m.sum_err = m.sum_err.max((sum - 1.0).abs());
-            m.first_moment_err = m.first_moment_err.max(m1.abs());
+            m.sum_err = nan_max(m.sum_err, (sum - 1.0).abs());
+            m.first_moment_err = nan_max(m.first_moment_err, m1.abs());
             if s == 1.0 {
                 if let Some(e) = m.even_odd_err.as_mut() {
-                    *e = e.max((even - 0.5).abs()).max((sum - even - 0.5).abs());
+                    *e = nan_max(nan_max(*e, (even - 0.5).abs()), (sum - even - 0.5).abs());
                 }
-                m.sum_sq_min = m.sum_sq_min.min(sq);
-                m.sum_sq_max = m.sum_sq_max.max(sq);
-                m.m2_min = m.m2_min.min(m2);
-                m.m2_max = m.m2_max.max(m2);
-                m.m3_abs_max = m.m3_abs_max.max(m3.abs());
+                m.sum_sq_min = nan_min(m.sum_sq_min, sq);
+                m.sum_sq_max = nan_max(m.sum_sq_max, sq);
+                m.m2_min = nan_min(m.m2_min, m2);
+                m.m2_max = nan_max(m.m2_max, m2);
+                m.m3_abs_max = nan_max(m.m3_abs_max, m3.abs());
             }
         }
     }
@@ -238,7 +236,7 @@ pub fn pair(ib: &LevelIb, scale: [f64; 3], n_inner: usize) -> Pair {
     let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     let denom: f64 = uk.iter().zip(&fs).map(|(a, b)| norm(a) * norm(b)).sum();
     let hi = g.prob_hi();
-    let umax = u.iter().map(LevelData::max_abs).fold(0.0, f64::max);
+    let umax = u.iter().map(LevelData::max_abs).fold(0.0, nan_max);
     let mut on_wall = 0.0f64;
     for (x, uv) in xs.iter().zip(&uk) {
         for d in 0..3 {
@@ -246,7 +244,7 @@ pub fn pair(ib: &LevelIb, scale: [f64; 3], n_inner: usize) -> Pair {
                 let side = bolus_amr::Side { dir: d, high };
                 let known = matches!(ib.bc.side(side), SideBc::Wall | SideBc::Velocity(_));
                 if known && x[d] == plane {
-                    on_wall = on_wall.max(uv[d].abs() / umax);
+                    on_wall = nan_max(on_wall, uv[d].abs() / umax);
                 }
             }
         }
@@ -262,12 +260,13 @@ pub fn pair(ib: &LevelIb, scale: [f64; 3], n_inner: usize) -> Pair {
 /// `max |a - b|` of two pairs' node velocities and of their spread fields (on `a`'s layout),
 /// each relative to the largest value.
 pub fn pair_diff(a: &Pair, b: &Pair) -> f64 {
-    let umax = a.u.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let umax = a.u.iter().flatten().map(|v| v.abs()).fold(0.0, nan_max);
     let du =
         a.u.iter()
             .flatten()
             .zip(b.u.iter().flatten())
-            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, nan_max);
     let mut worst = du / umax;
     for d in 0..3 {
         let mut bg = a.g[d].like();
@@ -275,7 +274,7 @@ pub fn pair_diff(a: &Pair, b: &Pair) -> f64 {
         let gmax = a.g[d].max_abs();
         let mut diff = a.g[d].clone();
         diff.axpby(1.0, -1.0, &bg);
-        worst = worst.max(diff.max_abs() / gmax);
+        worst = nan_max(worst, diff.max_abs() / gmax);
     }
     worst
 }
@@ -290,10 +289,10 @@ fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
 }
 
 /// `bolus verify kernels`.
-pub fn report(quick: bool) -> super::Report {
+pub fn report(quick: bool) -> Report {
     let (n_shifts, n_inner) = if quick { (2000, 100) } else { (100_000, 1000) };
-    let mut fig = Map::new();
-    let mut kfig = Map::new();
+    let mut fig = Figures::new();
+    let mut kfig = Figures::new();
     let mut text = String::from(
         "delta kernels: moments over random shifts (scale 1 and 2)\n\
          kernel              sum-1     1st mom   even/odd  sum sq [min, max]                    2nd mom [min, max]   |3rd mom|\n",
@@ -301,7 +300,7 @@ pub fn report(quick: bool) -> super::Report {
     let mut max_moment = 0.0f64;
     for k in ALL_KERNELS {
         let m = moments(k, n_shifts);
-        max_moment = max_moment.max(m.worst());
+        max_moment = nan_max(max_moment, m.worst());
         text += &format!(
             "{:<18} {:9.1e} {:9.1e} {:>9} [{:.15}, {:.15}] [{:.6}, {:.6}] {:.1e}\n",
             k.name(),
@@ -314,22 +313,19 @@ pub fn report(quick: bool) -> super::Report {
             m.m2_max,
             m.m3_abs_max
         );
-        kfig.insert(
-            k.name().into(),
-            json!({
-                "half_width": k.half_width(),
-                "sum_err": m.sum_err,
-                "first_moment_err": m.first_moment_err,
-                "even_odd_err": m.even_odd_err,
-                "sum_sq_min": m.sum_sq_min,
-                "sum_sq_max": m.sum_sq_max,
-                "sum_sq_exact": m.sum_sq_exact,
-                "second_moment_min": m.m2_min,
-                "second_moment_max": m.m2_max,
-                "second_moment_exact": m.m2_exact,
-                "third_moment_abs_max": m.m3_abs_max,
-            }),
-        );
+        let mut row = Figures::new();
+        row.put("half_width", k.half_width())
+            .put("sum_err", m.sum_err)
+            .put("first_moment_err", m.first_moment_err)
+            .put("even_odd_err", m.even_odd_err)
+            .put("sum_sq_min", m.sum_sq_min)
+            .put("sum_sq_max", m.sum_sq_max)
+            .put("sum_sq_exact", m.sum_sq_exact)
+            .put("second_moment_min", m.m2_min)
+            .put("second_moment_max", m.m2_max)
+            .put("second_moment_exact", m.m2_exact)
+            .put("third_moment_abs_max", m.m3_abs_max);
+        kfig.put(k.name(), row);
     }
     text += "\nspreading/interpolation on 16x16x8 cells, dz = 2 dx, 8 patches;\n\
              x: wall | traction, y: periodic, z: velocity | wall\n\
@@ -340,7 +336,7 @@ pub fn report(quick: bool) -> super::Report {
     let mut cases: Vec<(Kernel, [f64; 3])> = ALL_KERNELS.iter().map(|&k| (k, [1.0; 3])).collect();
     cases.push((Kernel::Ib4, [2.0, 1.5, 1.0]));
     let (mut adj, mut split_diff, mut thread_diff, mut on_wall) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut cfig = Vec::<Value>::new();
+    let mut cfig = Vec::new();
     for (k, s) in cases {
         let ib8 = LevelIb::new(PatchHierarchy::single(split.clone()), bc.clone(), k);
         let ib1 = LevelIb::new(PatchHierarchy::single(whole.clone()), bc.clone(), k);
@@ -349,11 +345,11 @@ pub fn report(quick: bool) -> super::Report {
         let c = with_threads(2, || pair(&ib1, s, n_inner));
         let td = pair_diff(&a, &b);
         let sd = pair_diff(&a, &c);
-        let e = a.adjoint_rel_err.max(c.adjoint_rel_err);
-        adj = adj.max(e);
-        split_diff = split_diff.max(sd);
-        thread_diff = thread_diff.max(td);
-        on_wall = on_wall.max(a.on_wall_normal);
+        let e = nan_max(a.adjoint_rel_err, c.adjoint_rel_err);
+        adj = nan_max(adj, e);
+        split_diff = nan_max(split_diff, sd);
+        thread_diff = nan_max(thread_diff, td);
+        on_wall = nan_max(on_wall, a.on_wall_normal);
         text += &format!(
             "{:<16} {:<9} {:14.2e} {:15.2e} {:15.2e} {:12.2e}\n",
             k.name(),
@@ -363,16 +359,21 @@ pub fn report(quick: bool) -> super::Report {
             td,
             a.on_wall_normal
         );
-        cfig.push(json!({"kernel": k.name(), "scale": s, "adjoint_rel_err": e,
-            "patch_split_max_diff": sd, "thread_max_diff": td}));
+        let mut row = Figures::new();
+        row.put("kernel", k.name())
+            .put("scale", s)
+            .put("adjoint_rel_err", e)
+            .put("patch_split_max_diff", sd)
+            .put("thread_max_diff", td);
+        cfig.push(row);
     }
-    fig.insert("adjoint_rel_err".into(), json!(adj));
-    fig.insert("patch_split_max_diff".into(), json!(split_diff));
-    fig.insert("thread_max_diff".into(), json!(thread_diff));
-    fig.insert("max_moment_err".into(), json!(max_moment));
-    fig.insert("wall_normal_velocity_rel".into(), json!(on_wall));
-    fig.insert("kernels".into(), Value::Object(kfig));
-    fig.insert("cases".into(), Value::Array(cfig));
+    fig.put("adjoint_rel_err", adj)
+        .put("patch_split_max_diff", split_diff)
+        .put("thread_max_diff", thread_diff)
+        .put("max_moment_err", max_moment)
+        .put("wall_normal_velocity_rel", on_wall)
+        .put("kernels", kfig)
+        .put("cases", cfig);
     let pass = adj <= 1e-12
         && thread_diff == 0.0
         && split_diff <= 1e-14
@@ -380,10 +381,5 @@ pub fn report(quick: bool) -> super::Report {
         && on_wall <= 1e-14;
     text += "\nlimits: adjoint <= 1e-12, 1 vs 8 patches <= 1e-14 (relative), threads == 0, \
              moments <= 1e-12, U_n on a wall <= 1e-14 max|u|\n";
-    super::Report {
-        name: "kernels".into(),
-        pass,
-        figures: fig,
-        text,
-    }
+    Report::new("kernels", pass, fig, text)
 }

@@ -1,4 +1,5 @@
-//! Verification problems behind `bolus verify NAME`.
+//! Verification problems behind `bolus verify NAME`. Each makes its [`Report`] with
+//! [`Report::new`], which fails a report with a NaN or infinite figure ([`report`]).
 
 pub mod amr;
 pub mod cases;
@@ -10,29 +11,10 @@ pub mod esophagus;
 pub mod ethier_steinman;
 pub mod kernels;
 pub mod multigrid;
+pub mod report;
 
-use serde_json::{Map, Value};
-
-/// The outcome of one verification: `figures` are the numbers the issue names, under those
-/// names; `text` is the human-readable table.
-#[derive(Debug, Clone)]
-pub struct Report {
-    pub name: String,
-    pub pass: bool,
-    pub figures: Map<String, Value>,
-    pub text: String,
-}
-
-impl Report {
-    /// The numeric figure `name`; panics when it is missing or not a number (for tests and
-    /// tools that read a report).
-    pub fn figure(&self, name: &str) -> f64 {
-        self.figures
-            .get(name)
-            .and_then(|v| v.as_f64())
-            .unwrap_or_else(|| panic!("{}: figure {name} missing or not a number", self.name))
-    }
-}
+pub(crate) use report::{nan_max, nan_min};
+pub use report::{Figure, Figures, Report};
 
 /// Names accepted by `bolus verify NAME` (and run in this order by `bolus verify all`).
 pub fn names() -> &'static [&'static str] {

@@ -1,6 +1,7 @@
 //! Multigrid convergence per V-cycle on anisotropic cells (docs/numerics.md, "Multigrid";
 //! docs/verification.md, "Multigrid").
 
+use super::{nan_max, Figures, Report};
 use bolus_amr::mg::{BcKind, HelmholtzOp, LevelOp, MgParams, Multigrid};
 use bolus_amr::{Centring, Geometry, LevelData, PatchLevel};
 
@@ -38,8 +39,10 @@ pub struct CaseResult {
     pub aspect: f64,
     pub bc: BcSet,
     pub cycles: usize,
-    /// Geometric-mean residual reduction per V(2,2) cycle.
+    /// Geometric-mean residual reduction per V(2,2) cycle (`SolveStats::mean_rate`).
     pub rate: f64,
+    /// Mean reduction of the last three cycles (`SolveStats::asymptotic_rate`).
+    pub asymptotic_rate: f64,
     pub levels: usize,
 }
 
@@ -81,13 +84,32 @@ pub fn case(n: i64, aspect: f64, bc: BcSet) -> CaseResult {
         bc,
         cycles: if st.converged { st.cycles } else { usize::MAX },
         rate: st.mean_rate(),
+        asymptotic_rate: st.asymptotic_rate(),
         levels: mg.num_levels(),
     }
 }
 
+/// Bound on [`worst_rate`].
+pub const MAX_RATE: f64 = 0.15;
+/// Bound on [`worst_asymptotic_rate`]: 1.5 times the worst measured, 0.171 (128^3, mixed,
+/// aspect 5; quick: 0.146), rounded up (docs/verification.md, "Multigrid").
+pub const MAX_ASYMPTOTIC_RATE: f64 = 0.25;
+/// Bound on the cycles to 1e-10.
+pub const MAX_CYCLES: usize = 12;
+
+/// The largest geometric-mean rate of `rows` (NaN if one is NaN).
+pub fn worst_rate(rows: &[CaseResult]) -> f64 {
+    rows.iter().map(|r| r.rate).fold(0.0, nan_max)
+}
+
+/// The largest asymptotic rate of `rows` (NaN if one is NaN).
+pub fn worst_asymptotic_rate(rows: &[CaseResult]) -> f64 {
+    rows.iter().map(|r| r.asymptotic_rate).fold(0.0, nan_max)
+}
+
 /// `bolus verify multigrid`: aspect ratios 1, 2, 5, 20 and three boundary sets at 64^3 and
 /// 128^3 (quick: 32^3 and 64^3).
-pub fn report(quick: bool) -> super::Report {
+pub fn report(quick: bool) -> Report {
     let sizes: [i64; 2] = if quick { [32, 64] } else { [64, 128] };
     let mut rows = Vec::new();
     for &n in &sizes {
@@ -97,48 +119,137 @@ pub fn report(quick: bool) -> super::Report {
             }
         }
     }
-    let worst = rows.iter().map(|r| r.rate).fold(0.0, f64::max);
+    judge(sizes, &rows)
+}
+
+/// The report of `rows`: the cases of [`report`] at `sizes[0]` then at `sizes[1]`, in the
+/// same order.
+pub fn judge(sizes: [i64; 2], rows: &[CaseResult]) -> Report {
+    let worst = worst_rate(rows);
+    let worst_asym = worst_asymptotic_rate(rows);
     let max_cycles = rows.iter().map(|r| r.cycles).max().unwrap_or(0);
     let half = rows.len() / 2;
     let max_spread = (0..half)
         .map(|i| (rows[i].cycles as i64 - rows[i + half].cycles as i64).abs())
         .max()
         .unwrap_or(0);
-    let pass = worst <= 0.15 && max_cycles <= 12 && max_spread <= 1;
+    let pass = worst <= MAX_RATE
+        && worst_asym <= MAX_ASYMPTOTIC_RATE
+        && max_cycles <= MAX_CYCLES
+        && max_spread <= 1;
     let mut text =
         "Poisson -lap u = f, random f, V(2,2), red-black GS, tol 1e-10 relative\n".to_string();
-    text += "    N  bc          aspect  levels  cycles   rate\n";
+    text += "    N  bc          aspect  levels  cycles   rate  asymptotic\n";
     let mut cases = Vec::new();
-    for r in &rows {
+    for r in rows {
         text += &format!(
-            "{:>5}  {:<10} {:>7} {:>7} {:>7} {:>6.3}\n",
+            "{:>5}  {:<10} {:>7} {:>7} {:>7} {:>6.3} {:>11.3}\n",
             r.n,
             r.bc.name(),
             r.aspect,
             r.levels,
             r.cycles,
-            r.rate
+            r.rate,
+            r.asymptotic_rate
         );
-        cases.push(serde_json::json!({
-            "n": r.n, "bc": r.bc.name(), "aspect": r.aspect, "cycles": r.cycles, "rate": r.rate
-        }));
+        let mut row = Figures::new();
+        row.put("n", r.n)
+            .put("bc", r.bc.name())
+            .put("aspect", r.aspect)
+            .put("cycles", r.cycles)
+            .put("rate", r.rate)
+            .put("asymptotic_rate", r.asymptotic_rate);
+        cases.push(row);
     }
     text += &format!(
-        "worst rate {worst:.3} (<= 0.15); max cycles {max_cycles} (<= 12); largest change {}^3 -> {}^3: {max_spread} cycle(s) (<= 1)\n",
+        "worst rate {worst:.3} (<= {MAX_RATE}); worst asymptotic rate (last 3 cycles) {worst_asym:.3} (<= {MAX_ASYMPTOTIC_RATE}); \
+         max cycles {max_cycles} (<= {MAX_CYCLES}); largest change {}^3 -> {}^3: {max_spread} cycle(s) (<= 1)\n",
         sizes[0], sizes[1]
     );
-    let mut fig = serde_json::Map::new();
-    fig.insert("worst_rate".into(), serde_json::json!(worst));
-    fig.insert("cycles_to_1e-10".into(), serde_json::json!(cases));
-    fig.insert("max_cycles_to_1e-10".into(), serde_json::json!(max_cycles));
-    fig.insert(
-        "max_cycle_change_with_n".into(),
-        serde_json::json!(max_spread),
-    );
-    super::Report {
-        name: "multigrid".into(),
-        pass,
-        figures: fig,
-        text,
+    let mut fig = Figures::new();
+    fig.put("worst_rate", worst)
+        .put("worst_asymptotic_rate", worst_asym)
+        .put("cycles_to_1e-10", cases)
+        .put("max_cycles_to_1e-10", max_cycles)
+        .put("max_cycle_change_with_n", max_spread);
+    Report::new("multigrid", pass, fig, text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 24 rows of a quick run, every one converging in 10 cycles at `rate`.
+    fn rows(rate: f64) -> Vec<CaseResult> {
+        let mut rows = Vec::new();
+        for n in [32, 64] {
+            for bc in [BcSet::Dirichlet, BcSet::Neumann, BcSet::Mixed] {
+                for aspect in [1.0, 2.0, 5.0, 20.0] {
+                    rows.push(CaseResult {
+                        n,
+                        aspect,
+                        bc,
+                        cycles: 10,
+                        rate,
+                        asymptotic_rate: 1.5 * rate,
+                        levels: 5,
+                    });
+                }
+            }
+        }
+        rows
+    }
+
+    #[test]
+    fn made_up_rows_within_the_bounds_pass() {
+        let r = judge([32, 64], &rows(0.1));
+        assert!(r.pass, "{}", r.text);
+        assert_eq!(r.figure("worst_rate"), 0.1);
+        assert!((r.figure("worst_asymptotic_rate") - 0.15).abs() < 1e-15);
+        assert!(r.figure("max_cycles_to_1e-10") == 10.0);
+    }
+
+    #[test]
+    fn a_nan_rate_fails_the_worst_rate() {
+        let mut rows = rows(0.1);
+        rows[5].rate = f64::NAN;
+        assert!(worst_rate(&rows).is_nan());
+        let r = judge([32, 64], &rows);
+        assert!(!r.pass, "{}", r.text);
+        assert!(
+            r.text.contains("figure worst_rate is NaN: fails"),
+            "{}",
+            r.text
+        );
+        assert!(
+            r.text
+                .contains("figure cycles_to_1e-10[5].rate is NaN: fails"),
+            "{}",
+            r.text
+        );
+        assert!(!r.text.contains("worst_asymptotic_rate is"), "{}", r.text);
+    }
+
+    #[test]
+    fn an_infinite_asymptotic_rate_fails() {
+        let mut rows = rows(0.1);
+        rows[23].asymptotic_rate = f64::INFINITY;
+        let r = judge([32, 64], &rows);
+        assert!(!r.pass, "{}", r.text);
+        assert!(
+            r.text
+                .contains("figure worst_asymptotic_rate is inf: fails"),
+            "{}",
+            r.text
+        );
+    }
+
+    #[test]
+    fn a_slow_asymptotic_rate_fails_within_the_mean_bound() {
+        let mut rows = rows(0.1);
+        rows[0].asymptotic_rate = 2.0 * MAX_ASYMPTOTIC_RATE;
+        let r = judge([32, 64], &rows);
+        assert!(!r.pass, "{}", r.text);
+        assert!(!r.text.contains(": fails"), "{}", r.text);
     }
 }

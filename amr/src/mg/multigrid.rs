@@ -52,6 +52,33 @@ impl SolveStats {
         }
         (rn / r0).powf(1.0 / self.cycles as f64)
     }
+    /// Asymptotic residual reduction per cycle: the mean of the last `m = min(3, n)` cycles'
+    /// reduction factors, `n` the cycles run and `r_k` the residual after cycle `k` (`r_0`
+    /// before the first, [`history`](Self::history)):
+    ///
+    /// ```text
+    /// asymptotic_rate = (1/m) sum_{k = n-m+1}^{n} r_k / r_{k-1}
+    /// ```
+    ///
+    /// Unlike [`mean_rate`](Self::mean_rate), the geometric mean from `r_0`, it is not lowered
+    /// by the fast first cycles that remove the rough part of the initial residual. Zero when
+    /// no cycle ran; a factor after a zero residual counts as zero (already solved).
+    pub fn asymptotic_rate(&self) -> f64 {
+        let n = self.history.len().saturating_sub(1);
+        let m = n.min(3);
+        if m == 0 {
+            return 0.0;
+        }
+        let factor = |k: usize| {
+            let before = self.history[k - 1];
+            if before == 0.0 {
+                0.0
+            } else {
+                self.history[k] / before
+            }
+        };
+        (n + 1 - m..=n).map(factor).sum::<f64>() / m as f64
+    }
     pub fn final_residual(&self) -> f64 {
         *self.history.last().unwrap_or(&0.0)
     }
@@ -248,4 +275,48 @@ pub fn add_valid(dst: &mut LevelData, src: &LevelData) {
                 }
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SolveStats;
+
+    fn stats(history: &[f64]) -> SolveStats {
+        SolveStats {
+            cycles: history.len() - 1,
+            history: history.to_vec(),
+            rhs_norm: 1.0,
+            converged: true,
+        }
+    }
+
+    #[test]
+    fn asymptotic_rate_is_the_mean_of_the_last_three_factors() {
+        // factors 0.01, 0.5, 0.2, 0.1: the last three average 0.8 / 3
+        let st = stats(&[1.0, 0.01, 5e-3, 1e-3, 1e-4]);
+        let want = (0.5 + 0.2 + 0.1) / 3.0;
+        assert!(
+            (st.asymptotic_rate() - want).abs() < 1e-14,
+            "{}",
+            st.asymptotic_rate()
+        );
+        // the geometric mean from r_0 is lowered by the fast first cycle
+        assert!(st.mean_rate() < 0.11, "{}", st.mean_rate());
+    }
+
+    #[test]
+    fn asymptotic_rate_with_fewer_cycles() {
+        assert!((stats(&[2.0, 0.5]).asymptotic_rate() - 0.25).abs() < 1e-15);
+        let two = stats(&[1.0, 0.5, 0.1]).asymptotic_rate();
+        assert!((two - 0.35).abs() < 1e-15, "{two}");
+        assert_eq!(stats(&[1.0]).asymptotic_rate(), 0.0);
+        assert_eq!(stats(&[1.0, 0.0, 0.0]).asymptotic_rate(), 0.0);
+    }
+
+    #[test]
+    fn asymptotic_rate_keeps_a_nan() {
+        assert!(stats(&[1.0, 0.1, f64::NAN, 0.01])
+            .asymptotic_rate()
+            .is_nan());
+    }
 }

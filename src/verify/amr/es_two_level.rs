@@ -6,6 +6,7 @@ use crate::analytic::ethier_steinman::EthierSteinman;
 use crate::fluid::NavierStokes;
 use crate::fluid::{FluidBc, FluidParams, SideBc, ViscousScheme};
 use crate::verify::errors::{errors, Errors};
+use crate::verify::nan_max;
 use bolus_amr::{Geometry, IBox, IntVect, PatchHierarchy, PatchLevel};
 use std::sync::Arc;
 
@@ -92,7 +93,7 @@ fn finish(n: i64, mut ns: NavierStokes, es: EthierSteinman, steps: usize, dt: f6
     let mut max_rel_div: f64 = 0.0;
     for _ in 0..steps {
         let st = ns.step(dt, None);
-        max_rel_div = max_rel_div.max(st.max_rel_div);
+        max_rel_div = nan_max(max_rel_div, st.max_rel_div);
     }
     let errors = errors(&ns, &es, dt);
     TwoLevelRun {

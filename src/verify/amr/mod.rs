@@ -4,11 +4,11 @@ pub mod es_two_level;
 pub mod moving;
 pub mod ring;
 
+use super::{nan_max, Figures, Report};
 use bolus_amr::composite::checks::{
     accuracy_check, cf_stencil_check, projection_check, rate_figures,
 };
 use bolus_amr::composite::layouts::projection_hierarchy;
-use serde_json::{json, Map};
 
 /// The ring bound. Where the interaction level changes along the ring, two neighbours spread
 /// their large, cancelling spring forces with kernels of different widths (docs/ib.md,
@@ -63,17 +63,14 @@ fn order(a: f64, b: f64) -> f64 {
 }
 
 /// Every AMR check (quick: the CI-sized Ethier–Steinman pair).
-pub fn report(quick: bool) -> super::Report {
-    let mut fig = Map::new();
-    let mut put = |k: &str, v: f64| {
-        fig.insert(k.to_string(), json!(v));
-    };
+pub fn report(quick: bool) -> Report {
+    let mut fig = Figures::new();
     let mut text = String::new();
     let mut pass = true;
 
     let (stencil_vs_fit, cf_quadratic_err) = cf_stencil_check();
-    put("cf_quadratic_err", cf_quadratic_err);
-    put("cf_stencil_vs_fit", stencil_vs_fit);
+    fig.put("cf_quadratic_err", cf_quadratic_err);
+    fig.put("cf_stencil_vs_fit", stencil_vs_fit);
     pass &= cf_quadratic_err <= 1e-12 && stencil_vs_fit <= 1e-13;
     text += &format!(
         "coarse-fine interpolation, ratios 2, 4, 2x2x1, cells and faces, face/edge/corner ghosts:\n  \
@@ -81,8 +78,8 @@ pub fn report(quick: bool) -> super::Report {
     );
 
     let p = projection_check(projection_hierarchy(), 1e-12);
-    put("composite_max_rel_div", p.composite_max_rel_div);
-    put("projection_idempotence_err", p.projection_idempotence_err);
+    fig.put("composite_max_rel_div", p.composite_max_rel_div);
+    fig.put("projection_idempotence_err", p.projection_idempotence_err);
     pass &= p.composite_max_rel_div <= 1e-10 && p.projection_idempotence_err <= 1e-10;
     text += &format!(
         "composite MAC projection, 3 levels, random faces, tol 1e-12 ({} + {} cycles):\n  \
@@ -91,24 +88,31 @@ pub fn report(quick: bool) -> super::Report {
     );
 
     let r = rate_figures();
-    put("worst_rate", r.worst_rate);
-    put("worst_rate_aniso", r.worst_rate_aniso);
+    let worst_asym = r
+        .rows
+        .iter()
+        .map(|(_, st)| st.asymptotic_rate())
+        .fold(0.0, nan_max);
+    fig.put("worst_rate", r.worst_rate);
+    fig.put("worst_rate_aniso", r.worst_rate_aniso);
+    fig.put("worst_asymptotic_rate", worst_asym);
     pass &= r.worst_rate <= 0.15 && r.worst_rate_aniso <= 0.3;
     text += "composite Poisson, V(2,2), random rhs, tol 1e-10:\n";
     for (name, st) in &r.rows {
         text += &format!(
-            "  {name:<40} cycles {:>3}  mean rate {:.3}\n",
+            "  {name:<40} cycles {:>3}  mean rate {:.3}  asymptotic rate {:.3}\n",
             st.cycles,
-            st.mean_rate()
+            st.mean_rate(),
+            st.asymptotic_rate()
         );
     }
     text += &format!(
-        "  worst_rate {:.3} (<= 0.15), worst_rate_aniso {:.3} (<= 0.3)\n",
+        "  worst_rate {:.3} (<= 0.15), worst_rate_aniso {:.3} (<= 0.3), worst_asymptotic_rate (last 3 cycles) {worst_asym:.3} (reported)\n",
         r.worst_rate, r.worst_rate_aniso
     );
 
     let (e0, e1, ord) = accuracy_check(if quick { 8 } else { 16 }, false);
-    put("order_poisson_2level", ord);
+    fig.put("order_poisson_2level", ord);
     pass &= ord >= 1.8;
     text += &format!("composite Poisson accuracy, 2 levels: max error {e0:.3e} -> {e1:.3e}, order {ord:.3} (>= 1.8)\n");
 
@@ -118,12 +122,12 @@ pub fn report(quick: bool) -> super::Report {
     let ou = order(c.errors.u_linf, f.errors.u_linf);
     let op = order(c.errors.p_l2, f.errors.p_l2);
     let opi = order(c.errors.p_linf, f.errors.p_linf);
-    put("order_u_linf_2level", ou);
-    put("order_p_l2_2level", op);
-    put("order_p_linf_2level", opi);
-    put("order_u_l2_2level", order(c.errors.u_l2, f.errors.u_l2));
-    let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
-    put("max_rel_div_2level", div);
+    fig.put("order_u_linf_2level", ou);
+    fig.put("order_p_l2_2level", op);
+    fig.put("order_p_linf_2level", opi);
+    fig.put("order_u_l2_2level", order(c.errors.u_l2, f.errors.u_l2));
+    let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
+    fig.put("max_rel_div_2level", div);
     let omin = if quick {
         ES_ORDER_MIN_QUICK
     } else {
@@ -146,15 +150,15 @@ pub fn report(quick: bool) -> super::Report {
     let (c, f) = (&cn[0], &cn[1]);
     let ou_cn = order(c.errors.u_linf, f.errors.u_linf);
     let op_cn = order(c.errors.p_l2, f.errors.p_l2);
-    put("order_u_linf_2level_cn", ou_cn);
-    put("order_p_l2_2level_cn", op_cn);
-    put("order_u_l2_2level_cn", order(c.errors.u_l2, f.errors.u_l2));
-    put(
+    fig.put("order_u_linf_2level_cn", ou_cn);
+    fig.put("order_p_l2_2level_cn", op_cn);
+    fig.put("order_u_l2_2level_cn", order(c.errors.u_l2, f.errors.u_l2));
+    fig.put(
         "order_p_linf_2level_cn",
         order(c.errors.p_linf, f.errors.p_linf),
     );
-    let div_cn = cn.iter().map(|r| r.max_rel_div).fold(0.0, f64::max);
-    put("max_rel_div_2level_cn", div_cn);
+    let div_cn = cn.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
+    fig.put("max_rel_div_2level_cn", div_cn);
     pass &= ou_cn >= omin && op_cn >= omin && div_cn <= 1e-10;
     text += &format!(
         "Ethier-Steinman, 2 levels, Crank-Nicolson viscosity, dt = {} / N (proportional to h):\n",
@@ -164,7 +168,7 @@ pub fn report(quick: bool) -> super::Report {
     text += &format!("  orders: u_linf {ou_cn:.3} (>= {omin}), p_l2 {op_cn:.3} (>= {omin})\n");
 
     let a = adjoint::adjoint_figures();
-    put("adjoint_rel_err", a.adjoint_rel_err);
+    fig.put("adjoint_rel_err", a.adjoint_rel_err);
     pass &= a.adjoint_rel_err <= 1e-12;
     text += &format!(
         "level-aware spreading/interpolation, 3 levels, nodes per transfer level {:?} (broadened {:?}):\n  \
@@ -177,16 +181,15 @@ pub fn report(quick: bool) -> super::Report {
     let fine = ring::run(32, 1);
     let same = ring::run_with(32, 1, ring::Widths::Of { n: 16, levels: 2 });
     let level0 = ring::run_with(16, 2, ring::Widths::Level0);
-    let reference = coarse
-        .max_velocity
-        .max(fine.max_velocity)
-        .max(same.max_velocity);
-    put("ring_spurious_velocity", two.max_velocity);
-    put("ring_uniform_coarse", coarse.max_velocity);
-    put("ring_uniform_fine", fine.max_velocity);
-    put("ring_uniform_same_widths", same.max_velocity);
-    put("ring_two_level_level0_widths", level0.max_velocity);
-    put("ring_bound", RING_FACTOR * reference);
+    let reference = [coarse.max_velocity, fine.max_velocity, same.max_velocity]
+        .into_iter()
+        .fold(0.0, nan_max);
+    fig.put("ring_spurious_velocity", two.max_velocity);
+    fig.put("ring_uniform_coarse", coarse.max_velocity);
+    fig.put("ring_uniform_fine", fine.max_velocity);
+    fig.put("ring_uniform_same_widths", same.max_velocity);
+    fig.put("ring_two_level_level0_widths", level0.max_velocity);
+    fig.put("ring_bound", RING_FACTOR * reference);
     pass &= two.max_velocity <= RING_FACTOR * reference;
     text += &format!(
         "tensioned ring at rest, {} steps: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
@@ -208,11 +211,11 @@ pub fn report(quick: bool) -> super::Report {
     let ad = moving::run(true, t_end);
     let un = moving::run(false, t_end);
     let min_regrids = if quick { 5 } else { 100 };
-    put("moving_regrids", ad.regrids as f64);
-    put("moving_layout_changes", ad.layout_changes as f64);
-    put("moving_volume_drift", ad.volume_drift);
-    put("moving_volume_drift_uniform", un.volume_drift);
-    put("moving_drift_bound", MOVING_FACTOR * un.volume_drift);
+    fig.put("moving_regrids", ad.regrids as f64);
+    fig.put("moving_layout_changes", ad.layout_changes as f64);
+    fig.put("moving_volume_drift", ad.volume_drift);
+    fig.put("moving_volume_drift_uniform", un.volume_drift);
+    fig.put("moving_drift_bound", MOVING_FACTOR * un.volume_drift);
     pass &= ad.regrids >= min_regrids
         && ad.boxes_followed
         && ad.volume_drift <= MOVING_FACTOR * un.volume_drift;
@@ -228,10 +231,5 @@ pub fn report(quick: bool) -> super::Report {
         MOVING_FACTOR * un.volume_drift
     );
 
-    super::Report {
-        name: "amr".into(),
-        pass,
-        figures: fig,
-        text,
-    }
+    Report::new("amr", pass, fig, text)
 }

@@ -8,6 +8,7 @@ use crate::fluid::{FluidBc, FluidParams, SideBc, UniformVelocity, ViscousScheme}
 use crate::ib::IbIntegrator;
 use crate::ib::{Kernel, LevelIb, RegridStrategy};
 use crate::model::membrane::{enclosed_volume, tensioned_icosphere};
+use crate::verify::nan_max;
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchHierarchy, PatchLevel};
 
 /// One run of the moving membrane.
@@ -100,7 +101,10 @@ pub fn run(adaptive: bool, t_end: f64) -> MovingRun {
     let mut first_unfollowed = None;
     for _ in 0..steps {
         let st = it.step(dt).expect("moving membrane step");
-        drift = drift.max((enclosed_volume(&it.x, &tris, &period) - v0).abs() / v0);
+        drift = nan_max(
+            drift,
+            (enclosed_volume(&it.x, &tris, &period) - v0).abs() / v0,
+        );
         if st.regridded {
             let w = it.interaction.width.clone();
             let place = it.transfer.place(&it.x, &w);

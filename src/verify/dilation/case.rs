@@ -8,6 +8,7 @@ use crate::fiber::SpringLaw;
 use crate::ib::IbIntegrator;
 use crate::io::config::{Config, StructureSpec};
 use crate::model::{lumen_volume, TubeMesh};
+use crate::verify::nan_max;
 use anyhow::Context;
 
 /// A shipped config and the overrides of one run.
@@ -140,7 +141,7 @@ impl RunRecord {
             .iter()
             .filter(|s| s.time >= t0 - 1e-12)
             .fold((0.0f64, 0.0f64), |(a, b), s| {
-                (a.max(s.rel_err), b.max(s.state.balance_err))
+                (nan_max(a, s.rel_err), nan_max(b, s.state.balance_err))
             })
     }
 }

@@ -11,9 +11,9 @@ pub mod rows;
 
 pub use case::{run_case, Built, ConfigCase, RunPlan, RunRecord, Sample};
 
+use super::{nan_max, nan_min, Figures, Report};
 use crate::fiber::SpringLaw;
 use inflation::RESIDUAL_TARGET;
-use serde_json::{json, Value};
 use std::fmt::Write;
 
 /// Pass thresholds of the issue: against each law's exact steady state.
@@ -51,41 +51,44 @@ fn level2_u() -> f64 {
         .u_ri
 }
 
-/// The JSON row of one pre-dilated run (the issue's field names, plus run facts).
-fn row_json(r: &rows::RowResult) -> Value {
+/// The figures of one pre-dilated run (the issue's field names, plus run facts).
+fn row_figures(r: &rows::RowResult) -> Figures {
     let s = r.record.last();
-    json!({
-        "T": r.paper.thickness,
-        "dilation_level": r.paper.dilation_level,
-        "table": r.paper.table,
-        "law": r.law.name(),
-        "U": s.state.u_ri,
-        "P_num": s.state.p_inner,
-        "P_exact": s.p_exact,
-        "rel_err": s.rel_err,
-        "balance_err": s.state.balance_err,
-        "worst_rel_err": r.worst.0,
-        "worst_balance_err": r.worst.1,
-        "P_paper_num": r.paper.p_numerical,
-        "P_paper_analytic": r.paper.p_analytic,
-        "U_start": r.paper.u_ri,
-        "lumen_drift_pct": 100.0 * (s.lumen - r.record.lumen0) / r.record.lumen0,
-        "t_end": s.time,
-        "steps": r.record.steps,
-        "dt": r.record.dt,
-        "cells": r.record.cells,
-        "nodes": r.record.nodes,
-        "n": r.n,
-        "half_width": r.half_width,
-        "config": r.config,
-        "wall_seconds": r.record.wall_seconds,
-    })
+    let mut row = Figures::new();
+    row.put("T", r.paper.thickness)
+        .put("dilation_level", r.paper.dilation_level)
+        .put("table", r.paper.table)
+        .put("law", r.law.name())
+        .put("U", s.state.u_ri)
+        .put("P_num", s.state.p_inner)
+        .put("P_exact", s.p_exact)
+        .put("rel_err", s.rel_err)
+        .put("balance_err", s.state.balance_err)
+        .put("worst_rel_err", r.worst.0)
+        .put("worst_balance_err", r.worst.1)
+        .put("P_paper_num", r.paper.p_numerical)
+        .put("P_paper_analytic", r.paper.p_analytic)
+        .put("U_start", r.paper.u_ri)
+        .put(
+            "lumen_drift_pct",
+            100.0 * (s.lumen - r.record.lumen0) / r.record.lumen0,
+        )
+        .put("t_end", s.time)
+        .put("steps", r.record.steps)
+        .put("dt", r.record.dt)
+        .put("cells", r.record.cells)
+        .put("nodes", r.record.nodes)
+        .put("n", r.n)
+        .put("half_width", r.half_width)
+        .put("config", r.config)
+        .put("wall_seconds", r.record.wall_seconds);
+    row
 }
 
 /// `bolus verify dilation [--quick]`.
-pub fn report(quick: bool) -> anyhow::Result<super::Report> {
+pub fn report(quick: bool) -> anyhow::Result<Report> {
     let mut text = String::new();
-    let mut fig = serde_json::Map::new();
+    let mut fig = Figures::new();
     let mut pass = true;
 
     // 1. pre-dilated rows, both laws
@@ -96,8 +99,8 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
             results.push(rows::run_row(&row, law, &plan)?);
         }
     }
-    let max_rel = results.iter().map(|r| r.worst.0).fold(0.0, f64::max);
-    let max_bal = results.iter().map(|r| r.worst.1).fold(0.0, f64::max);
+    let max_rel = results.iter().map(|r| r.worst.0).fold(0.0, nan_max);
+    let max_bal = results.iter().map(|r| r.worst.1).fold(0.0, nan_max);
     let (rel_tol, bal_tol) = if quick {
         (QUICK_MAX_REL_ERR, QUICK_MAX_BALANCE_ERR)
     } else {
@@ -148,12 +151,9 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         text,
         "max_rel_err = {max_rel:.3e} (<= {rel_tol}), max_balance_err = {max_bal:.3e} (<= {bal_tol})\n"
     );
-    fig.insert(
-        "rows".into(),
-        Value::Array(results.iter().map(row_json).collect()),
-    );
-    fig.insert("max_rel_err".into(), json!(max_rel));
-    fig.insert("max_balance_err".into(), json!(max_bal));
+    fig.put("rows", results.iter().map(row_figures).collect::<Vec<_>>())
+        .put("max_rel_err", max_rel)
+        .put("max_balance_err", max_bal);
 
     // 2. refinement study
     let ns: &[i64] = if quick { &[20, 40] } else { &[20, 40, 80] };
@@ -165,7 +165,7 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         .map(|l| l.record.last().state.balance_err)
         .collect();
     let orders = refinement::orders(&errors);
-    let order = orders.iter().copied().fold(f64::INFINITY, f64::min);
+    let order = orders.iter().copied().fold(f64::INFINITY, nan_min);
     pass &= order >= MIN_REFINEMENT_ORDER;
     let _ = writeln!(
         text,
@@ -183,10 +183,10 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         text,
         "  orders {orders:.2?}: refinement_order = {order:.2} (>= {MIN_REFINEMENT_ORDER})"
     );
-    fig.insert("refinement_n".into(), json!(ns));
-    fig.insert("refinement_errors".into(), json!(errors));
-    fig.insert("refinement_balance_errors".into(), json!(balance));
-    fig.insert("refinement_order".into(), json!(order));
+    fig.put("refinement_n", ns)
+        .put("refinement_errors", &errors)
+        .put("refinement_balance_errors", &balance)
+        .put("refinement_order", order);
 
     // 3. the paper's inflation protocol
     let inf = inflation::run(quick, 0.01)?;
@@ -235,42 +235,37 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
         last.state.u_ri, 100.0 * u_rel, last.state.p_inner, inf.law.name(), inf.p_exact, inf.rel_err,
         other_law(inf.law).name(), inf.p_exact_other, inf.leak_pct, last.residual, if inf.settled { "" } else { "not " }
     );
-    fig.insert("inflation_rel_err".into(), json!(inf.rel_err));
-    fig.insert("leak_pct".into(), json!(inf.leak_pct));
-    fig.insert("inflation_U".into(), json!(last.state.u_ri));
-    fig.insert("inflation_U_paper_rel".into(), json!(u_rel));
-    fig.insert("inflation_P_num".into(), json!(last.state.p_inner));
-    fig.insert("inflation_P_exact".into(), json!(inf.p_exact));
-    fig.insert(
-        "inflation_P_exact_other_law".into(),
-        json!(inf.p_exact_other),
-    );
-    fig.insert("inflation_law".into(), json!(inf.law.name()));
-    fig.insert(
-        "inflation_balance_err".into(),
-        json!(last.state.balance_err),
-    );
-    fig.insert("inflation_residual".into(), json!(last.residual));
-    fig.insert("inflation_settled".into(), json!(inf.settled));
-    fig.insert("inflation_wall_seconds".into(), json!(inf.wall_seconds));
-    fig.insert(
-        "inflation_history".into(),
-        Value::Array(
-            inf.samples
-                .iter()
-                .map(|s| {
-                    json!({"t": s.time, "injected": s.injected, "lumen_growth": s.growth,
-                           "leak_pct": 100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
-                           "U": s.state.u_ri, "P_num": s.state.p_inner, "residual": s.residual})
-                })
-                .collect(),
-        ),
-    );
+    let history: Vec<Figures> = inf
+        .samples
+        .iter()
+        .map(|s| {
+            let mut row = Figures::new();
+            row.put("t", s.time)
+                .put("injected", s.injected)
+                .put("lumen_growth", s.growth)
+                .put(
+                    "leak_pct",
+                    100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                )
+                .put("U", s.state.u_ri)
+                .put("P_num", s.state.p_inner)
+                .put("residual", s.residual);
+            row
+        })
+        .collect();
+    fig.put("inflation_rel_err", inf.rel_err)
+        .put("leak_pct", inf.leak_pct)
+        .put("inflation_U", last.state.u_ri)
+        .put("inflation_U_paper_rel", u_rel)
+        .put("inflation_P_num", last.state.p_inner)
+        .put("inflation_P_exact", inf.p_exact)
+        .put("inflation_P_exact_other_law", inf.p_exact_other)
+        .put("inflation_law", inf.law.name())
+        .put("inflation_balance_err", last.state.balance_err)
+        .put("inflation_residual", last.residual)
+        .put("inflation_settled", inf.settled)
+        .put("inflation_wall_seconds", inf.wall_seconds)
+        .put("inflation_history", history);
 
-    Ok(super::Report {
-        name: "dilation".into(),
-        pass,
-        figures: fig,
-        text,
-    })
+    Ok(Report::new("dilation", pass, fig, text))
 }

@@ -10,6 +10,9 @@ pub struct Sample {
     pub time: f64,
     /// The bolus's volume (the lumen's excess over rest, length³).
     pub volume: f64,
+    /// The same over the body, above an open lower end's outlet
+    /// ([`crate::diag::esophagus::BolusFigures::body_volume`]).
+    pub body_volume: f64,
     /// Centroid, head (lowest) and tail (highest) z of the bolus.
     pub centroid: f64,
     pub head: f64,
@@ -21,6 +24,9 @@ pub struct Sample {
     /// Whether the bolus's head has reached the tube's lower end
     /// ([`crate::diag::esophagus::BolusFigures::at_lower_end`]).
     pub at_lower_end: bool,
+    /// Whether it has reached the body's lowest section (the outlet's top)
+    /// ([`crate::diag::esophagus::BolusFigures::at_body_end`]).
+    pub at_body_end: bool,
     /// The watched segment: lumen CSA at the watched height, its rest CSA, the CM reduction
     /// ratio and the muscle CSA there.
     pub watch_lumen: f64,
@@ -37,13 +43,28 @@ pub fn reach_index(s: &[Sample]) -> usize {
     s.iter().position(|x| x.at_lower_end).unwrap_or(s.len())
 }
 
-/// `max |V(t) - V(0)| / V(0)` over the samples before `end` (NaN propagates: a NaN volume
-/// makes the figure NaN, which no bound accepts).
+/// The index of the first sample whose bolus reached the body's lower end, or the number of
+/// samples when none did: the end of the conservation window.
+pub fn body_reach_index(s: &[Sample]) -> usize {
+    s.iter().position(|x| x.at_body_end).unwrap_or(s.len())
+}
+
+/// `max |V(t) - V(0)| / V(0)` of the body's volume over the samples before `end` (NaN
+/// propagates: a NaN volume makes the figure NaN, which no bound accepts).
 pub fn max_rel_volume_change(s: &[Sample], end: usize) -> f64 {
-    let v0 = s[0].volume;
+    max_rel_change(s, end, |x| x.body_volume)
+}
+
+/// The same of the whole tube's volume (the outlet's breathing included; reported).
+pub fn tube_volume_max_rel_change(s: &[Sample], end: usize) -> f64 {
+    max_rel_change(s, end, |x| x.volume)
+}
+
+fn max_rel_change(s: &[Sample], end: usize, v: fn(&Sample) -> f64) -> f64 {
+    let v0 = v(&s[0]);
     s[..end.max(1)]
         .iter()
-        .map(|x| ((x.volume - v0) / v0).abs())
+        .map(|x| ((v(x) - v0) / v0).abs())
         .fold(0.0, nan_max)
 }
 
@@ -173,19 +194,22 @@ mod tests {
                 } else {
                     0.0
                 };
+                let volume = if c - 5.0 < 0.0 {
+                    100.0 * (c / 5.0).max(0.0)
+                } else {
+                    100.0
+                };
                 Sample {
                     time: t,
-                    volume: if c - 5.0 < 0.0 {
-                        100.0 * (c / 5.0).max(0.0)
-                    } else {
-                        100.0
-                    },
+                    volume,
+                    body_volume: volume,
                     centroid: c,
                     head: (c - 5.0).max(0.0),
                     tail: c + 5.0,
                     p_max_z: seg_lo + 2.0,
                     segment: [seg_lo, seg_lo + 20.0],
                     at_lower_end: c - 5.0 <= 0.0,
+                    at_body_end: c - 5.0 <= 0.0,
                     watch_lumen: 0.3 + excess,
                     watch_rest: 0.3,
                     watch_activation: if active { 0.6 } else { 0.0 },
@@ -254,9 +278,17 @@ mod tests {
             "nothing judged fails"
         );
         let mut v = s.clone();
-        v[4].volume = f64::NAN;
+        v[4].body_volume = f64::NAN;
         assert!(max_rel_volume_change(&v, end).is_nan());
-        v[4].volume = 98.0;
+        v[4].body_volume = 98.0;
         assert!((max_rel_volume_change(&v, end) - 0.02).abs() < 1e-12);
+        // the conservation window ends at the body's lower end: a loss after it is not judged
+        for x in &mut v[10..] {
+            x.at_body_end = true;
+            x.body_volume = 50.0;
+        }
+        assert_eq!(body_reach_index(&v), 10);
+        assert!((max_rel_volume_change(&v, body_reach_index(&v)) - 0.02).abs() < 1e-12);
+        assert!((max_rel_volume_change(&v, end) - 0.5).abs() < 1e-12);
     }
 }

@@ -3,7 +3,9 @@
 //! run as `bolus run` builds it, sampled every output step of the config.
 //!
 //! - `bolus_volume_max_rel_change`: `max |V - V(0)| / V(0)` until the bolus's head reaches the
-//!   lower end, `V` the lumen's excess over rest;
+//!   body's lower end, `V` the lumen's excess over rest in the body (above an open lower
+//!   end's outlet; docs/esophagus.md, "Bolus volume"); `tube_volume_max_rel_change`, the same
+//!   of the whole tube until the head reaches its lower end, is reported;
 //! - `leak_max_rel`: the volume that crossed the lumen's wall ([`crate::diag::EndCaps`]) over
 //!   `V(0)`, largest over the same samples;
 //! - `bolus_speed_over_wave_speed`: the centroid's least-squares speed from the first sample
@@ -16,17 +18,17 @@
 //! - `emptied_fraction`: `1 - V(t_end) / V(0)`.
 pub mod figures;
 
+use super::{Figures, Report};
 use crate::diag::esophagus::EsophagusGeometry;
 use crate::diag::{EndCaps, Lumen};
 use crate::driver::{esophagus_geometry, ib_setup};
 use crate::io::config::{Config, StructureSpec};
 use anyhow::Context;
 use figures::Sample;
-use serde_json::{json, Map, Value};
 use std::fmt::Write;
 
-/// The demo's config text (`configs/esophagus-demo.toml`).
-pub const DEMO: &str = include_str!("../../../configs/esophagus-demo.toml");
+/// The demo's config text (`configs/esophagus-demo.toml`, the default run).
+pub const DEMO: &str = crate::io::config::DEFAULT_CONFIG_TOML;
 
 /// Bounds of the demo's figures (docs/esophagus.md, "Verification").
 pub const MAX_VOLUME_REL_CHANGE: f64 = 0.01;
@@ -137,12 +139,14 @@ fn sample(
     Sample {
         time: it.time,
         volume: f.volume,
+        body_volume: f.body_volume,
         centroid: f.centroid,
         head: f.head,
         tail: f.tail,
         p_max_z: f.p_max_z,
         segment: f.segment,
         at_lower_end: f.at_lower_end,
+        at_body_end: f.at_body_end,
         watch_lumen: rows[kl].lumen,
         watch_rest: geo.lumen_rest_area[kl],
         watch_activation: rows[km].activation[0],
@@ -154,14 +158,16 @@ fn sample(
 /// The figures of a finished run, with the verdict. A `partial` run (the quick one, cut
 /// before the bolus reaches the lower end) is judged on the volume, the speed and the
 /// pressure peak only (the peak when it reaches the established contraction, else `null`);
-/// its stages and emptying are reported, not judged.
-pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
+/// its stages and emptying are reported, not judged. A stage not found has a `null` time, a
+/// bolus that did not reach the lower end a `null` `t_reach_lower_end`.
+pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
     use figures::*;
     let s = &r.samples;
     let tol = r.dz_cell;
     let end = reach_index(s);
-    let vol = max_rel_volume_change(s, end);
-    let leak = max_rel_leak(s, end);
+    let body_end = body_reach_index(s);
+    let vol = max_rel_volume_change(s, body_end);
+    let leak = max_rel_leak(s, body_end);
     let ratio = speed_ratio(s, wave_on_index(s), end, r.wave_speed);
     let (peak, judged) = peak_in_contraction(s, established_index(s, r.wave_full_time), end, tol);
     // the watched section must open by at least 30 % of the initial bolus's mean excess CSA
@@ -176,33 +182,28 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
         && (peak || !peak_judged)
         && (partial || (stages && emptied >= MIN_EMPTIED));
     let t = |i: Option<usize>| i.map_or(f64::NAN, |i| s[i].time);
-    let t_reach = s.get(end).map_or(f64::NAN, |x| x.time);
-    let mut fig = Map::new();
-    fig.insert("bolus_volume_max_rel_change".into(), json!(vol));
-    fig.insert("leak_max_rel".into(), json!(leak));
-    fig.insert("bolus_speed_over_wave_speed".into(), json!(ratio));
-    fig.insert(
-        "peak_in_contraction".into(),
-        if peak_judged {
-            json!(peak)
-        } else {
-            Value::Null
-        },
-    );
-    fig.insert("peak_samples_judged".into(), json!(judged));
-    fig.insert("four_stages".into(), json!(stages));
-    fig.insert(
-        "stage_times".into(),
-        json!([t(found[0]), t(found[1]), t(found[2]), t(found[3])]),
-    );
-    fig.insert("emptied_fraction".into(), json!(emptied));
-    fig.insert("partial".into(), json!(partial));
-    fig.insert("t_reach_lower_end".into(), json!(t_reach));
-    fig.insert("bolus_volume_initial".into(), json!(s[0].volume));
-    fig.insert("steps".into(), json!(r.steps));
-    fig.insert("wall_seconds".into(), json!(r.wall_seconds));
-    fig.insert("nodes".into(), json!(r.nodes));
-    fig.insert("cells".into(), json!(r.cells));
+    let t_reach = s.get(body_end).map_or(f64::NAN, |x| x.time);
+    let mut fig = Figures::new();
+    fig.put("bolus_volume_max_rel_change", vol)
+        .put("leak_max_rel", leak)
+        .put("bolus_speed_over_wave_speed", ratio)
+        .put("peak_in_contraction", peak_judged.then_some(peak))
+        .put("peak_samples_judged", judged)
+        .put("four_stages", stages)
+        .put("stage_times", found.map(|i| i.map(|i| s[i].time)))
+        .put("emptied_fraction", emptied)
+        .put("partial", partial)
+        .put("t_reach_lower_end", s.get(end).map(|x| x.time))
+        .put("t_reach_body_end", s.get(body_end).map(|x| x.time))
+        .put(
+            "tube_volume_max_rel_change",
+            tube_volume_max_rel_change(s, end),
+        )
+        .put("bolus_volume_initial", s[0].volume)
+        .put("steps", r.steps)
+        .put("wall_seconds", r.wall_seconds)
+        .put("nodes", r.nodes)
+        .put("cells", r.cells);
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -231,8 +232,8 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Map<String, Value>, String) {
     }
     let _ = writeln!(
         text,
-        "bolus volume max rel change {vol:.4} (<= {MAX_VOLUME_REL_CHANGE}) until t = {t_reach:.3}; \
-         leak max {leak:.4} of the bolus"
+        "bolus volume (body) max rel change {vol:.4} (<= {MAX_VOLUME_REL_CHANGE}) until the head \
+         reaches the body's lower end, t = {t_reach:.3}; leak max {leak:.4} of the bolus"
     );
     let _ = writeln!(
         text,
@@ -267,10 +268,5 @@ pub fn report(quick: bool) -> anyhow::Result<super::Report> {
             "quick: the demo's first 0.15 s; four stages and emptying reported, not judged\n",
         );
     }
-    Ok(super::Report {
-        name: "esophagus".into(),
-        pass,
-        figures,
-        text,
-    })
+    Ok(Report::new("esophagus", pass, figures, text))
 }
