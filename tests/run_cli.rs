@@ -77,6 +77,7 @@ fn small_cavity_writes_a_series_and_history() {
     // 16^3 in 8 patches, dt = 0.5 / 16 = 0.03125: 5 steps to 0.15, the last one shortened
     let o = bolus(&[
         "run",
+        "configs/cavity.toml",
         "--set",
         "domain.cells=[16,16,16]",
         "--set",
@@ -160,6 +161,7 @@ fn a_diverging_run_stops_naming_step_cfl_and_max_velocity_and_keeps_its_series()
     // dt = 2 s on 16^3 with the lid at 1 cm/s: a CFL far above 1 in the first steps
     let o = bolus(&[
         "run",
+        "configs/cavity.toml",
         "--quiet",
         "--set",
         "domain.cells=[16,16,16]",
@@ -194,12 +196,13 @@ fn a_diverging_run_stops_naming_step_cfl_and_max_velocity_and_keeps_its_series()
 }
 
 #[test]
-fn the_default_run_output_opens() {
-    // the built-in cavity, 32^3 in 8 patches, cut short to 8 steps
-    let dir = fresh_dir("run-default");
+fn the_cavity_output_opens() {
+    // the shipped cavity, 32^3 in 8 patches, cut short to 8 steps
+    let dir = fresh_dir("run-cavity");
     let out = dir.join("out");
     let o = bolus(&[
         "run",
+        "configs/cavity.toml",
         "--quiet",
         "--set",
         "time.t_end=0.125",
@@ -241,6 +244,49 @@ fn the_default_run_output_opens() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `bolus run` without a config is the esophagus demo (the README's main job), here cut to its
+/// first 40 steps: the series holds the grid and the fibers of steps 0 and 40, the diagnostics
+/// are written, and the summary reports the bolus the generator built (249.6 mm³ of the
+/// configured 250: the map's discretisation, docs/esophagus.md, "The initial bolus").
+#[test]
+fn the_default_run_is_the_esophagus_demo() {
+    let dir = fresh_dir("run-default");
+    let out = dir.join("out");
+    let o = bolus(&[
+        "run",
+        "--quiet",
+        "--set",
+        "time.t_end=0.002",
+        "--set",
+        "output.every=40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", text(&o.stderr));
+    // the series: the grid (part 0) and the fibers (part 1) of each step
+    let entries = pvd_entries(&out.join("esophagus-demo.pvd"));
+    assert_eq!(entries.len(), 4, "steps 0 and 40: {entries:?}");
+    for (_, f) in entries.iter().filter(|(_, f)| f.ends_with(".vthb")) {
+        vthb_patches(&out.join(f));
+    }
+    for step in [0, 40] {
+        assert!(out.join(format!("esophagus-demo_{step:06}.vtp")).is_file());
+        assert!(out
+            .join(format!("profiles/profile_{step:06}.csv"))
+            .is_file());
+    }
+    assert!(out.join("manometry.csv").is_file());
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    let built = summary
+        .lines()
+        .find_map(|l| l.strip_prefix("- built: "))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|v| v.parse::<f64>().ok())
+        .expect("summary names the bolus built");
+    assert!((built - 250.0).abs() <= 0.01 * 250.0, "{built} mm^3");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Value of face-centred `u` at index `q` (owned by some patch).
 fn at(u: &LevelData, q: IntVect) -> f64 {
     (0..u.num_patches())
@@ -256,10 +302,13 @@ fn at(u: &LevelData, q: IntVect) -> f64 {
 #[test]
 fn cavity_re100_reaches_the_symmetric_3d_steady_state() {
     let n = 16i64;
-    let cfg = Config::builtin_default(&[
-        format!("domain.cells=[{n},{n},{n}]"),
-        "domain.max_box_size=8".into(),
-    ])
+    let cfg = Config::from_file(
+        Path::new("configs/cavity.toml"),
+        &[
+            format!("domain.cells=[{n},{n},{n}]"),
+            "domain.max_box_size=8".into(),
+        ],
+    )
     .unwrap();
     let (mut ns, _) = bolus::driver::setup(&cfg).unwrap();
     let dt = cfg.dt();

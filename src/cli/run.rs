@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 
 /// Run a simulation from a config
 ///
-/// Without CONFIG, runs the built-in default (configs/cavity.toml: a lid-driven cavity at
-/// Re = 100). The config is validated completely, and the resolved run printed, before
+/// Without CONFIG, runs the built-in default, the esophagus demo (configs/esophagus-demo.toml:
+/// the paper's case 1 on a 50 mm tube, a few minutes on two cores). The config is validated completely, and the resolved run printed, before
 /// anything is computed or written. Exits 2 on an invalid config, 1 when the run fails.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The run config (TOML); default: the built-in configs/cavity.toml.
+    /// The run config (TOML); default: the built-in configs/esophagus-demo.toml.
     pub config: Option<PathBuf>,
     /// Output directory (overrides output.dir).
     #[arg(long, value_name = "DIR")]

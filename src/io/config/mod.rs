@@ -24,10 +24,11 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The built-in default run (`configs/cavity.toml`), used by `bolus run` without a config.
-pub const DEFAULT_CONFIG_TOML: &str = include_str!("../../../configs/cavity.toml");
+/// The built-in default run, the esophagus demo (`configs/esophagus-demo.toml`), used by
+/// `bolus run` without a config and judged by `bolus verify esophagus`.
+pub const DEFAULT_CONFIG_TOML: &str = include_str!("../../../configs/esophagus-demo.toml");
 /// The origin name of [`DEFAULT_CONFIG_TOML`] in messages.
-pub const DEFAULT_CONFIG_ORIGIN: &str = "configs/cavity.toml (built in)";
+pub const DEFAULT_CONFIG_ORIGIN: &str = "configs/esophagus-demo.toml (built in)";
 
 /// Face names in [`Config::boundary`] order: index `2 * dir + high`.
 pub const FACE_NAMES: [&str; 6] = ["x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"];

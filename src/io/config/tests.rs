@@ -63,9 +63,10 @@ fn cavity_loads_and_resolves() {
 }
 
 #[test]
-fn builtin_default_is_the_cavity() {
+fn builtin_default_is_the_esophagus_demo() {
     let c = Config::builtin_default(&[]).unwrap();
-    assert_eq!(c.run.name, "cavity");
+    assert_eq!(c.run.name, "esophagus-demo");
+    assert!(c.structure.is_some());
     assert_eq!(c.origin, DEFAULT_CONFIG_ORIGIN);
 }
 
