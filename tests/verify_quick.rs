@@ -54,3 +54,43 @@ fn dilation_rows_balance_and_pressure_at_half_resolution() {
     assert!(r.figure("refinement_order") >= 0.7, "{}", r.text);
     assert!(r.pass);
 }
+
+/// The AMR checks' CI-sized twins (`bolus verify amr --quick`): the coarse-fine stencils, the
+/// composite projection and Poisson rates, the two-level Ethier–Steinman pair at 8 -> 16
+/// (explicit and Crank–Nicolson viscosity), the adjoint transfer, the tensioned ring at rest
+/// and the moving membrane to t = 0.1; each held to the bound `bolus verify amr` states
+/// (docs/amr.md), by name.
+#[test]
+fn amr_twins_hold_their_bounds() {
+    let r = verify::run("amr", true).unwrap();
+    eprintln!("{}", r.text);
+    let at_most = |name: &str, bound: f64| {
+        assert!(r.figure(name) <= bound, "{name} > {bound}\n{}", r.text);
+    };
+    let at_least = |name: &str, bound: f64| {
+        assert!(r.figure(name) >= bound, "{name} < {bound}\n{}", r.text);
+    };
+    at_most("cf_quadratic_err", 1e-12);
+    at_most("cf_stencil_vs_fit", 1e-13);
+    at_most("composite_max_rel_div", 1e-10);
+    at_most("projection_idempotence_err", 1e-10);
+    at_most("worst_rate", 0.15);
+    at_most("worst_rate_aniso", 0.3);
+    at_least("order_poisson_2level", 1.8);
+    let omin = verify::amr::ES_ORDER_MIN_QUICK;
+    for name in [
+        "order_u_linf_2level",
+        "order_p_l2_2level",
+        "order_u_linf_2level_cn",
+        "order_p_l2_2level_cn",
+    ] {
+        at_least(name, omin);
+    }
+    at_most("max_rel_div_2level", 1e-10);
+    at_most("max_rel_div_2level_cn", 1e-10);
+    at_most("adjoint_rel_err", 1e-12);
+    at_most("ring_spurious_velocity", r.figure("ring_bound"));
+    at_least("moving_regrids", 5.0);
+    at_most("moving_volume_drift", r.figure("moving_drift_bound"));
+    assert!(r.pass, "{}", r.text);
+}

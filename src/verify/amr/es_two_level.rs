@@ -106,28 +106,55 @@ fn finish(n: i64, mut ns: NavierStokes, es: EthierSteinman, steps: usize, dt: f6
 
 #[cfg(test)]
 mod tests {
-    /// The full-size pair, for `cargo test --release -- --ignored es_two_level_full`.
+    use super::super::{ES_CN_PAIR, ES_ORDER_MIN};
+
+    fn order(a: f64, b: f64) -> f64 {
+        (a / b).log2()
+    }
+
+    /// The full-size pair, printed and held to `bolus verify amr`'s bounds (u L∞ and p L2
+    /// orders at least [`ES_ORDER_MIN`], divergence at the solver tolerance):
+    /// `cargo test --release -- --ignored es_two_level_full`.
     #[test]
     #[ignore]
     fn es_two_level_full() {
         let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let mut runs = Vec::new();
         for n in [16, 32] {
             let t = std::time::Instant::now();
             let r = pool.install(|| super::run(n));
             println!("{n}: {r:?} in {:?}", t.elapsed());
+            runs.push(r);
         }
+        let (c, f) = (&runs[0], &runs[1]);
+        let (ou, op) = (
+            order(c.errors.u_linf, f.errors.u_linf),
+            order(c.errors.p_l2, f.errors.p_l2),
+        );
+        assert!(ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN, "orders {ou}, {op}");
+        assert!(runs.iter().all(|r| r.max_rel_div <= 1e-10));
     }
 
-    /// The Crank–Nicolson series, printed:
+    /// The Crank–Nicolson series, printed; the pair `bolus verify amr` judges
+    /// ([`ES_CN_PAIR`]) held to its bound:
     /// `cargo test --release --lib es_two_level_cn_series -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn es_two_level_cn_series() {
         let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let mut runs = Vec::new();
         for n in [8, 16, 32, 64] {
             let t = std::time::Instant::now();
             let r = pool.install(|| super::run_cn(n));
             println!("{n}: {r:?} in {:?}", t.elapsed());
+            runs.push(r);
         }
+        let at = |n: i64| runs.iter().find(|r| r.n == n).expect("in the series");
+        let (c, f) = (at(ES_CN_PAIR[0]), at(ES_CN_PAIR[1]));
+        let (ou, op) = (
+            order(c.errors.u_linf, f.errors.u_linf),
+            order(c.errors.p_l2, f.errors.p_l2),
+        );
+        assert!(ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN, "orders {ou}, {op}");
     }
 }

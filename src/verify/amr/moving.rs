@@ -143,16 +143,22 @@ fn centroid(x: &[[f64; 3]]) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests {
-    /// The full-size pair (at least 100 regrids), for
-    /// `cargo test --release --lib moving_full -- --ignored --nocapture`.
+    /// The full-size pair (at least 100 regrids), printed and held to `bolus verify amr`'s
+    /// bounds: `cargo test --release --lib moving_full -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn moving_full() {
         let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let mut runs = Vec::new();
         for adaptive in [true, false] {
             let t = std::time::Instant::now();
             let r = pool.install(|| super::run(adaptive, 1.6));
             println!("adaptive {adaptive}: {r:?} in {:?}", t.elapsed());
+            runs.push(r);
         }
+        let (ad, un) = (&runs[0], &runs[1]);
+        assert!(ad.regrids >= 100 && ad.boxes_followed, "{ad:?}");
+        let bound = super::super::MOVING_FACTOR * un.volume_drift;
+        assert!(ad.volume_drift <= bound, "drift {} > {bound}", ad.volume_drift);
     }
 }

@@ -156,14 +156,17 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
 
 #[cfg(test)]
 mod tests {
-    /// The ring runs of `bolus verify amr` and the coarse-kernel split, printed:
-    /// `cargo test --release --lib ring_runs -- --ignored --nocapture`.
+    /// The ring runs of `bolus verify amr` and the coarse-kernel split, printed and held to
+    /// the check's bound (the two-level ring within [`super::super::RING_FACTOR`] of the
+    /// largest one-level reference): `cargo test --release --lib ring_runs -- --ignored
+    /// --nocapture`.
     #[test]
     #[ignore]
     fn ring_runs() {
         let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
         pool.install(|| {
             use super::Widths::*;
+            let mut u = Vec::new();
             for (n, l, c) in [
                 (16, 2, Rule),
                 (16, 2, Level0),
@@ -176,7 +179,11 @@ mod tests {
                     "n {n} levels {l} widths {c:?}: max |u| {:.4e} at {:?}, nodes {:?}",
                     r.max_velocity, r.max_at, r.per_level
                 );
+                u.push(r.max_velocity);
             }
+            let reference = u[2..].iter().copied().fold(0.0, crate::verify::nan_max);
+            let bound = super::super::RING_FACTOR * reference;
+            assert!(u[0] <= bound, "two-level ring {} > {bound}", u[0]);
         });
     }
 }
