@@ -1,8 +1,16 @@
-//! The figures of `bolus compare`: two runs' summaries side by side, their ratios, and the
-//! adaptive-versus-uniform criteria of a tube dilation pair (docs/amr.md, "Adaptive vs
-//! uniform: `bolus compare`").
+//! The figures of `bolus compare`: two runs' summaries side by side, their ratios, the
+//! median and range of the speedup over repeated pairs, and the adaptive-versus-uniform
+//! criteria of a tube dilation pair (docs/amr.md, "Adaptive vs uniform: `bolus compare`").
+//!
+//! Repeats (`--repeat N`): the pair runs N times interleaved, A, B, A, B, ...; repeat i gives
+//! the ratios `wall_A,i / wall_B,i` and `step_A,i / step_B,i`. Their median and range are
+//! [`Spread`]s; the speedup criterion judges the median (for N = 1 the one ratio, `speedup`).
+//! Every other figure is the first repeat's; the later repeats must give the same physics
+//! figures, and the largest relative difference found is reported
+//! (`repeat_max_rel_diff`, 0 when every repeat is identical).
 
 use crate::driver::RunSummary;
+use crate::verify::{nan_max, nan_min};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 
@@ -22,6 +30,129 @@ pub const ESO_MAX_CELL_STEPS_RATIO: f64 = 0.5;
 /// Smallest speedup of an esophagus pair that passes (B faster than A).
 pub const ESO_MIN_SPEEDUP: f64 = 1.0;
 
+/// Wall time and stepping time (inside the solver's steps, output excluded) of one run,
+/// seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Times {
+    pub wall: f64,
+    pub stepping: f64,
+}
+
+impl Times {
+    pub fn of(s: &RunSummary) -> Times {
+        Times {
+            wall: s.wall_seconds,
+            stepping: s.step_seconds,
+        }
+    }
+}
+
+/// Median and range of per-repeat ratios. Any NaN ratio (or none at all) makes all three
+/// NaN, so a criterion on them fails.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// The middle ratio (N odd) or the mean of the two middle ones (N even).
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    pub fn of(x: &[f64]) -> Spread {
+        let nan = Spread {
+            median: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        };
+        if x.is_empty() || x.iter().any(|v| v.is_nan()) {
+            return nan;
+        }
+        let mut sorted = x.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
+        Spread {
+            median,
+            min: x.iter().copied().fold(f64::INFINITY, nan_min),
+            max: x.iter().copied().fold(f64::NEG_INFINITY, nan_max),
+        }
+    }
+}
+
+/// Summary fields that time or size a run rather than describe its physics: they may differ
+/// between repeats.
+const TIMING_FIELDS: [&str; 8] = [
+    "wall_seconds",
+    "step_seconds",
+    "output_seconds",
+    "ns_per_cell_step",
+    "peak_memory_bytes",
+    "phases",
+    "pvd",
+    "ns_per_node_step",
+];
+
+/// The largest relative difference `|x - y| / max(|x|, |y|)` between the physics figures of
+/// two summaries of one config (every field but [`TIMING_FIELDS`], nested ones included),
+/// and the figure's path; `(0, None)` when they are identical. A figure present in one only,
+/// a different count of entries or a different non-number is an infinite difference.
+pub fn physics_difference(x: &RunSummary, y: &RunSummary) -> (f64, Option<String>) {
+    fn walk(x: &Value, y: &Value, path: &str, worst: &mut (f64, Option<String>)) {
+        let note = |worst: &mut (f64, Option<String>), d: f64| {
+            if exceeds(d, worst.0) {
+                *worst = (d, Some(path.to_string()));
+            }
+        };
+        match (x, y) {
+            (Value::Number(a), Value::Number(b)) if a != b => {
+                let (a, b) = (
+                    a.as_f64().unwrap_or(f64::NAN),
+                    b.as_f64().unwrap_or(f64::NAN),
+                );
+                note(worst, (a - b).abs() / a.abs().max(b.abs()));
+            }
+            (Value::Object(a), Value::Object(b)) => {
+                for (k, va) in a {
+                    if TIMING_FIELDS.contains(&k.as_str()) {
+                        continue;
+                    }
+                    let sub = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    match b.get(k) {
+                        Some(vb) => walk(va, vb, &sub, worst),
+                        None => walk(va, &Value::Null, &sub, worst),
+                    }
+                }
+                if b.keys().any(|k| !a.contains_key(k)) {
+                    note(worst, f64::INFINITY);
+                }
+            }
+            (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+                for (i, (va, vb)) in a.iter().zip(b).enumerate() {
+                    walk(va, vb, &format!("{path}[{i}]"), worst);
+                }
+            }
+            (a, b) if a != b => note(worst, f64::INFINITY),
+            _ => {}
+        }
+    }
+    let mut worst = (0.0, None);
+    walk(&x.to_json(), &y.to_json(), "", &mut worst);
+    worst
+}
+
+/// Whether difference `d` is worse than `worst` (a NaN is worse than any number).
+fn exceeds(d: f64, worst: f64) -> bool {
+    d > worst || (d.is_nan() && !worst.is_nan())
+}
+
 /// One run of a comparison: its config path and its summary.
 #[derive(Clone, Debug)]
 pub struct Side {
@@ -30,11 +161,17 @@ pub struct Side {
 }
 
 /// Two runs, `a` the reference (typically uniform), `b` the one compared with it (typically
-/// adaptive).
+/// adaptive), and the times of every repeat of the pair.
 #[derive(Clone, Debug)]
 pub struct Comparison {
+    /// A's and B's first run: every figure but the speedup's median and range is theirs.
     pub a: Side,
     pub b: Side,
+    /// A's and B's times in each repeat, in the order run (the first is `a`'s and `b`'s).
+    pub repeats: Vec<[Times; 2]>,
+    /// The largest relative difference of a physics figure between a later repeat and the
+    /// first ([`physics_difference`]), and the figure's path; `(0, None)` when identical.
+    pub repeat_difference: (f64, Option<String>),
 }
 
 /// Ratios of a comparison.
@@ -42,8 +179,12 @@ pub struct Comparison {
 pub struct Ratios {
     /// Cell-steps `B / A`.
     pub cell_steps_ratio: f64,
-    /// Wall time `A / B`.
+    /// Wall time `A / B` of the first repeat.
     pub speedup: f64,
+    /// Wall time `A_i / B_i` over the repeats: median (judged) and range.
+    pub speedups: Spread,
+    /// The same of the stepping time (inside the solver's steps, output excluded).
+    pub speedups_stepping: Spread,
     /// `|P_inner,B - P_inner,A| / |P_inner,A|` (tube runs only).
     pub p_inner_rel_diff: Option<f64>,
     /// Esophagus runs only: the largest gap between the centroid paths over the tube length,
@@ -53,11 +194,44 @@ pub struct Ratios {
 }
 
 impl Comparison {
+    /// The comparison of one run of each.
+    pub fn new(a: Side, b: Side) -> Comparison {
+        Comparison {
+            repeats: vec![[Times::of(&a.summary), Times::of(&b.summary)]],
+            repeat_difference: (0.0, None),
+            a,
+            b,
+        }
+    }
+
+    /// Adds a later repeat's summaries of A and B: their times, and their physics
+    /// figures' difference from the first run's.
+    pub fn add_repeat(&mut self, a: &RunSummary, b: &RunSummary) {
+        self.repeats.push([Times::of(a), Times::of(b)]);
+        for (label, first, now) in [("a", &self.a.summary, a), ("b", &self.b.summary, b)] {
+            let (d, path) = physics_difference(first, now);
+            if exceeds(d, self.repeat_difference.0) {
+                self.repeat_difference = (d, path.map(|p| format!("{label}.{p}")));
+            }
+        }
+    }
+
+    /// The per-repeat ratios `A_i / B_i` of the wall time and of the stepping time.
+    pub fn repeat_speedups(&self) -> (Vec<f64>, Vec<f64>) {
+        self.repeats
+            .iter()
+            .map(|[a, b]| (a.wall / b.wall, a.stepping / b.stepping))
+            .unzip()
+    }
+
     pub fn ratios(&self) -> Ratios {
         let (a, b) = (&self.a.summary, &self.b.summary);
+        let (wall, stepping) = self.repeat_speedups();
         Ratios {
             cell_steps_ratio: b.cell_steps as f64 / a.cell_steps as f64,
             speedup: a.wall_seconds / b.wall_seconds,
+            speedups: Spread::of(&wall),
+            speedups_stepping: Spread::of(&stepping),
             p_inner_rel_diff: match (&a.tube, &b.tube) {
                 (Some(ta), Some(tb)) => Some((tb.p_inner - ta.p_inner).abs() / ta.p_inner.abs()),
                 _ => None,
@@ -89,33 +263,40 @@ impl Comparison {
     /// [`MAX_CELL_STEPS_RATIO`], speedup at least [`MIN_SPEEDUP`]. For an esophagus pair: both
     /// bolus volumes within [`ESO_MAX_VOLUME_CHANGE`], the centroid paths within
     /// [`ESO_MAX_CENTROID_GAP`] of the tube length, cell-steps at most
-    /// [`ESO_MAX_CELL_STEPS_RATIO`], B faster. Any other pair passes (both runs completed; no
-    /// criteria apply).
+    /// [`ESO_MAX_CELL_STEPS_RATIO`], B faster. The speedup judged is the median over the
+    /// repeats (with one repeat, `speedup` itself). Any other pair passes (both runs
+    /// completed; no criteria apply).
     pub fn pass(&self) -> bool {
         let r = self.ratios();
+        let speedup = r.speedups.median;
         if let (Some(gap), Some([va, vb])) = (r.centroid_gap_rel, r.bolus_volume_change) {
             return va <= ESO_MAX_VOLUME_CHANGE
                 && vb <= ESO_MAX_VOLUME_CHANGE
                 && gap <= ESO_MAX_CENTROID_GAP
                 && r.cell_steps_ratio <= ESO_MAX_CELL_STEPS_RATIO
-                && r.speedup > ESO_MIN_SPEEDUP;
+                && speedup > ESO_MIN_SPEEDUP;
         }
         match r.p_inner_rel_diff {
             Some(dp) => {
                 dp <= MAX_P_INNER_REL_DIFF
                     && r.cell_steps_ratio <= MAX_CELL_STEPS_RATIO
-                    && r.speedup >= MIN_SPEEDUP
+                    && speedup >= MIN_SPEEDUP
             }
             None => true,
         }
     }
 
     /// The JSON object: `name: "compare"`, `pass`, `criteria`, the ratios by name
-    /// (`p_inner_rel_diff`, `cell_steps_ratio`, `speedup`), and `a`, `b` with each run's
-    /// figures (`config`, `level_cells`, `cell_steps`, `wall_seconds`, `peak_memory_bytes`,
-    /// `max_rel_div`, `tube`, ... as in its `summary.json`).
+    /// (`p_inner_rel_diff`, `cell_steps_ratio`, `speedup`), the repeats (`repeat`, the
+    /// per-repeat `speedups` and `speedups_stepping`, `speedup_median`, `speedup_min`,
+    /// `speedup_max`, `speedup_stepping` (the median of the stepping ratios),
+    /// `repeat_max_rel_diff` and its `repeat_max_rel_diff_figure`), and `a`, `b` with each
+    /// run's figures (`config`, `level_cells`, `cell_steps`, `wall_seconds`,
+    /// `peak_memory_bytes`, `max_rel_div`, `tube`, ... as in its `summary.json`; the first
+    /// repeat's).
     pub fn to_json(&self) -> Value {
         let r = self.ratios();
+        let (wall, stepping) = self.repeat_speedups();
         let side = |s: &Side| {
             let mut v = s.summary.to_json();
             v["config"] = json!(s.config);
@@ -130,12 +311,14 @@ impl Comparison {
                     "centroid_gap_rel_max": ESO_MAX_CENTROID_GAP,
                     "cell_steps_ratio_max": ESO_MAX_CELL_STEPS_RATIO,
                     "speedup_min_exclusive": ESO_MIN_SPEEDUP,
+                    "speedup_judged": "speedup_median",
                 })
             } else if self.is_dilation_pair() {
                 json!({
                     "p_inner_rel_diff_max": MAX_P_INNER_REL_DIFF,
                     "cell_steps_ratio_max": MAX_CELL_STEPS_RATIO,
                     "speedup_min": MIN_SPEEDUP,
+                    "speedup_judged": "speedup_median",
                 })
             } else {
                 Value::Null
@@ -145,6 +328,15 @@ impl Comparison {
             "bolus_volume_change": r.bolus_volume_change,
             "cell_steps_ratio": r.cell_steps_ratio,
             "speedup": r.speedup,
+            "repeat": self.repeats.len(),
+            "speedups": wall,
+            "speedups_stepping": stepping,
+            "speedup_median": r.speedups.median,
+            "speedup_min": r.speedups.min,
+            "speedup_max": r.speedups.max,
+            "speedup_stepping": r.speedups_stepping.median,
+            "repeat_max_rel_diff": self.repeat_difference.0,
+            "repeat_max_rel_diff_figure": self.repeat_difference.1,
             "a": side(&self.a),
             "b": side(&self.b),
         })
@@ -192,6 +384,11 @@ impl Comparison {
             "  of it stepping (s)",
             format!("{:.2}", a.step_seconds),
             format!("{:.2}", b.step_seconds),
+        );
+        row(
+            "  of it output (s)",
+            format!("{:.2}", a.output_seconds),
+            format!("{:.2}", b.output_seconds),
         );
         row("peak memory (MiB, VmHWM)", mib(a), mib(b));
         row("threads", a.threads.to_string(), b.threads.to_string());
@@ -286,19 +483,62 @@ impl Comparison {
         let r = self.ratios();
         let _ = writeln!(t, "cell_steps_ratio (B/A)       {:.4}", r.cell_steps_ratio);
         let _ = writeln!(t, "speedup (wall A/B)           {:.3}", r.speedup);
+        let n = self.repeats.len();
+        if n > 1 {
+            let (wall, stepping) = self.repeat_speedups();
+            for (i, ([ta, tb], (w, s))) in self
+                .repeats
+                .iter()
+                .zip(wall.iter().zip(&stepping))
+                .enumerate()
+            {
+                let _ = writeln!(
+                    t,
+                    "repeat {}: A {:.2} s (stepping {:.2}), B {:.2} s (stepping {:.2}): speedup \
+                     {w:.3}, stepping {s:.3}",
+                    i + 1,
+                    ta.wall,
+                    ta.stepping,
+                    tb.wall,
+                    tb.stepping
+                );
+            }
+            let (sw, ss) = (r.speedups, r.speedups_stepping);
+            let _ = writeln!(
+                t,
+                "speedup over {n} repeats      median {:.3} (range {:.3}-{:.3}); stepping \
+                 median {:.3} (range {:.3}-{:.3})",
+                sw.median, sw.min, sw.max, ss.median, ss.min, ss.max
+            );
+            let _ = match &self.repeat_difference {
+                (d, Some(figure)) => writeln!(
+                    t,
+                    "repeats differ: largest relative difference {d:.3e} ({figure}); the \
+                     figures above are the first repeat's"
+                ),
+                (_, None) => writeln!(t, "repeats identical in every physics figure"),
+            };
+        } else {
+            let _ = writeln!(
+                t,
+                "speedup (stepping A/B)       {:.3}",
+                r.speedups_stepping.median
+            );
+        }
+        let judged = if n > 1 { "median speedup" } else { "speedup" };
         if let Some(dp) = r.p_inner_rel_diff {
             let _ = writeln!(t, "p_inner_rel_diff |B-A|/|A|   {dp:.3e}");
             let mark = |ok: bool| if ok { "pass" } else { "FAIL" };
             let _ = writeln!(
                 t,
-                "dilation criteria: P_inner within {} % ({}), cell-steps <= {} % ({}), speedup >= \
-                 {} ({})",
+                "dilation criteria: P_inner within {} % ({}), cell-steps <= {} % ({}), {judged} \
+                 >= {} ({})",
                 100.0 * MAX_P_INNER_REL_DIFF,
                 mark(dp <= MAX_P_INNER_REL_DIFF),
                 100.0 * MAX_CELL_STEPS_RATIO,
                 mark(r.cell_steps_ratio <= MAX_CELL_STEPS_RATIO),
                 MIN_SPEEDUP,
-                mark(r.speedup >= MIN_SPEEDUP)
+                mark(r.speedups.median >= MIN_SPEEDUP)
             );
         } else if let (Some(gap), Some([va, vb])) = (r.centroid_gap_rel, r.bolus_volume_change) {
             let mark = |ok: bool| if ok { "pass" } else { "FAIL" };
@@ -307,14 +547,14 @@ impl Comparison {
             let _ = writeln!(
                 t,
                 "esophagus criteria: bolus volume within {} % ({}), centroid paths within {} % \
-                 of the tube ({}), cell-steps <= {} % ({}), B faster ({})",
+                 of the tube ({}), cell-steps <= {} % ({}), B faster ({judged}: {})",
                 100.0 * ESO_MAX_VOLUME_CHANGE,
                 mark(va <= ESO_MAX_VOLUME_CHANGE && vb <= ESO_MAX_VOLUME_CHANGE),
                 100.0 * ESO_MAX_CENTROID_GAP,
                 mark(gap <= ESO_MAX_CENTROID_GAP),
                 100.0 * ESO_MAX_CELL_STEPS_RATIO,
                 mark(r.cell_steps_ratio <= ESO_MAX_CELL_STEPS_RATIO),
-                mark(r.speedup > ESO_MIN_SPEEDUP)
+                mark(r.speedups.median > ESO_MIN_SPEEDUP)
             );
         } else {
             let _ = writeln!(
@@ -342,6 +582,7 @@ mod tests {
             time: 1.0,
             wall_seconds: wall,
             step_seconds: wall,
+            output_seconds: 0.0,
             ns_per_cell_step: 1.0,
             peak_memory_bytes: Some(1 << 20),
             threads: 2,
@@ -369,16 +610,16 @@ mod tests {
     }
 
     fn pair(a: RunSummary, b: RunSummary) -> Comparison {
-        Comparison {
-            a: Side {
+        Comparison::new(
+            Side {
                 config: "a.toml".into(),
                 summary: a,
             },
-            b: Side {
+            Side {
                 config: "b.toml".into(),
                 summary: b,
             },
-        }
+        )
     }
 
     #[test]
@@ -473,5 +714,99 @@ mod tests {
         let mut nan = path(80.0, 0.0);
         nan.volume[3] = f64::NAN;
         assert!(!eso_pair(path(80.0, 0.0), nan, 400, 6.0).pass());
+    }
+
+    #[test]
+    fn spread_is_the_median_and_range_of_odd_and_even_counts() {
+        let s = Spread::of(&[1.8, 1.6, 1.7]);
+        assert_eq!((s.median, s.min, s.max), (1.7, 1.6, 1.8));
+        let s = Spread::of(&[1.9, 1.6, 1.7, 1.5]);
+        assert_eq!((s.min, s.max), (1.5, 1.9));
+        assert!((s.median - 1.65).abs() < 1e-15);
+        let one = Spread::of(&[1.55]);
+        assert_eq!((one.median, one.min, one.max), (1.55, 1.55, 1.55));
+        // a NaN anywhere (first, middle, last) or no ratio at all makes every figure NaN
+        for x in [
+            &[f64::NAN, 1.6, 1.7][..],
+            &[1.6, f64::NAN, 1.7],
+            &[1.6, 1.7, f64::NAN, 1.8],
+            &[],
+        ] {
+            let s = Spread::of(x);
+            assert!(
+                s.median.is_nan() && s.min.is_nan() && s.max.is_nan(),
+                "{x:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn repeats_judge_the_median_speedup() {
+        // first pair 3.0 / 1.9 = 1.58; later pairs 1.4 and 1.45: median 1.45 fails
+        let mut c = pair(
+            summary(1000, 3.0, Some(450.0)),
+            summary(390, 1.9, Some(453.0)),
+        );
+        assert!(c.pass());
+        let v = c.to_json();
+        assert_eq!(v["repeat"], 1);
+        assert_eq!(v["speedup_median"], v["speedup"]);
+        assert_eq!(v["speedup_stepping"], v["speedup"]);
+        c.add_repeat(
+            &summary(1000, 2.8, Some(450.0)),
+            &summary(390, 2.0, Some(453.0)),
+        );
+        c.add_repeat(
+            &summary(1000, 2.9, Some(450.0)),
+            &summary(390, 2.0, Some(453.0)),
+        );
+        let r = c.ratios();
+        assert!((r.speedup - 3.0 / 1.9).abs() < 1e-15);
+        assert!((r.speedups.median - 1.45).abs() < 1e-15);
+        assert!((r.speedups.min - 1.4).abs() < 1e-15);
+        assert!((r.speedups.max - 3.0 / 1.9).abs() < 1e-15);
+        assert!(!c.pass());
+        assert_eq!(c.repeat_difference, (0.0, None));
+        let v = c.to_json();
+        assert_eq!(v["repeat"], 3);
+        assert_eq!(v["speedups"].as_array().unwrap().len(), 3);
+        assert_eq!(v["repeat_max_rel_diff"], 0.0);
+        assert!(v["repeat_max_rel_diff_figure"].is_null());
+        let text = c.table();
+        assert!(
+            text.contains("repeat 3:") && text.contains("median 1.450"),
+            "{text}"
+        );
+        assert!(text.contains("median speedup >= 1.5 (FAIL)"), "{text}");
+        // a faster third repeat makes the median 1.58: passes
+        c.repeats[2][1].wall = 1.0;
+        assert!(c.pass());
+        // a NaN wall time fails whatever the other repeats say
+        c.repeats[1][0].wall = f64::NAN;
+        assert!(c.ratios().speedups.median.is_nan() && !c.pass());
+        assert!(c.to_json()["speedup_median"].is_null());
+    }
+
+    #[test]
+    fn repeats_report_their_largest_physics_difference() {
+        let first = summary(1000, 3.0, Some(450.0));
+        // other timings and memory do not count
+        let mut same = summary(1000, 9.0, Some(450.0));
+        same.peak_memory_bytes = Some(7);
+        same.step_seconds = 1.0;
+        assert_eq!(physics_difference(&first, &same), (0.0, None));
+        let mut moved = same.clone();
+        moved.tube.as_mut().unwrap().p_inner = 450.0 * (1.0 + 1e-9);
+        let (d, path) = physics_difference(&first, &moved);
+        assert!((d - 1e-9).abs() < 1e-15, "{d}");
+        assert_eq!(path.as_deref(), Some("tube.p_inner"));
+        let mut other = same.clone();
+        other.level_cells.push(8);
+        let (d, path) = physics_difference(&first, &other);
+        assert_eq!((d, path.as_deref()), (f64::INFINITY, Some("level_cells")));
+        let mut c = pair(first.clone(), summary(390, 1.9, Some(453.0)));
+        c.add_repeat(&moved, &summary(390, 1.9, Some(453.0)));
+        assert_eq!(c.repeat_difference.1.as_deref(), Some("a.tube.p_inner"));
+        assert!(c.table().contains("repeats differ"));
     }
 }

@@ -206,6 +206,8 @@ pub(crate) trait Simulation {
 pub(crate) struct LoopTotals {
     pub steps: u64,
     pub step_seconds: f64,
+    /// Wall time of the output steps ([`emit`]: files and history rows), seconds.
+    pub output_seconds: f64,
     /// Sum over the steps of the cells of all levels (before each step).
     pub cell_steps: u64,
     pub regrids: usize,
@@ -237,6 +239,7 @@ impl LoopTotals {
             time: sim.fluid().time,
             wall_seconds: start.elapsed().as_secs_f64(),
             step_seconds: self.step_seconds,
+            output_seconds: self.output_seconds,
             ns_per_cell_step: self.step_seconds * 1e9 / self.cell_steps.max(1) as f64,
             peak_memory_bytes: peak_memory::peak_resident_bytes(),
             threads: rayon::current_num_threads(),
@@ -345,8 +348,11 @@ pub(crate) fn run_loop(
             eprintln!("{line}");
         }
     }
+    let mut output_seconds = 0.0;
     if every > 0 {
+        let t0 = Instant::now();
         emit(sim, &mut output, observers, 0, 0.0, dt, start)?;
+        output_seconds += t0.elapsed().as_secs_f64();
     }
 
     let mut watch = monitor::Watch::default();
@@ -439,13 +445,16 @@ pub(crate) fn run_loop(
             o.step(&view);
         }
         if is_output_step(k, n, every) {
+            let t0 = Instant::now();
             emit(sim, &mut output, observers, k, h, dt, start)?;
+            output_seconds += t0.elapsed().as_secs_f64();
         }
         progress_line.tick(cfg, k, n, sim.fluid().time, st.cfl);
     }
     Ok(LoopTotals {
         steps: n,
         step_seconds,
+        output_seconds,
         cell_steps,
         regrids,
         max_rel_div,

@@ -24,6 +24,10 @@ pub struct RunSummary {
     pub wall_seconds: f64,
     /// Wall time inside the solver's steps, seconds.
     pub step_seconds: f64,
+    /// Wall time of the output steps (VTK files, `history.csv` rows, the observers' files),
+    /// seconds; 0 in summaries written before it was recorded.
+    #[serde(default)]
+    pub output_seconds: f64,
     /// Solver time per cell-step ([`RunSummary::cell_steps`]), nanoseconds.
     pub ns_per_cell_step: f64,
     /// Peak resident memory of the process (`VmHWM` of `/proc/self/status`), bytes; `None`
