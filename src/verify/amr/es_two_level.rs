@@ -131,7 +131,10 @@ mod tests {
             order(c.errors.u_linf, f.errors.u_linf),
             order(c.errors.p_l2, f.errors.p_l2),
         );
-        assert!(ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN, "orders {ou}, {op}");
+        assert!(
+            ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
+            "orders {ou}, {op}"
+        );
         assert!(runs.iter().all(|r| r.max_rel_div <= 1e-10));
     }
 
@@ -155,6 +158,9 @@ mod tests {
             order(c.errors.u_linf, f.errors.u_linf),
             order(c.errors.p_l2, f.errors.p_l2),
         );
-        assert!(ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN, "orders {ou}, {op}");
+        assert!(
+            ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
+            "orders {ou}, {op}"
+        );
     }
 }

@@ -159,6 +159,10 @@ mod tests {
         let (ad, un) = (&runs[0], &runs[1]);
         assert!(ad.regrids >= 100 && ad.boxes_followed, "{ad:?}");
         let bound = super::super::MOVING_FACTOR * un.volume_drift;
-        assert!(ad.volume_drift <= bound, "drift {} > {bound}", ad.volume_drift);
+        assert!(
+            ad.volume_drift <= bound,
+            "drift {} > {bound}",
+            ad.volume_drift
+        );
     }
 }
