@@ -8,6 +8,7 @@ pub mod check;
 pub mod check_amr;
 pub mod compare;
 pub mod compare_figures;
+pub mod compare_repeat;
 pub mod plot;
 pub mod run;
 pub mod verify;

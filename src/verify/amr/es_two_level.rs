@@ -104,13 +104,19 @@ fn finish(n: i64, mut ns: NavierStokes, es: EthierSteinman, steps: usize, dt: f6
     }
 }
 
+/// The observed orders of `u` in L∞ and `p` in L2 from the run `c` to the run `f` at twice
+/// its resolution: `log2(e_c / e_f)`.
+pub fn orders(c: &TwoLevelRun, f: &TwoLevelRun) -> (f64, f64) {
+    let order = |a: f64, b: f64| (a / b).log2();
+    (
+        order(c.errors.u_linf, f.errors.u_linf),
+        order(c.errors.p_l2, f.errors.p_l2),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::{ES_CN_PAIR, ES_ORDER_MIN};
-
-    fn order(a: f64, b: f64) -> f64 {
-        (a / b).log2()
-    }
 
     /// The full-size pair, printed and held to `bolus verify amr`'s bounds (u L∞ and p L2
     /// orders at least [`ES_ORDER_MIN`], divergence at the solver tolerance):
@@ -127,10 +133,7 @@ mod tests {
             runs.push(r);
         }
         let (c, f) = (&runs[0], &runs[1]);
-        let (ou, op) = (
-            order(c.errors.u_linf, f.errors.u_linf),
-            order(c.errors.p_l2, f.errors.p_l2),
-        );
+        let (ou, op) = super::orders(c, f);
         assert!(
             ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
             "orders {ou}, {op}"
@@ -154,10 +157,7 @@ mod tests {
         }
         let at = |n: i64| runs.iter().find(|r| r.n == n).expect("in the series");
         let (c, f) = (at(ES_CN_PAIR[0]), at(ES_CN_PAIR[1]));
-        let (ou, op) = (
-            order(c.errors.u_linf, f.errors.u_linf),
-            order(c.errors.p_l2, f.errors.p_l2),
-        );
+        let (ou, op) = super::orders(c, f);
         assert!(
             ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
             "orders {ou}, {op}"

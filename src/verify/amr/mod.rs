@@ -119,8 +119,7 @@ pub fn report(quick: bool) -> Report {
     let ns: &[i64] = if quick { &[8, 16] } else { &[16, 32] };
     let runs: Vec<_> = ns.iter().map(|&n| es_two_level::run(n)).collect();
     let (c, f) = (&runs[0], &runs[1]);
-    let ou = order(c.errors.u_linf, f.errors.u_linf);
-    let op = order(c.errors.p_l2, f.errors.p_l2);
+    let (ou, op) = es_two_level::orders(c, f);
     let opi = order(c.errors.p_linf, f.errors.p_linf);
     fig.put("order_u_linf_2level", ou);
     fig.put("order_p_l2_2level", op);
@@ -148,8 +147,7 @@ pub fn report(quick: bool) -> Report {
     let ns_cn: &[i64] = if quick { &[8, 16] } else { ES_CN_PAIR };
     let cn: Vec<_> = ns_cn.iter().map(|&n| es_two_level::run_cn(n)).collect();
     let (c, f) = (&cn[0], &cn[1]);
-    let ou_cn = order(c.errors.u_linf, f.errors.u_linf);
-    let op_cn = order(c.errors.p_l2, f.errors.p_l2);
+    let (ou_cn, op_cn) = es_two_level::orders(c, f);
     fig.put("order_u_linf_2level_cn", ou_cn);
     fig.put("order_p_l2_2level_cn", op_cn);
     fig.put("order_u_l2_2level_cn", order(c.errors.u_l2, f.errors.u_l2));
