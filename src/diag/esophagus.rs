@@ -309,6 +309,19 @@ impl EsophagusGeometry {
     }
 }
 
+/// `max_i |V_i - V_0| / V_0` over the volumes `v` of a window (the caller cuts it where the
+/// bolus arrives); 0 for an empty window, and NaN when a volume is NaN, which no bound
+/// accepts. The one reduction behind the bolus-volume figure of `bolus verify esophagus`,
+/// `bolus compare` and a run's summary.
+pub fn max_rel_change(v: &[f64]) -> f64 {
+    let Some(&v0) = v.first() else {
+        return 0.0;
+    };
+    v.iter()
+        .map(|x| ((x - v0) / v0).abs())
+        .fold(0.0, crate::ib::integrator::nan_max)
+}
+
 /// The muscle's current z at reference height `z_ref`, linear between sections; NaN outside
 /// the tube.
 fn current_z(rows: &[ProfileRow], z_ref: f64) -> f64 {

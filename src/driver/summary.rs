@@ -80,15 +80,15 @@ impl BolusPath {
     /// `max |V - V(0)| / V(0)` over the outputs before the head reached the body's lower end
     /// (NaN when a volume is NaN).
     pub fn volume_max_rel_change(&self) -> f64 {
-        let Some(&v0) = self.volume.first() else {
+        if self.volume.is_empty() {
             return f64::NAN;
-        };
-        self.volume
+        }
+        let until = self
+            .at_lower_end
             .iter()
-            .zip(&self.at_lower_end)
-            .take_while(|(_, &end)| !end)
-            .map(|(v, _)| ((v - v0) / v0).abs())
-            .fold(0.0, crate::ib::integrator::nan_max)
+            .position(|&end| end)
+            .unwrap_or(self.volume.len());
+        crate::diag::esophagus::max_rel_change(&self.volume[..until])
     }
 
     /// `max |z_B(t) - z_A(t)|` over the output times both paths have (matched to 1e-9 of the

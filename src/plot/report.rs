@@ -148,16 +148,12 @@ pub fn summary_md(files: &RunFiles, plots: &[PathBuf]) -> String {
             (Some(b), Some(e)) => (b, Some(e)),
             _ => (v.clone(), files.history.col("bolus_at_lower_end")),
         };
-        let b0 = body.first().copied().unwrap_or(f64::NAN);
         let until = at_end
             .as_ref()
             .and_then(|e| e.iter().position(|&x| x > 0.5))
             .unwrap_or(v.len())
             .max(1);
-        let change = body[..until]
-            .iter()
-            .map(|x| ((x - b0) / b0).abs())
-            .fold(0.0, crate::ib::integrator::nan_max);
+        let change = crate::diag::esophagus::max_rel_change(&body[..until.min(body.len())]);
         let last = v.last().copied().unwrap_or(f64::NAN);
         let _ = writeln!(
             s,

@@ -61,11 +61,8 @@ pub fn tube_volume_max_rel_change(s: &[Sample], end: usize) -> f64 {
 }
 
 fn max_rel_change(s: &[Sample], end: usize, v: fn(&Sample) -> f64) -> f64 {
-    let v0 = v(&s[0]);
-    s[..end.max(1)]
-        .iter()
-        .map(|x| ((v(x) - v0) / v0).abs())
-        .fold(0.0, nan_max)
+    let vols: Vec<f64> = s[..end.max(1)].iter().map(v).collect();
+    crate::diag::esophagus::max_rel_change(&vols)
 }
 
 /// `max |leaked| / V_bolus(0)` over the samples before `end`.
