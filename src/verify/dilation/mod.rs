@@ -13,7 +13,7 @@ pub use case::{run_case, Built, ConfigCase, RunPlan, RunRecord, Sample};
 
 use super::{nan_max, nan_min, Figures, Report};
 use crate::fiber::SpringLaw;
-use inflation::RESIDUAL_TARGET;
+use inflation::{RESIDUAL_TARGET, SETTLE_SPAN};
 use std::fmt::Write;
 
 /// Pass thresholds of the issue: against each law's exact steady state.
@@ -25,13 +25,28 @@ pub const MAX_BALANCE_ERR: f64 = 0.02;
 pub const QUICK_MAX_REL_ERR: f64 = 0.10;
 /// See [`QUICK_MAX_REL_ERR`].
 pub const QUICK_MAX_BALANCE_ERR: f64 = 0.05;
-/// The inflation run's `U(r_i)` against the paper's level 2 (relative).
-pub const MAX_INFLATION_U_REL: f64 = 0.10;
-/// Leakage bound of the full inflation run, % of the injected volume: the N = 20 run of the
-/// full protocol leaked 2.1 %, and leakage falls with h.
-pub const MAX_LEAK_PCT: f64 = 5.0;
-/// Leakage bound of the quick inflation (N = 20, twice the inflow rate).
-pub const QUICK_MAX_LEAK_PCT: f64 = 5.0;
+/// The inflation run's `U(r_i)` against the paper's level 2 (relative; the full run only):
+/// measured 3.99 % (docs/verification.md, "The paper's protocol"), bound under 2x that.
+pub const MAX_INFLATION_U_REL: f64 = 0.075;
+/// The inflation run's `P_num` against its law's exact state at the measured `U(r_i)`
+/// (`inflation_rel_err`): full run measured 3.01e-3, bound under 2x that.
+pub const MAX_INFLATION_REL_ERR: f64 = 6e-3;
+/// [`MAX_INFLATION_REL_ERR`] of the quick inflation: measured 2.68e-3.
+pub const QUICK_MAX_INFLATION_REL_ERR: f64 = 5e-3;
+/// Leakage bound of the full inflation run, % of the injected volume (`leak_pct`): measured
+/// 1.315 %, bound under 2x that.
+pub const MAX_LEAK_PCT: f64 = 2.5;
+/// Leakage bound of the quick inflation (N = 20, cut at t = 0.25): measured 2.107 %.
+pub const QUICK_MAX_LEAK_PCT: f64 = 4.0;
+/// Leak rate at rest of the full inflation (`leak_rate_at_rest`: the least-squares slope,
+/// against time, of the leaked volume over `V0 + V_in` over the samples at rest, per time
+/// unit; docs/dilation.md, "Leakage"): measured 1.279e-4, bound under 2x that.
+pub const MAX_LEAK_RATE_AT_REST: f64 = 2.5e-4;
+/// Leak rate at rest of the quick inflation (its 5 samples at rest, t = 0.21..0.25, the
+/// fast-leaking start of the relaxation): measured 1.057e-3.
+pub const QUICK_MAX_LEAK_RATE_AT_REST: f64 = 2e-3;
+/// Sampling interval of the inflation run (time units).
+pub const INFLATION_SAMPLE_DT: f64 = 0.01;
 /// The refinement study's least observed order.
 pub const MIN_REFINEMENT_ORDER: f64 = 0.7;
 
@@ -189,19 +204,42 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
         .put("refinement_order", order);
 
     // 3. the paper's inflation protocol
-    let inf = inflation::run(quick, 0.01)?;
+    pass &= inflation_section(quick, &mut text, &mut fig)?;
+
+    Ok(Report::new("dilation", pass, fig, text))
+}
+
+/// The inflation protocol alone (the third part of [`report`], same figures and text): for
+/// measuring it without the rows and the refinement study (the ignored test
+/// `verify::dilation::tests::inflation_alone`).
+pub fn inflation_report(quick: bool) -> anyhow::Result<Report> {
+    let mut text = String::new();
+    let mut fig = Figures::new();
+    let pass = inflation_section(quick, &mut text, &mut fig)?;
+    Ok(Report::new("dilation_inflation", pass, fig, text))
+}
+
+/// Runs the inflation protocol, writes its table and figures; whether it passes.
+fn inflation_section(quick: bool, text: &mut String, fig: &mut Figures) -> anyhow::Result<bool> {
+    let inf = inflation::run(quick, INFLATION_SAMPLE_DT)?;
     let last = *inf.last();
+    let judged = inf.judged_samples();
+    let (t_from, t_to) = (judged[0].time, judged[judged.len() - 1].time);
     let u_paper = level2_u();
-    let u_rel = (last.state.u_ri - u_paper).abs() / u_paper;
-    let leak_tol = if quick {
-        QUICK_MAX_LEAK_PCT
+    let u_rel = (inf.state.u_ri - u_paper).abs() / u_paper;
+    let (rel_tol, leak_tol, rate_tol) = if quick {
+        (
+            QUICK_MAX_INFLATION_REL_ERR,
+            QUICK_MAX_LEAK_PCT,
+            QUICK_MAX_LEAK_RATE_AT_REST,
+        )
     } else {
-        MAX_LEAK_PCT
+        (MAX_INFLATION_REL_ERR, MAX_LEAK_PCT, MAX_LEAK_RATE_AT_REST)
     };
-    let inf_pass = inf.rel_err <= MAX_REL_ERR
+    let pass = inf.rel_err <= rel_tol
         && inf.leak_pct.abs() <= leak_tol
+        && inf.leak_rate_at_rest.abs() <= rate_tol
         && (quick || (u_rel <= MAX_INFLATION_U_REL && inf.settled));
-    pass &= inf_pass;
     let _ = writeln!(
         text,
         "\nInflation protocol (T = 0.2, level 2, law {}): tau = {}, {} steps of {:.1e} to t = {:.3}, {} cells, {} nodes, {:.0} s",
@@ -221,7 +259,7 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
                 s.time,
                 s.injected,
                 s.growth,
-                100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                100.0 * s.leaked() / s.injected.max(f64::MIN_POSITIVE),
                 s.state.u_ri,
                 s.state.p_inner,
                 s.state.balance_err,
@@ -229,11 +267,33 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
             );
         }
     }
+    let judged_what = if inf.settled {
+        format!(
+            "settled: residual <= {RESIDUAL_TARGET:e} at all {} samples of t = {t_from:.2}..{t_to:.2} (span {SETTLE_SPAN}); figures are their means",
+            judged.len()
+        )
+    } else {
+        format!(
+            "not settled (no {} consecutive samples at rest with residual <= {RESIDUAL_TARGET:e}); figures are the last sample's",
+            inf.window
+        )
+    };
     let _ = writeln!(
         text,
-        "  U = {:.5} (paper {u_paper}, {:.1} % off; <= 10 % full only), P_num = {:.2}: exact {} {:.2} (inflation_rel_err = {:.3e} <= {MAX_REL_ERR}), exact {} {:.2}; leak_pct = {:.3} (<= {leak_tol}); residual {:.2e} ({}settled to {RESIDUAL_TARGET:e})",
-        last.state.u_ri, 100.0 * u_rel, last.state.p_inner, inf.law.name(), inf.p_exact, inf.rel_err,
-        other_law(inf.law).name(), inf.p_exact_other, inf.leak_pct, last.residual, if inf.settled { "" } else { "not " }
+        "  {judged_what}; sloshing period at rest {}",
+        inf.period
+            .map_or("not measured".into(), |p| format!("{p:.3}"))
+    );
+    let _ = writeln!(
+        text,
+        "  U = {:.5} (paper {u_paper}, {:.1} % off; <= {:.1} % full only), P_num = {:.2}: exact {} {:.2} (inflation_rel_err = {:.3e} <= {rel_tol:e}), exact {} {:.2}; residual mean {:.2e}, max {:.2e}",
+        inf.state.u_ri, 100.0 * u_rel, 100.0 * MAX_INFLATION_U_REL, inf.state.p_inner, inf.law.name(), inf.p_exact, inf.rel_err,
+        other_law(inf.law).name(), inf.p_exact_other, inf.residual_mean, inf.residual_max
+    );
+    let _ = writeln!(
+        text,
+        "  leak_pct = {:.3} (<= {leak_tol}); leak_rate_at_rest = {:.3e} per time unit of V0 + V_in = {:.3} (<= {rate_tol:e})",
+        inf.leak_pct, inf.leak_rate_at_rest, inf.lumen0 + last.injected
     );
     let history: Vec<Figures> = inf
         .samples
@@ -245,27 +305,54 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
                 .put("lumen_growth", s.growth)
                 .put(
                     "leak_pct",
-                    100.0 * (s.injected - s.growth) / s.injected.max(f64::MIN_POSITIVE),
+                    100.0 * s.leaked() / s.injected.max(f64::MIN_POSITIVE),
                 )
                 .put("U", s.state.u_ri)
                 .put("P_num", s.state.p_inner)
+                .put("balance_err", s.state.balance_err)
                 .put("residual", s.residual);
             row
         })
         .collect();
     fig.put("inflation_rel_err", inf.rel_err)
         .put("leak_pct", inf.leak_pct)
-        .put("inflation_U", last.state.u_ri)
+        .put("leak_rate_at_rest", inf.leak_rate_at_rest)
+        .put("inflation_lumen0", inf.lumen0)
+        .put("inflation_U", inf.state.u_ri)
         .put("inflation_U_paper_rel", u_rel)
-        .put("inflation_P_num", last.state.p_inner)
+        .put("inflation_P_num", inf.state.p_inner)
         .put("inflation_P_exact", inf.p_exact)
         .put("inflation_P_exact_other_law", inf.p_exact_other)
         .put("inflation_law", inf.law.name())
-        .put("inflation_balance_err", last.state.balance_err)
-        .put("inflation_residual", last.residual)
+        .put("inflation_balance_err", inf.state.balance_err)
+        .put("inflation_residual", inf.residual_mean)
+        .put("inflation_residual_max", inf.residual_max)
         .put("inflation_settled", inf.settled)
+        .put("inflation_settle_window", inf.window)
+        .put("inflation_judged_from_t", t_from)
+        .put("inflation_judged_to_t", t_to)
+        .put("inflation_period", inf.period)
         .put("inflation_wall_seconds", inf.wall_seconds)
         .put("inflation_history", history);
+    Ok(pass)
+}
 
-    Ok(Report::new("dilation", pass, fig, text))
+#[cfg(test)]
+mod tests {
+    /// The full inflation protocol alone, its report on stdout (JSON after the text):
+    /// `CARGO_TARGET_DIR=/tmp/agents-target cargo test --release --lib
+    /// verify::dilation::tests::inflation_alone -- --ignored --nocapture` (35 min on the
+    /// 2-core VM; `BOLUS_QUICK=1` for the quick one).
+    #[test]
+    #[ignore]
+    fn inflation_alone() {
+        let quick = std::env::var_os("BOLUS_QUICK").is_some();
+        let r = super::inflation_report(quick).unwrap();
+        println!("{}", r.text);
+        println!(
+            "{}",
+            serde_json::to_string(&serde_json::Value::Object(r.figures.clone())).unwrap()
+        );
+        assert!(r.pass, "{}", r.text);
+    }
 }
