@@ -18,9 +18,11 @@ pub mod manometry;
 pub mod plane;
 pub mod pressure_cells;
 pub mod section;
+pub mod tracers;
 pub mod tube;
 
 pub use lumen::{EndCaps, Lumen, LumenColumns};
 pub use pressure_cells::PressureCells;
 pub use section::{measure, measure_tube, momentum_residual, Section, SectionState, TubeNodes};
+pub use tracers::{BolusTracers, TracerShares};
 pub use tube::{exact_pressure, TubeCase, TubeFigures};

@@ -8,6 +8,7 @@ use super::fluid::{figures, fluid_on};
 use super::manometry::{ManometryColumns, PlaneFiles};
 use super::observe::{
     EndLeakage, EsophagusColumns, IbColumns, IbFigures, LeakageColumns, Observer, SolverColumns,
+    TracerColumns,
 };
 use super::output::RunOutput;
 use super::{
@@ -291,6 +292,10 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         l => (l.map(LeakageColumns), None),
     };
     let mut esophagus = esophagus_columns(cfg, case.esophagus, out);
+    let mut tracers = match &esophagus {
+        Some(e) => tracer_columns(cfg, &e.geometry, &sim.it)?,
+        None => None,
+    };
     let (mut manometry, mut plane) = match &esophagus {
         Some(e) => {
             let (m, p) = manometry_observers(cfg, e.geometry.clone(), out);
@@ -307,6 +312,9 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     }
     if let Some(e) = esophagus.as_mut() {
         observers.push(e);
+    }
+    if let Some(t) = tracers.as_mut() {
+        observers.push(t);
     }
     if let Some(m) = manometry.as_mut() {
         observers.push(m);
@@ -349,6 +357,29 @@ fn esophagus_columns(
     let geometry = esophagus_geometry(cfg, mesh?)?;
     let pa = cfg.run.units.unit_in_si(Kind::Pressure.dim());
     Some(EsophagusColumns::new(geometry, out.join("profiles"), pa))
+}
+
+/// The bolus's tracers of an esophagus run of `cfg` with a bolus, seeded in the state `it`
+/// holds at t = 0, spaced [`crate::diag::tracers::SPACING_CELLS`] of the smallest level-0
+/// cell side (`None` without a bolus).
+fn tracer_columns(
+    cfg: &Config,
+    geometry: &EsophagusGeometry,
+    it: &crate::ib::IbIntegrator,
+) -> Result<Option<TracerColumns>> {
+    if geometry.spec.bolus.is_none() {
+        return Ok(None);
+    }
+    let spacing = crate::diag::tracers::SPACING_CELLS
+        * cfg.dx().iter().copied().fold(f64::INFINITY, f64::min);
+    let t = crate::diag::BolusTracers::new(
+        &geometry.mesh.tube,
+        &geometry.lumen_rest_area,
+        geometry.center,
+        it,
+        spacing,
+    )?;
+    Ok(Some(TracerColumns::new(t)))
 }
 
 /// The simulated manometry (`OUTDIR/manometry.csv`, sensors and interval of `[output]`) and

@@ -306,3 +306,54 @@ impl Observer for EsophagusColumns {
         crate::io::atomic::write_atomic(&path, text.as_bytes())
     }
 }
+
+/// Where the initial bolus's fluid is ([`crate::diag::BolusTracers`]; docs/esophagus.md,
+/// "Bolus tracers"): the shares of its tracers below the tube's lower end, in the lumen and
+/// elsewhere (crossed the wall), moved every step. NaN from a step whose interpolation
+/// failed on.
+pub struct TracerColumns {
+    pub tracers: crate::diag::BolusTracers,
+    failed: bool,
+}
+
+impl TracerColumns {
+    /// The observer of `tracers` (seeded at t = 0).
+    pub fn new(tracers: crate::diag::BolusTracers) -> Self {
+        TracerColumns {
+            tracers,
+            failed: false,
+        }
+    }
+}
+
+impl Observer for TracerColumns {
+    fn columns(&self) -> &[&'static str] {
+        &[
+            "bolus_tracers_out",
+            "bolus_tracers_in_lumen",
+            "bolus_tracers_elsewhere",
+        ]
+    }
+    fn step(&mut self, v: &StepView) {
+        let ib = v.ib.expect("an esophagus run has a structure");
+        if !self.failed {
+            self.failed = self.tracers.advance(ib, v.dt).is_err();
+        }
+    }
+    fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
+        let ib = v.ib.expect("an esophagus run has a structure");
+        let s = match self.failed {
+            false => self.tracers.shares(&ib.x),
+            true => crate::diag::TracerShares {
+                out: f64::NAN,
+                in_lumen: f64::NAN,
+                elsewhere: f64::NAN,
+            },
+        };
+        out.extend([
+            Cell::Real(s.out),
+            Cell::Real(s.in_lumen),
+            Cell::Real(s.elsewhere),
+        ]);
+    }
+}

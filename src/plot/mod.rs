@@ -2,7 +2,8 @@
 //! run (`output.plots`), into `OUTDIR/plots`:
 //!
 //! - `bolus_volume.png`: the bolus volume, the volume out through the lower end and the
-//!   leaked volume against time;
+//!   leaked volume against time, and (dashed) the bolus's own fluid below the lower end and in
+//!   the lumen by its tracers, as volumes of the initial bolus;
 //! - `profile_<step>.png` at the chosen times: CSA of the lumen, of every layer and of the
 //!   muscle against the sections' current heights (the lumen's for the lumen, IM and OM, the
 //!   muscle's for IF, CM, LM and the muscle: the mucosa slides along the muscle), and the
@@ -112,6 +113,7 @@ fn volume_plot(files: &RunFiles, name: &str, out: &Path) -> Result<Option<PathBu
         return Ok(None);
     };
     let u = &files.length_unit;
+    let v0 = v.first().copied().unwrap_or(f64::NAN);
     let mut series = vec![Series {
         name: "bolus (lumen excess over rest)".into(),
         points: t.iter().copied().zip(v).collect(),
@@ -132,6 +134,29 @@ fn volume_plot(files: &RunFiles, name: &str, out: &Path) -> Result<Option<PathBu
                 points: t.iter().copied().zip(y).collect(),
                 color: c,
                 dashed: false,
+            });
+        }
+    }
+    // the bolus's own fluid by its tracers (docs/esophagus.md, "Bolus tracers"), as volumes
+    // of the initial bolus
+    for (col, label, c) in [
+        (
+            "bolus_tracers_out",
+            "bolus's fluid below the lower end (tracers)",
+            PALETTE[5],
+        ),
+        (
+            "bolus_tracers_in_lumen",
+            "bolus's fluid in the lumen (tracers)",
+            PALETTE[0],
+        ),
+    ] {
+        if let Some(y) = h.col(col) {
+            series.push(Series {
+                name: label.into(),
+                points: t.iter().copied().zip(y.iter().map(|f| f * v0)).collect(),
+                color: c,
+                dashed: true,
             });
         }
     }

@@ -159,13 +159,20 @@ pub fn summary_md(files: &RunFiles, plots: &[PathBuf]) -> String {
             s,
             "\n## Bolus\n\n- built: {v0:.2} {u}³ (the lumen's excess over rest at t = 0)\n- \
              largest relative change in the body (above the outlet) until the head reaches \
-             the body's lower end: {:.4} ({} of {} outputs)\n- emptied: {:.3} of it has left \
-             the tube at the last output (t = {:.4} s)",
+             the body's lower end: {:.4} ({} of {} outputs)\n- emptied: {} at the last \
+             output (t = {:.4} s); the lumen's excess volume is down by {:.3}",
             change,
             until,
             v.len(),
-            1.0 - last / v0,
-            t.last().copied().unwrap_or(0.0)
+            match files.history.col("bolus_tracers_out") {
+                Some(o) => format!(
+                    "{:.3} of the bolus's fluid (its tracers) is below the tube's lower end",
+                    o.last().copied().unwrap_or(f64::NAN)
+                ),
+                None => "not traced (a run written before the tracers)".to_string(),
+            },
+            t.last().copied().unwrap_or(0.0),
+            1.0 - last / v0
         );
         if let Some(l) = files.history.col("leaked_volume") {
             let leak = l[..until]

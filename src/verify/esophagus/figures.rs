@@ -35,6 +35,8 @@ pub struct Sample {
     pub watch_muscle: f64,
     /// Volume that crossed the lumen's wall since t = 0 (length³, positive: lost).
     pub leaked: f64,
+    /// Where the initial bolus's fluid is ([`crate::diag::BolusTracers`]).
+    pub tracers: crate::diag::TracerShares,
 }
 
 /// The index of the first sample whose bolus reached the lower end, or the number of samples
@@ -162,8 +164,15 @@ pub fn four_stages(s: &[Sample], min_peak: f64) -> (bool, [Option<usize>; 4]) {
     (stage == 4, found)
 }
 
-/// `1 - V(end) / V(0)`: the share of the bolus that left the tube by the last sample.
+/// The share of the initial bolus's fluid (its tracers) below the tube's lower end at the
+/// last sample: the bolus emptied.
 pub fn emptied_fraction(s: &[Sample]) -> f64 {
+    s[s.len() - 1].tracers.out
+}
+
+/// `1 - V(end) / V(0)`: the share of the lumen's excess volume gone by the last sample (the
+/// emptied fraction as long as no other fluid enters the lumen).
+pub fn lumen_emptied_fraction(s: &[Sample]) -> f64 {
     let (v0, v1) = (s[0].volume, s[s.len() - 1].volume);
     1.0 - v1 / v0
 }
@@ -212,6 +221,11 @@ mod tests {
                     watch_activation: if active { 0.6 } else { 0.0 },
                     watch_muscle: 35.0,
                     leaked: 0.1 * t,
+                    tracers: crate::diag::TracerShares {
+                        out: 1.0 - volume / 100.0,
+                        in_lumen: volume / 100.0,
+                        elsewhere: 0.0,
+                    },
                 }
             })
             .collect()
@@ -229,6 +243,7 @@ mod tests {
         let (ok, found) = four_stages(&s, 5.0);
         assert!(ok, "{found:?}");
         assert!(emptied_fraction(&s) > 0.99);
+        assert!(lumen_emptied_fraction(&s) > 0.99);
 
         let b = history(100.0, true);
         assert!(

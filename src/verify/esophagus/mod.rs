@@ -15,12 +15,13 @@
 //!   segment and above the bolus's tail (one level-0 cell of slack in z);
 //! - `four_stages`: rest, dilation, contraction, relaxation of the lumen at the height midway
 //!   between the lower end and the bolus's initial head ([`figures::four_stages`]);
-//! - `emptied_fraction`: `1 - V(t_end) / V(0)`.
+//! - `emptied_fraction`: the share of the bolus's tracers ([`crate::diag::BolusTracers`]) below
+//!   the tube's lower end at `t_end`; `lumen_emptied_fraction`, `1 - V(t_end) / V(0)`, reported.
 pub mod figures;
 
 use super::{Figures, Report};
 use crate::diag::esophagus::EsophagusGeometry;
-use crate::diag::{EndCaps, Lumen};
+use crate::diag::{BolusTracers, EndCaps, Lumen};
 use crate::driver::{esophagus_geometry, ib_setup};
 use crate::io::config::{Config, StructureSpec};
 use anyhow::Context;
@@ -57,6 +58,9 @@ pub fn overrides(quick: bool) -> Vec<String> {
 /// One run of the demo, sampled.
 pub struct Run {
     pub samples: Vec<Sample>,
+    /// The bolus's tracers: how many, and the fluid volume they stand for (length³).
+    pub tracers: usize,
+    pub tracer_volume: f64,
     /// Wave speed of the CM contraction (length/time).
     pub wave_speed: f64,
     /// When the whole CM segment is on the tube, `t0 + dL / c`.
@@ -94,20 +98,26 @@ pub fn run(config: &Config) -> anyhow::Result<Run> {
     let tube = &geometry.mesh.tube;
     let lumen = Lumen::new(tube, e.center, &it.x, 0.0);
     let mut caps = EndCaps::new(tube, it)?;
+    let spacing = crate::diag::tracers::SPACING_CELLS
+        * config.dx().iter().copied().fold(f64::INFINITY, f64::min);
+    let mut tracers = BolusTracers::new(tube, &geometry.lumen_rest_area, e.center, it, spacing)?;
     let watch_z = e.z0 + 0.5 * bolus.z_bottom;
     let dt = case.dt;
     let steps = (config.time.t_end / dt - 1e-9).ceil() as u64;
     let every = config.output.every.max(1);
-    let mut samples = vec![sample(&geometry, it, &lumen, &caps, watch_z)];
+    let mut samples = vec![sample(&geometry, it, &lumen, &caps, &tracers, watch_z)];
     for s in 1..=steps {
         it.step(dt)?;
         caps.advance(it, dt)?;
+        tracers.advance(it, dt)?;
         if s % every == 0 || s == steps {
-            samples.push(sample(&geometry, it, &lumen, &caps, watch_z));
+            samples.push(sample(&geometry, it, &lumen, &caps, &tracers, watch_z));
         }
     }
     Ok(Run {
         samples,
+        tracers: tracers.x.len(),
+        tracer_volume: tracers.volume(),
         wave_speed: cm.wave.speed,
         wave_full_time: cm.wave.t0 + cm.wave.segment / cm.wave.speed,
         dz_cell: config.dx()[2],
@@ -123,6 +133,7 @@ fn sample(
     it: &crate::ib::IbIntegrator,
     lumen: &Lumen,
     caps: &EndCaps,
+    tracers: &BolusTracers,
     watch_z: f64,
 ) -> Sample {
     let prof = geo.profile(&it.x, &it.fluid, it.time);
@@ -152,6 +163,7 @@ fn sample(
         watch_activation: rows[km].activation[0],
         watch_muscle: rows[km].muscle,
         leaked: -(volume - lumen.volume0) - caps.outflow,
+        tracers: tracers.shares(&it.x),
     }
 }
 
@@ -174,6 +186,8 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
     let min_peak = 0.3 * s[0].volume / (s[0].tail - s[0].head);
     let (stages, found) = four_stages(s, min_peak);
     let emptied = emptied_fraction(s);
+    let lumen_emptied = lumen_emptied_fraction(s);
+    let last = s[s.len() - 1].tracers;
     // a partial run may end before the contraction is established: its peak is then not
     // judged (reported as null)
     let peak_judged = judged > 0 || !partial;
@@ -192,6 +206,11 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
         .put("four_stages", stages)
         .put("stage_times", found.map(|i| i.map(|i| s[i].time)))
         .put("emptied_fraction", emptied)
+        .put("lumen_emptied_fraction", lumen_emptied)
+        .put("tracers", r.tracers)
+        .put("tracer_volume", r.tracer_volume)
+        .put("tracers_in_lumen", last.in_lumen)
+        .put("tracers_elsewhere", last.elsewhere)
         .put("partial", partial)
         .put("t_reach_lower_end", s.get(end).map(|x| x.time))
         .put("t_reach_body_end", s.get(body_end).map(|x| x.time))
@@ -212,13 +231,23 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
     );
     let _ = writeln!(
         text,
-        "{:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
-        "t", "volume", "centroid", "head", "tail", "p_max_z", "seg_lo", "seg_hi", "leaked"
+        "{:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7} {:>7}",
+        "t",
+        "volume",
+        "centroid",
+        "head",
+        "tail",
+        "p_max_z",
+        "seg_lo",
+        "seg_hi",
+        "leaked",
+        "tr_out",
+        "tr_lum"
     );
     for x in s {
         let _ = writeln!(
             text,
-            "{:>8.4} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3}",
+            "{:>8.4} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.3} {:>7.3}",
             x.time,
             x.volume,
             x.centroid,
@@ -227,7 +256,9 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
             x.p_max_z,
             x.segment[0],
             x.segment[1],
-            x.leaked
+            x.leaked,
+            x.tracers.out,
+            x.tracers.in_lumen
         );
     }
     let _ = writeln!(
@@ -248,11 +279,15 @@ pub fn judge(r: &Run, partial: bool) -> (bool, Figures, String) {
     );
     let _ = writeln!(
         text,
-        "four stages: {stages} (at t = {:.3}, {:.3}, {:.3}, {:.3}); emptied {emptied:.3} (>= {MIN_EMPTIED})",
+        "four stages: {stages} (at t = {:.3}, {:.3}, {:.3}, {:.3}); emptied {emptied:.3} (>= {MIN_EMPTIED}) \
+         of the bolus's tracers below the lower end, {:.3} in the lumen, {:.3} elsewhere; \
+         the lumen's excess volume down by {lumen_emptied:.3}",
         t(found[0]),
         t(found[1]),
         t(found[2]),
-        t(found[3])
+        t(found[3]),
+        last.in_lumen,
+        last.elsewhere
     );
     (pass, fig, text)
 }
