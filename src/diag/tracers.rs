@@ -25,6 +25,17 @@ use crate::model::TubeMesh;
 /// 4 000 tracers in the demo's 250 mm³ bolus.
 pub const SPACING_CELLS: f64 = 0.5;
 
+/// Where a tracer is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Place {
+    /// Below the tube's lower end.
+    Out = 0,
+    /// Inside the lumen, above the lower end.
+    Lumen = 1,
+    /// Neither.
+    Elsewhere = 2,
+}
+
 /// The bolus's tracers.
 #[derive(Clone, Debug)]
 pub struct BolusTracers {
@@ -140,34 +151,56 @@ impl BolusTracers {
         Ok(())
     }
 
-    /// The shares of the tracers out, in the lumen and elsewhere for the nodes `x_nodes`
-    /// (NaN shares without tracers).
-    pub fn shares(&self, x_nodes: &[[f64; 3]]) -> TracerShares {
+    /// Each tracer's [`Place`] for the nodes `x_nodes`.
+    pub fn classify(&self, x_nodes: &[[f64; 3]]) -> Vec<Place> {
         let t = &self.mesh;
-        let n = self.x.len() as f64;
         let outer = t.ring_n_theta.len() - 1;
         let nt = t.ring_n_theta[outer];
         let base = t.ring_offset[outer];
         let z_end = x_nodes[base..base + nt].iter().map(|p| p[2]).sum::<f64>() / nt as f64;
         let z = ring_heights(t, x_nodes);
-        let (mut out, mut in_lumen) = (0usize, 0usize);
         let mut poly = Vec::new();
-        for p in &self.x {
-            if p[2] < z_end {
-                out += 1;
-            } else if let Some((k, f)) = bracket(&z, p[2]) {
-                ring_polygon(t, x_nodes, k, f, &mut poly);
-                let c = [p[0], p[1]];
-                if inside(&poly, c) {
-                    in_lumen += 1;
+        self.x
+            .iter()
+            .map(|p| {
+                if p[2] < z_end {
+                    return Place::Out;
                 }
-            }
-        }
+                match bracket(&z, p[2]) {
+                    Some((k, f)) => {
+                        ring_polygon(t, x_nodes, k, f, &mut poly);
+                        match inside(&poly, [p[0], p[1]]) {
+                            true => Place::Lumen,
+                            false => Place::Elsewhere,
+                        }
+                    }
+                    None => Place::Elsewhere,
+                }
+            })
+            .collect()
+    }
+
+    /// The shares of the tracers out, in the lumen and elsewhere for the nodes `x_nodes`
+    /// (NaN shares without tracers).
+    pub fn shares(&self, x_nodes: &[[f64; 3]]) -> TracerShares {
+        let places = self.classify(x_nodes);
+        let n = places.len() as f64;
+        let count = |q: Place| places.iter().filter(|&&p| p == q).count() as f64 / n;
         TracerShares {
-            out: out as f64 / n,
-            in_lumen: in_lumen as f64 / n,
-            elsewhere: (self.x.len() - out - in_lumen) as f64 / n,
+            out: count(Place::Out),
+            in_lumen: count(Place::Lumen),
+            elsewhere: count(Place::Elsewhere),
         }
+    }
+
+    /// `tracers_<step>.csv`: `x,y,z,place` per tracer (`place` 0 out, 1 in the lumen, 2
+    /// elsewhere), for ParaView's "Table To Points".
+    pub fn csv(&self, x_nodes: &[[f64; 3]]) -> String {
+        let mut s = String::from("x,y,z,place\n");
+        for (p, c) in self.x.iter().zip(self.classify(x_nodes)) {
+            s += &format!("{:e},{:e},{:e},{}\n", p[0], p[1], p[2], c as u8);
+        }
+        s
     }
 
     /// `U(X)` at `pts` (clamped into the box: a frozen tracer may sit on a face).

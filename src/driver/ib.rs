@@ -293,7 +293,7 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
     };
     let mut esophagus = esophagus_columns(cfg, case.esophagus, out);
     let mut tracers = match &esophagus {
-        Some(e) => tracer_columns(cfg, &e.geometry, &sim.it)?,
+        Some(e) => tracer_columns(cfg, &e.geometry, &sim.it, out)?,
         None => None,
     };
     let (mut manometry, mut plane) = match &esophagus {
@@ -366,6 +366,7 @@ fn tracer_columns(
     cfg: &Config,
     geometry: &EsophagusGeometry,
     it: &crate::ib::IbIntegrator,
+    out: &Path,
 ) -> Result<Option<TracerColumns>> {
     if geometry.spec.bolus.is_none() {
         return Ok(None);
@@ -379,7 +380,7 @@ fn tracer_columns(
         it,
         spacing,
     )?;
-    Ok(Some(TracerColumns::new(t)))
+    Ok(Some(TracerColumns::new(t, out.join("tracers"))))
 }
 
 /// The simulated manometry (`OUTDIR/manometry.csv`, sensors and interval of `[output]`) and

@@ -309,18 +309,22 @@ impl Observer for EsophagusColumns {
 
 /// Where the initial bolus's fluid is ([`crate::diag::BolusTracers`]; docs/esophagus.md,
 /// "Bolus tracers"): the shares of its tracers below the tube's lower end, in the lumen and
-/// elsewhere (crossed the wall), moved every step. NaN from a step whose interpolation
+/// elsewhere (crossed the wall), moved every step, and `tracers/tracers_<step>.csv`, every
+/// tracer's position and place. NaN from a step whose interpolation
 /// failed on.
 pub struct TracerColumns {
     pub tracers: crate::diag::BolusTracers,
+    /// Where `tracers_<step>.csv` go (`OUTDIR/tracers`).
+    pub dir: std::path::PathBuf,
     failed: bool,
 }
 
 impl TracerColumns {
-    /// The observer of `tracers` (seeded at t = 0).
-    pub fn new(tracers: crate::diag::BolusTracers) -> Self {
+    /// The observer of `tracers` (seeded at t = 0), writing into `dir`.
+    pub fn new(tracers: crate::diag::BolusTracers, dir: std::path::PathBuf) -> Self {
         TracerColumns {
             tracers,
+            dir,
             failed: false,
         }
     }
@@ -355,5 +359,13 @@ impl Observer for TracerColumns {
             Cell::Real(s.in_lumen),
             Cell::Real(s.elsewhere),
         ]);
+    }
+    fn files(&mut self, v: &OutputView) -> std::io::Result<()> {
+        let (Some(ib), false) = (v.ib, self.failed) else {
+            return Ok(());
+        };
+        std::fs::create_dir_all(&self.dir)?;
+        let path = self.dir.join(format!("tracers_{:06}.csv", v.step));
+        crate::io::atomic::write_atomic(&path, self.tracers.csv(&ib.x).as_bytes())
     }
 }

@@ -33,6 +33,15 @@ pub struct EsRun {
     pub err_u_l2: f64,
     pub err_p_l2: f64,
     pub err_p_linf: f64,
+    /// The pressure's L-infinity error in the wall layer and inside it
+    /// ([`super::errors::WALL_LAYER`]), and where the largest is (cells to the nearest face,
+    /// faces within a cell).
+    pub err_p_linf_wall: f64,
+    pub err_p_linf_interior: f64,
+    /// The wall layer's cells near one face only (away from edges and corners).
+    pub err_p_linf_face: f64,
+    pub p_linf_wall_cells: f64,
+    pub p_linf_faces_near: usize,
     /// Largest `max|D u| h / max|u|` over all steps.
     pub max_rel_div: f64,
     pub max_cycles: usize,
@@ -44,6 +53,16 @@ pub fn setup(
     n: i64,
     max_box: i64,
     params: FluidParams,
+) -> (NavierStokes, EthierSteinman, usize, f64) {
+    setup_steps(n, max_box, params, 1)
+}
+
+/// [`setup`] with `factor` times the steps (`dt = 0.2 / (factor n)`).
+pub fn setup_steps(
+    n: i64,
+    max_box: i64,
+    params: FluidParams,
+    factor: usize,
 ) -> (NavierStokes, EthierSteinman, usize, f64) {
     let es = EthierSteinman::default();
     let geom = Geometry::new([n; 3], [-1.0; 3], [1.0; 3], [false; 3]);
@@ -61,12 +80,22 @@ pub fn setup(
         },
     );
     ns.set_velocity(&es, 0.0);
-    let steps = (n / 2) as usize;
+    let steps = factor * (n / 2) as usize;
     (ns, es, steps, 0.1 / steps as f64)
 }
 
 pub fn run(n: i64, max_box: i64, params: FluidParams) -> (EsRun, NavierStokes) {
-    let (mut ns, es, steps, dt) = setup(n, max_box, params);
+    run_steps(n, max_box, params, 1)
+}
+
+/// [`run`] with `factor` times the steps ([`setup_steps`]).
+pub fn run_steps(
+    n: i64,
+    max_box: i64,
+    params: FluidParams,
+    factor: usize,
+) -> (EsRun, NavierStokes) {
+    let (mut ns, es, steps, dt) = setup_steps(n, max_box, params, factor);
     let mut max_div: f64 = 0.0;
     let mut max_cycles = 0;
     for _ in 0..steps {
@@ -83,6 +112,11 @@ pub fn run(n: i64, max_box: i64, params: FluidParams) -> (EsRun, NavierStokes) {
         err_u_l2: e.u_l2,
         err_p_l2: e.p_l2,
         err_p_linf: e.p_linf,
+        err_p_linf_wall: e.p_linf_wall_layer,
+        err_p_linf_interior: e.p_linf_interior,
+        err_p_linf_face: e.p_linf_face_layer,
+        p_linf_wall_cells: e.p_linf_wall_cells,
+        p_linf_faces_near: e.p_linf_faces_near,
         max_rel_div: max_div,
         max_cycles,
     };
@@ -113,6 +147,16 @@ pub fn max_diff(a: &NavierStokes, b: &NavierStokes) -> f64 {
     m
 }
 
+/// Bounds of the pressure's L-infinity orders by region (docs/numerics.md, "Pressure at
+/// walls, edges and corners"), each 0.15 below its measured order, full (32 -> 64) and
+/// quick (16 -> 32): away from the walls (measured 1.840, 1.704), in the wall layer along one
+/// face (1.866, 1.842) and in the whole wall layer, edges and corners included (1.247, 1.222).
+pub const MIN_ORDER_P_LINF_INTERIOR: [f64; 2] = [1.69, 1.55];
+/// See [`MIN_ORDER_P_LINF_INTERIOR`].
+pub const MIN_ORDER_P_LINF_FACE_LAYER: [f64; 2] = [1.71, 1.69];
+/// See [`MIN_ORDER_P_LINF_INTERIOR`].
+pub const MIN_ORDER_P_LINF_WALL_LAYER: [f64; 2] = [1.09, 1.07];
+
 fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
 }
@@ -135,6 +179,12 @@ pub fn report(quick: bool) -> Report {
     let (_, one) = run(split_n, split_n, fixed.clone());
     let (_, many) = run(split_n, split_n / 2, fixed);
     let split = max_diff(&one, &many);
+    // the pressure's L-inf errors at the finest grid's h with dt halved and quartered: does
+    // the wall layer's error follow dt (the projection's boundary layer) or h?
+    let dt_runs: Vec<EsRun> = [2, 4]
+        .iter()
+        .map(|&k| run_steps(f.n, 32, FluidParams::default(), k).0)
+        .collect();
     let mut fig = Figures::new();
     let (ou_inf, ou_l2, op_l2) = (
         order(m.err_u_linf, f.err_u_linf),
@@ -145,6 +195,28 @@ pub fn report(quick: bool) -> Report {
     fig.put("order_u_l2", ou_l2);
     fig.put("order_p_l2", op_l2);
     fig.put("order_p_linf", order(m.err_p_linf, f.err_p_linf));
+    fig.put(
+        "order_p_linf_wall_layer",
+        order(m.err_p_linf_wall, f.err_p_linf_wall),
+    );
+    fig.put(
+        "order_p_linf_interior",
+        order(m.err_p_linf_interior, f.err_p_linf_interior),
+    );
+    fig.put(
+        "order_p_linf_face_layer",
+        order(m.err_p_linf_face, f.err_p_linf_face),
+    );
+    fig.put(
+        "dt_order_p_linf_wall_layer",
+        order(f.err_p_linf_wall, dt_runs[1].err_p_linf_wall) / 2.0,
+    );
+    fig.put(
+        "dt_order_p_linf_interior",
+        order(f.err_p_linf_interior, dt_runs[1].err_p_linf_interior) / 2.0,
+    );
+    fig.put("p_linf_at_cells_from_wall", f.p_linf_wall_cells);
+    fig.put("p_linf_at_faces_near", f.p_linf_faces_near);
     fig.put("order_u_linf_coarse", order(c.err_u_linf, m.err_u_linf));
     fig.put("order_u_l2_coarse", order(c.err_u_l2, m.err_u_l2));
     fig.put("order_p_l2_coarse", order(c.err_p_l2, m.err_p_l2));
@@ -156,7 +228,17 @@ pub fn report(quick: bool) -> Report {
     let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
     fig.put("max_rel_div", div);
     fig.put("patches_split", many.hier.levels[0].num_patches() as f64);
+    let b = usize::from(quick);
+    let (op_in, op_face, op_wall) = (
+        order(m.err_p_linf_interior, f.err_p_linf_interior),
+        order(m.err_p_linf_face, f.err_p_linf_face),
+        order(m.err_p_linf_wall, f.err_p_linf_wall),
+    );
+    let regions = op_in >= MIN_ORDER_P_LINF_INTERIOR[b]
+        && op_face >= MIN_ORDER_P_LINF_FACE_LAYER[b]
+        && op_wall >= MIN_ORDER_P_LINF_WALL_LAYER[b];
     let pass = ou_inf >= 1.8 && ou_l2 >= 1.8 && op_l2 >= 1.5 && split <= 1e-12 && div <= 1e-10;
+    let pass = pass && regions;
     let mut text = String::from("Ethier-Steinman, [-1,1]^3, t = 0.1, dt = 0.2/N, nu = 1\n");
     text +=
         "    N  steps  patches   err_u_linf    err_u_l2    err_p_l2   err_p_linf   max_rel_div\n";
@@ -181,6 +263,42 @@ pub fn report(quick: bool) -> Report {
         ou_l2,
         op_l2,
         order(m.err_p_linf, f.err_p_linf)
+    );
+    text += &format!(
+        "pressure L-inf by region (wall layer: within {} of a face; faces: of one face only):\n    N    wall layer      interior         faces   largest at (cells from a face, faces within a cell)\n",
+        super::errors::WALL_LAYER
+    );
+    for r in &runs {
+        text += &format!(
+            "{:>5} {:>12.4e} {:>13.4e} {:>13.4e}   {:.1}, {}\n",
+            r.n,
+            r.err_p_linf_wall,
+            r.err_p_linf_interior,
+            r.err_p_linf_face,
+            r.p_linf_wall_cells,
+            r.p_linf_faces_near
+        );
+    }
+    text += &format!("at N = {}, dt / 2 and dt / 4:\n", f.n);
+    for r in &dt_runs {
+        text += &format!(
+            "{:>5} {:>12.4e} {:>13.4e} {:>13.4e}   {:.1}, {}   ({} steps)\n",
+            r.n,
+            r.err_p_linf_wall,
+            r.err_p_linf_interior,
+            r.err_p_linf_face,
+            r.p_linf_wall_cells,
+            r.p_linf_faces_near,
+            r.steps
+        );
+    }
+    text += &format!(
+        "orders {}->{}: p_linf wall layer {op_wall:.3} (>= {})  interior {op_in:.3} (>= {})  faces {op_face:.3} (>= {})\n",
+        m.n,
+        f.n,
+        MIN_ORDER_P_LINF_WALL_LAYER[b],
+        MIN_ORDER_P_LINF_INTERIOR[b],
+        MIN_ORDER_P_LINF_FACE_LAYER[b]
     );
     text += &format!(
         "orders {}->{}: u_linf {:.3}  u_l2 {:.3}  p_l2 {:.3}\n",
