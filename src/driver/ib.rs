@@ -245,6 +245,7 @@ impl Simulation for IbSim {
                 elastic_energy: st.energy,
                 max_node_speed: st.max_node_speed,
                 node_cfl: dt * st.max_node_speed / h_min,
+                fastest_node: st.fastest_node,
                 max_force: st.max_force,
             }),
             regrid,

@@ -392,10 +392,16 @@ pub(crate) fn run_loop(
         };
         let cfl = report.as_ref().map_or(f64::NAN, |r| r.fluid.cfl);
         let finite = report.is_some() && sim.fluid().is_finite();
-        if let Err(alarm) = watch.check(finite, cfl) {
+        let sample = monitor::Sample {
+            finite,
+            cfl,
+            node_cfl: report.as_ref().and_then(|r| r.ib).map(|f| f.node_cfl),
+        };
+        if let Err(alarm) = watch.check(&sample) {
             let umax = sim.fluid().max_velocity();
             let mut what = format!(
-                "{alarm} (max velocity {}, CFL {:.4})",
+                "{alarm}{} (max velocity {}, CFL {:.4})",
+                monitor::site(&*sim, &alarm, report.as_ref(), sys),
                 format(umax, Kind::Velocity, sys),
                 cfl
             );

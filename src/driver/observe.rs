@@ -116,6 +116,8 @@ pub struct IbFigures {
     pub max_node_speed: f64,
     /// `dt max_node_speed / h_min`, `h_min` the finest spacing.
     pub node_cfl: f64,
+    /// The node of `max_node_speed` (the stability watch's diagnosis).
+    pub fastest_node: usize,
     /// `max_k |F_k^{n+1/2}|` (force units).
     pub max_force: f64,
 }
@@ -153,6 +155,7 @@ impl Observer for IbColumns {
                 max_node_speed: speed,
                 node_cfl: v.dt * speed / h_min,
                 max_force: frame.force.iter().map(norm).fold(0.0, f64::max),
+                ..IbFigures::default()
             }
         });
         out.extend([

@@ -68,6 +68,9 @@ pub const INTERACTION_RECHECK: f64 = 0.025;
 pub struct IbStepStats {
     pub fluid: StepStats,
     pub max_node_speed: f64,
+    /// The node of [`max_node_speed`](Self::max_node_speed) (the first of equals; 0 without
+    /// nodes).
+    pub fastest_node: usize,
     /// Elastic energy at `X^{n+1/2}` (energy units).
     pub energy: f64,
     /// `max_k |F_k^{n+1/2}|` (force units).
@@ -195,7 +198,18 @@ impl IbIntegrator {
         }
         let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
         tm.interp += t0.elapsed();
-        let max_node_speed = ubar.iter().map(norm).fold(0.0, nan_max);
+        let (fastest_node, max_node_speed) =
+            ubar.iter()
+                .map(norm)
+                .enumerate()
+                .fold((0, 0.0f64), |(k, m), (j, v)| {
+                    // as `nan_max`: a NaN wins and stays
+                    if !m.is_nan() && (v.is_nan() || v > m) {
+                        (j, v)
+                    } else {
+                        (k, m)
+                    }
+                });
         self.x = axpy(&self.x, dt, &ubar);
         self.time = t + dt;
         self.step += 1;
@@ -214,6 +228,7 @@ impl IbIntegrator {
         Ok(IbStepStats {
             fluid,
             max_node_speed,
+            fastest_node,
             energy,
             max_force,
             regridded,
