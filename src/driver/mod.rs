@@ -85,40 +85,113 @@ fn step_dt(k: u64, n: u64, t: f64, dt: f64, t_end: f64) -> f64 {
     }
 }
 
-/// Prints a progress line on stderr about every two seconds.
+/// How progress is shown: off (`--quiet`), an `indicatif` bar when stderr is a terminal, else
+/// a line on stderr about every [`PROGRESS_INTERVAL`] and at the last step
+/// ([`progress_line`]).
+enum ProgressMode {
+    Off,
+    Bar(indicatif::ProgressBar),
+    Lines,
+}
+
+/// The interval between progress lines when stderr is not a terminal.
+const PROGRESS_INTERVAL: Duration = Duration::from_secs(2);
+
+/// Progress of a run: step/n, simulated time, steps/s, ETA, dt and CFL.
 struct Progress {
-    enabled: bool,
+    mode: ProgressMode,
     start: Instant,
     last: Instant,
-    interval: Duration,
 }
 
 impl Progress {
-    fn new(enabled: bool) -> Self {
+    /// Off unless `enabled`; a bar of `n` steps when stderr is a terminal, lines otherwise.
+    fn new(enabled: bool, n: u64) -> Self {
+        use std::io::IsTerminal;
         let now = Instant::now();
+        let mode = match (enabled, std::io::stderr().is_terminal()) {
+            (false, _) => ProgressMode::Off,
+            (true, false) => ProgressMode::Lines,
+            (true, true) => {
+                let bar = indicatif::ProgressBar::with_draw_target(
+                    Some(n),
+                    indicatif::ProgressDrawTarget::stderr(),
+                );
+                let style =
+                    indicatif::ProgressStyle::with_template("{wide_bar} step {pos}/{len}  {msg}")
+                        .expect("a valid template");
+                bar.set_style(style);
+                ProgressMode::Bar(bar)
+            }
+        };
         Progress {
-            enabled,
+            mode,
             start: now,
             last: now,
-            interval: Duration::from_secs(2),
         }
     }
-    fn tick(&mut self, cfg: &Config, k: u64, n: u64, t: f64, cfl: f64) {
+    /// After step `k` of `n` (of length `dt`), at time `t` with CFL number `cfl`.
+    fn tick(&mut self, cfg: &Config, k: u64, n: u64, t: f64, dt: f64, cfl: f64) {
         let now = Instant::now();
-        if !self.enabled || (now - self.last < self.interval && k < n) {
-            return;
-        }
-        self.last = now;
         let elapsed = (now - self.start).as_secs_f64();
-        let rate = k as f64 / elapsed.max(1e-9);
-        let eta = (n - k) as f64 / rate.max(1e-12);
-        eprintln!(
-            "step {k}/{n}  t = {}  ({:.0}%)  CFL {cfl:.3}  {rate:.1} steps/s  ETA {}",
-            format(t, Kind::Time, cfg.run.units),
-            100.0 * k as f64 / n as f64,
-            hms(eta)
-        );
+        match &self.mode {
+            ProgressMode::Off => {}
+            ProgressMode::Bar(bar) => {
+                bar.set_position(k);
+                bar.set_message(progress_fields(cfg, k, n, t, dt, cfl, elapsed));
+                if k == n {
+                    bar.finish();
+                }
+            }
+            ProgressMode::Lines => {
+                if now - self.last < PROGRESS_INTERVAL && k < n {
+                    return;
+                }
+                self.last = now;
+                eprintln!("{}", progress_line(cfg, k, n, t, dt, cfl, elapsed));
+            }
+        }
     }
+    /// Prints `line` on stderr above the bar (when progress is on).
+    fn println(&self, line: &str) {
+        match &self.mode {
+            ProgressMode::Off => {}
+            ProgressMode::Bar(bar) => bar.println(line),
+            ProgressMode::Lines => eprintln!("{line}"),
+        }
+    }
+}
+
+/// The figures of a progress report after step `k` of `n`, `elapsed` seconds into the
+/// stepping: `t = T (P%)  dt = DT  CFL C  R steps/s  ETA E`.
+fn progress_fields(
+    cfg: &Config,
+    k: u64,
+    n: u64,
+    t: f64,
+    dt: f64,
+    cfl: f64,
+    elapsed: f64,
+) -> String {
+    let sys = cfg.run.units;
+    let rate = k as f64 / elapsed.max(1e-9);
+    let eta = (n - k) as f64 / rate.max(1e-12);
+    format!(
+        "t = {}  ({:.0}%)  dt = {}  CFL {cfl:.3}  {rate:.1} steps/s  ETA {}",
+        format(t, Kind::Time, sys),
+        100.0 * k as f64 / n as f64,
+        format(dt, Kind::Time, sys),
+        hms(eta)
+    )
+}
+
+/// A progress line (stderr not a terminal):
+/// `step K/N  t = T (P%)  dt = DT  CFL C  R steps/s  ETA E`.
+fn progress_line(cfg: &Config, k: u64, n: u64, t: f64, dt: f64, cfl: f64, elapsed: f64) -> String {
+    format!(
+        "step {k}/{n}  {}",
+        progress_fields(cfg, k, n, t, dt, cfl, elapsed)
+    )
 }
 
 fn hms(s: f64) -> String {
@@ -356,7 +429,7 @@ pub(crate) fn run_loop(
     }
 
     let mut watch = monitor::Watch::default();
-    let mut progress_line = Progress::new(progress);
+    let mut progress_line = Progress::new(progress, n);
     let (mut step_seconds, mut max_rel_div, mut max_cfl, mut unconverged) = (0.0, 0.0, 0.0, 0);
     let (mut cell_steps, mut regrids) = (0u64, 0usize);
     let mut max_node_cfl: f64 = 0.0;
@@ -431,9 +504,7 @@ pub(crate) fn run_loop(
         if let Some(line) = &report.regrid {
             regrids += 1;
             output.log_regrid(line)?;
-            if progress {
-                eprintln!("{line}");
-            }
+            progress_line.println(line);
         }
         unconverged += st.unconverged;
         if let Some(ib) = report.ib {
@@ -455,7 +526,7 @@ pub(crate) fn run_loop(
             emit(sim, &mut output, observers, k, h, dt, start)?;
             output_seconds += t0.elapsed().as_secs_f64();
         }
-        progress_line.tick(cfg, k, n, sim.fluid().time, st.cfl);
+        progress_line.tick(cfg, k, n, sim.fluid().time, h, st.cfl);
     }
     Ok(LoopTotals {
         steps: n,
@@ -491,6 +562,17 @@ mod tests {
         assert!((step_dt(4, 4, 0.3, 0.1, 0.35) - 0.05).abs() < 1e-15);
         // a float-rounded remainder keeps the exact dt (no Helmholtz rebuild)
         assert_eq!(step_dt(4, 4, 0.30000000000000004, 0.1, 0.4), 0.1);
+    }
+
+    #[test]
+    fn a_progress_line_has_step_time_dt_cfl_rate_and_eta() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/cavity.toml");
+        let cfg = Config::from_file(&path, &[]).unwrap();
+        // 64 of 128 steps in 12.8 s: 5 steps/s, 64 more take 12.8 s
+        assert_eq!(
+            progress_line(&cfg, 64, 128, 1.0, 0.015625, 0.6984, 12.8),
+            "step 64/128  t = 1 s  (50%)  dt = 0.015625 s  CFL 0.698  5.0 steps/s  ETA 13s"
+        );
     }
 
     #[test]
