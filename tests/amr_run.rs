@@ -172,7 +172,8 @@ fn cell_array(path: &Path, name: &str) -> Option<Vec<f64>> {
 /// Both runs resolve the tube at the same spacing h = 0.2 with the same kernel widths, so
 /// they may differ only by the grid away from the tube and explicit against Crank-Nicolson
 /// viscosity: P_inner within the issue's 1 % of each other (measured 8e-5), and each within
-/// the CI-sized dilation bound (`QUICK_MAX_REL_ERR`, 10 %) of the exact steady state.
+/// issue 3's CI-sized dilation bound (`ISSUE_QUICK_MAX_REL_ERR`, 10 %) of the exact steady
+/// state.
 #[test]
 fn compare_of_a_tiny_tube_pair_is_consistent() {
     let dir = fresh_dir("compare");
@@ -224,10 +225,15 @@ fn compare_of_a_tiny_tube_pair_is_consistent() {
         "{dp} {pa} {pb}"
     );
     assert!(dp <= 0.01, "P_inner {pa} against {pb}");
+    eprintln!(
+        "p_inner_rel_diff {dp:.3e}; p_rel_err A {:.4e}, B {:.4e}",
+        f(&sa["tube"], "p_rel_err"),
+        f(&sb["tube"], "p_rel_err")
+    );
     for s in [sa, sb] {
         let err = f(&s["tube"], "p_rel_err");
         assert!(
-            err <= bolus::verify::dilation::QUICK_MAX_REL_ERR,
+            err <= bolus::verify::dilation::ISSUE_QUICK_MAX_REL_ERR,
             "{}",
             s["tube"]
         );

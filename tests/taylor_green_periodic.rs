@@ -58,5 +58,6 @@ fn taylor_green_second_order_on_anisotropic_periodic_cells() {
     let op = (c.p_l2 / f.p_l2).log2();
     eprintln!("{c:?}\n{f:?}\norders u_linf {ou:.3} p_l2 {op:.3}");
     assert!(ou >= 1.8, "velocity order {ou}");
-    assert!(op >= 1.8, "pressure order {op}");
+    // measured 1.935 / 2.18 (docs/verification.md): each bound at most 0.15 below
+    assert!(op >= 2.05, "pressure order {op}");
 }

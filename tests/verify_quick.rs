@@ -6,11 +6,20 @@ use bolus::verify;
 fn ethier_steinman_second_order_on_16_to_32() {
     let r = verify::run("ethier-steinman", true).unwrap();
     eprintln!("{}", r.text);
-    assert!(r.figure("order_u_linf") >= 1.8, "{}", r.text);
-    assert!(r.figure("order_u_l2") >= 1.8, "{}", r.text);
-    assert!(r.figure("order_p_l2") >= 1.5, "{}", r.text);
-    assert!(r.figure("patch_split_max_diff") <= 1e-12, "{}", r.text);
-    assert!(r.figure("max_rel_div") <= 1e-10, "{}", r.text);
+    use verify::ethier_steinman as es;
+    assert!(
+        r.figure("order_u_linf") >= es::MIN_ORDER_U_LINF,
+        "{}",
+        r.text
+    );
+    assert!(r.figure("order_u_l2") >= es::MIN_ORDER_U_L2, "{}", r.text);
+    assert!(r.figure("order_p_l2") >= es::MIN_ORDER_P_L2, "{}", r.text);
+    assert!(
+        r.figure("patch_split_max_diff") <= es::MAX_PATCH_SPLIT_DIFF,
+        "{}",
+        r.text
+    );
+    assert!(r.figure("max_rel_div") <= es::MAX_REL_DIV, "{}", r.text);
     assert!(r.pass);
 }
 
@@ -18,9 +27,13 @@ fn ethier_steinman_second_order_on_16_to_32() {
 fn duct_flux_and_gradient_at_16_across() {
     let r = verify::run("duct", true).unwrap();
     eprintln!("{}", r.text);
-    // second order from the 1.4 % error at 8 across predicts ~0.35 % here (0.3 % measured)
-    assert!(r.figure("flux_rel_err") <= 0.02, "{}", r.text);
-    assert!(r.figure("dpdx_rel_err") <= 0.01, "{}", r.text);
+    // second order from the 1.4 % error at 8 across predicts ~0.35 % here (0.28 % measured);
+    // both figures held under 2x that
+    let bound = verify::duct::QUICK_MAX_FLUX_REL_ERR;
+    assert!(r.figure("flux_rel_err") <= bound, "{}", r.text);
+    assert!(r.figure("dpdx_rel_err") <= bound, "{}", r.text);
+    let steady = verify::duct::QUICK_MAX_STEADY_RESIDUAL;
+    assert!(r.figure("steady_residual") <= steady, "{}", r.text);
     assert!(r.pass);
 }
 
@@ -44,22 +57,36 @@ fn divergence_at_solver_tolerance() {
 
 /// The CI-sized dilation: every Tables 1-2 row pre-dilated with both laws at half the
 /// paper's resolution, and the refinement study's N = 20 -> 40. Issue 3 asks for the force
-/// balance within 5 % and P within 10 % of each law's exact steady state here.
+/// balance within 5 % and P within 10 % of each law's exact steady state here; the bounds
+/// are those and, where tighter, twice the measured figures (`verify::dilation`).
 #[test]
 fn dilation_rows_balance_and_pressure_at_half_resolution() {
+    use verify::dilation as d;
     let r = verify::run("dilation", true).unwrap();
     eprintln!("{}", r.text);
-    assert!(r.figure("max_balance_err") <= 0.05, "{}", r.text);
-    assert!(r.figure("max_rel_err") <= 0.10, "{}", r.text);
-    assert!(r.figure("refinement_order") >= 0.7, "{}", r.text);
+    assert!(
+        r.figure("max_balance_err") <= d::QUICK_MAX_BALANCE_ERR,
+        "{}",
+        r.text
+    );
+    assert!(
+        r.figure("max_rel_err") <= d::QUICK_MAX_REL_ERR,
+        "{}",
+        r.text
+    );
+    assert!(
+        r.figure("refinement_order") >= d::QUICK_MIN_REFINEMENT_ORDER,
+        "{}",
+        r.text
+    );
     assert!(r.pass);
 }
 
 /// The AMR checks' CI-sized twins (`bolus verify amr --quick`): the coarse-fine stencils, the
 /// composite projection and Poisson rates, the two-level Ethier–Steinman pair at 8 -> 16
 /// (explicit and Crank–Nicolson viscosity), the adjoint transfer, the tensioned ring at rest
-/// and the moving membrane to t = 0.1; each held to the bound `bolus verify amr` states
-/// (docs/amr.md), by name.
+/// and the moving membrane to t = 0.1; each held to the bound `bolus verify amr --quick`
+/// states (docs/amr.md; the constants of `verify::amr`), by name.
 #[test]
 fn amr_twins_hold_their_bounds() {
     let r = verify::run("amr", true).unwrap();
@@ -74,18 +101,17 @@ fn amr_twins_hold_their_bounds() {
     at_most("cf_stencil_vs_fit", 1e-13);
     at_most("composite_max_rel_div", 1e-10);
     at_most("projection_idempotence_err", 1e-10);
-    at_most("worst_rate", 0.15);
-    at_most("worst_rate_aniso", 0.3);
-    at_least("order_poisson_2level", 1.8);
-    let omin = verify::amr::ES_ORDER_MIN_QUICK;
-    for name in [
-        "order_u_linf_2level",
-        "order_p_l2_2level",
-        "order_u_linf_2level_cn",
-        "order_p_l2_2level_cn",
-    ] {
-        at_least(name, omin);
-    }
+    at_most("worst_rate", verify::amr::MAX_RATE);
+    at_most("worst_rate_aniso", verify::amr::MAX_RATE_ANISO);
+    at_least("order_poisson_2level", verify::amr::MIN_POISSON_ORDER);
+    let (b, cn) = (
+        verify::amr::ES_ORDERS_QUICK,
+        verify::amr::ES_CN_ORDERS_QUICK,
+    );
+    at_least("order_u_linf_2level", b.u_linf);
+    at_least("order_p_l2_2level", b.p_l2);
+    at_least("order_u_linf_2level_cn", cn.u_linf);
+    at_least("order_p_l2_2level_cn", cn.p_l2);
     at_most("max_rel_div_2level", 1e-10);
     at_most("max_rel_div_2level_cn", 1e-10);
     at_most("adjoint_rel_err", 1e-12);

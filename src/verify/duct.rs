@@ -182,6 +182,21 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
     }
 }
 
+/// Bound on `flux_rel_err` at 32 across: measured 5.42e-4 (docs/verification.md, "Square
+/// duct"), the bound under 2x that (it was 0.02, 37x; issue 16, "Bounds that catch a
+/// regression").
+pub const MAX_FLUX_REL_ERR: f64 = 1e-3;
+/// Bound on `flux_rel_err` at 16 across (`--quick`): measured 2.81e-3 (and `dpdx_rel_err`
+/// 2.80e-3, held to the same bound in `tests/verify_quick.rs`).
+pub const QUICK_MAX_FLUX_REL_ERR: f64 = 5e-3;
+/// Bound on `steady_residual` at t = 1.5, 32 across: measured 9.88e-5 (it was 1e-3).
+pub const MAX_STEADY_RESIDUAL: f64 = 1.9e-4;
+/// Bound on `steady_residual` at 16 across (`--quick`): measured 4.51e-4 (it was 1e-3).
+pub const QUICK_MAX_STEADY_RESIDUAL: f64 = 8e-4;
+/// Bound on `max_rel_div` over every step (round-off against the solver tolerance; measured
+/// 4e-16 to 1e-15).
+pub const MAX_REL_DIV: f64 = 1e-10;
+
 /// `bolus verify duct`: 32 cells across (quick: 16), Re = 50 on the mean velocity and side,
 /// run to t = 1.5 (1.5 flow-through times of the middle third's distance to the outlet).
 pub fn report(quick: bool) -> super::Report {
@@ -193,12 +208,19 @@ pub fn report(quick: bool) -> super::Report {
         .put("steady_residual", r.steady_residual)
         .put("max_rel_div", r.max_rel_div)
         .put("cells_across", n);
-    let pass = r.flux_rel_err <= 0.02 && r.steady_residual <= 1e-3 && r.max_rel_div <= 1e-10;
+    let (flux_tol, steady_tol) = if quick {
+        (QUICK_MAX_FLUX_REL_ERR, QUICK_MAX_STEADY_RESIDUAL)
+    } else {
+        (MAX_FLUX_REL_ERR, MAX_STEADY_RESIDUAL)
+    };
+    let pass = r.flux_rel_err <= flux_tol
+        && r.steady_residual <= steady_tol
+        && r.max_rel_div <= MAX_REL_DIV;
     let text = format!(
         "Square duct H = 1, length 6H, {n} cells across ({}x{n}x{n}), Re = 50, series inflow, zero-traction outlet\n\
-         steps {} to t = 1.5: steady residual over the middle third max|du|/(dt max|u|) = {:.2e}\n\
+         steps {} to t = 1.5: steady residual over the middle third max|du|/(dt max|u|) = {:.2e} (<= {steady_tol:e})\n\
          pressure gradient fitted over the middle third: dpdx_rel_err = {:.3e}\n\
-         flux through x = 3H against the series flux for that gradient: flux_rel_err = {:.3e} (<= 0.02)\n\
+         flux through x = 3H against the series flux for that gradient: flux_rel_err = {:.3e} (<= {flux_tol:e})\n\
          max_rel_div over all steps = {:.2e}\n",
         6 * n, r.steps, r.steady_residual, r.dpdx_rel_err, r.flux_rel_err, r.max_rel_div
     );

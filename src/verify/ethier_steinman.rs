@@ -117,6 +117,20 @@ fn order(a: f64, b: f64) -> f64 {
     (a / b).log2()
 }
 
+/// Bound on `order_u_linf`, full and quick (measured 1.875 at 32 -> 64, quick 1.826 at
+/// 16 -> 32; docs/verification.md, "Ethier–Steinman").
+pub const MIN_ORDER_U_LINF: f64 = 1.8;
+/// Bound on `order_u_l2`: 0.115 below the full pair's 1.965 (quick 1.923), so a regression of
+/// more than 0.15 in the order fails (issue 16, "Bounds that catch a regression").
+pub const MIN_ORDER_U_L2: f64 = 1.85;
+/// Bound on `order_p_l2`: 0.145 below the full pair's 1.845 (quick 1.811). It was 1.5, which a
+/// first-order pressure error confined to a wall layer would pass (issue 16, item 3).
+pub const MIN_ORDER_P_L2: f64 = 1.7;
+/// Bound on `patch_split_max_diff` (round-off; measured 2.2e-14 to 3.2e-14).
+pub const MAX_PATCH_SPLIT_DIFF: f64 = 1e-12;
+/// Bound on `max_rel_div` (round-off against the solver tolerance; measured 5.2e-15).
+pub const MAX_REL_DIV: f64 = 1e-10;
+
 /// `bolus verify ethier-steinman`: errors on 16^3, 32^3, 64^3 (quick: 8^3, 16^3, 32^3) at
 /// t = 0.1 with dt proportional to h; orders from the two finest grids; the level split into
 /// 8 patches against one patch after the same number of solver cycles.
@@ -156,7 +170,11 @@ pub fn report(quick: bool) -> Report {
     let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
     fig.put("max_rel_div", div);
     fig.put("patches_split", many.hier.levels[0].num_patches() as f64);
-    let pass = ou_inf >= 1.8 && ou_l2 >= 1.8 && op_l2 >= 1.5 && split <= 1e-12 && div <= 1e-10;
+    let pass = ou_inf >= MIN_ORDER_U_LINF
+        && ou_l2 >= MIN_ORDER_U_L2
+        && op_l2 >= MIN_ORDER_P_L2
+        && split <= MAX_PATCH_SPLIT_DIFF
+        && div <= MAX_REL_DIV;
     let mut text = String::from("Ethier-Steinman, [-1,1]^3, t = 0.1, dt = 0.2/N, nu = 1\n");
     text +=
         "    N  steps  patches   err_u_linf    err_u_l2    err_p_l2   err_p_linf   max_rel_div\n";
@@ -174,7 +192,7 @@ pub fn report(quick: bool) -> Report {
         );
     }
     text += &format!(
-        "orders {}->{}: u_linf {:.3}  u_l2 {:.3}  p_l2 {:.3}  p_linf {:.3}   (>= 1.8, 1.8, 1.5)\n",
+        "orders {}->{}: u_linf {:.3}  u_l2 {:.3}  p_l2 {:.3}  p_linf {:.3}   (>= {MIN_ORDER_U_LINF}, {MIN_ORDER_U_L2}, {MIN_ORDER_P_L2})\n",
         m.n,
         f.n,
         ou_inf,
@@ -191,7 +209,7 @@ pub fn report(quick: bool) -> Report {
         order(c.err_p_l2, m.err_p_l2)
     );
     text += &format!(
-        "patch split {split_n}^3: 1 vs {} patches, 6 cycles per solve: max diff {split:.2e} (<= 1e-12)\n",
+        "patch split {split_n}^3: 1 vs {} patches, 6 cycles per solve: max diff {split:.2e} (<= {MAX_PATCH_SPLIT_DIFF:e})\n",
         many.hier.levels[0].num_patches()
     );
     Report::new("ethier-steinman", pass, fig, text)

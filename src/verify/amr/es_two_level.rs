@@ -116,10 +116,10 @@ pub fn orders(c: &TwoLevelRun, f: &TwoLevelRun) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{ES_CN_PAIR, ES_ORDER_MIN};
+    use super::super::{ES_CN_ORDERS, ES_CN_PAIR, ES_ORDERS};
 
     /// The full-size pair, printed and held to `bolus verify amr`'s bounds (u L∞ and p L2
-    /// orders at least [`ES_ORDER_MIN`], divergence at the solver tolerance):
+    /// orders at least [`ES_ORDERS`], divergence at the solver tolerance):
     /// `cargo test --release -- --ignored es_two_level_full`.
     #[test]
     #[ignore]
@@ -135,14 +135,14 @@ mod tests {
         let (c, f) = (&runs[0], &runs[1]);
         let (ou, op) = super::orders(c, f);
         assert!(
-            ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
+            ou >= ES_ORDERS.u_linf && op >= ES_ORDERS.p_l2,
             "orders {ou}, {op}"
         );
         assert!(runs.iter().all(|r| r.max_rel_div <= 1e-10));
     }
 
     /// The Crank–Nicolson series, printed; the pair `bolus verify amr` judges
-    /// ([`ES_CN_PAIR`]) held to its bound:
+    /// ([`ES_CN_PAIR`]) held to its bounds ([`ES_CN_ORDERS`]):
     /// `cargo test --release --lib es_two_level_cn_series -- --ignored --nocapture`.
     #[test]
     #[ignore]
@@ -159,7 +159,7 @@ mod tests {
         let (c, f) = (at(ES_CN_PAIR[0]), at(ES_CN_PAIR[1]));
         let (ou, op) = super::orders(c, f);
         assert!(
-            ou >= ES_ORDER_MIN && op >= ES_ORDER_MIN,
+            ou >= ES_CN_ORDERS.u_linf && op >= ES_CN_ORDERS.p_l2,
             "orders {ou}, {op}"
         );
     }

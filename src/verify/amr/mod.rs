@@ -31,12 +31,46 @@ pub const MOVING_FACTOR: f64 = 1.25;
 /// "Crank–Nicolson viscosity on the hierarchy": why these).
 pub const ES_CN_PAIR: &[i64] = &[32, 64];
 
-/// The Ethier–Steinman order bound of the full pair (16 -> 32).
-pub const ES_ORDER_MIN: f64 = 1.8;
-/// The bound of the `--quick` pair (8 -> 16), which is pre-asymptotic: the single-level
-/// solver's own 8 -> 16 orders are 1.73 (u L∞) and 1.88 (p L2) (`bolus verify ethier-steinman
-/// --quick`), so the quick twin asks for 1.7 and the full pair for 1.8.
-pub const ES_ORDER_MIN_QUICK: f64 = 1.7;
+/// The bounds of one two-level Ethier–Steinman pair's orders: `u` in L∞, `p` in L2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EsOrderBounds {
+    pub u_linf: f64,
+    pub p_l2: f64,
+}
+
+/// The explicit pair at full size (16 -> 32): measured 1.82 / 2.14 (`cargo test --release --lib
+/// es_two_level_full -- --ignored`); each bound at most 0.15 below (issue 16, "Bounds that
+/// catch a regression"; the `p` bound was 1.8).
+pub const ES_ORDERS: EsOrderBounds = EsOrderBounds {
+    u_linf: 1.8,
+    p_l2: 2.0,
+};
+/// The explicit pair of `--quick` (8 -> 16), which is pre-asymptotic: measured 1.74 / 2.36
+/// (`bolus verify amr --quick`; the single-level solver's own 8 -> 16 orders are 1.73 and
+/// 1.88); the `p` bound was 1.7.
+pub const ES_ORDERS_QUICK: EsOrderBounds = EsOrderBounds {
+    u_linf: 1.7,
+    p_l2: 2.25,
+};
+/// The Crank–Nicolson pair at full size ([`ES_CN_PAIR`], 32 -> 64): measured 1.916 / 1.813.
+pub const ES_CN_ORDERS: EsOrderBounds = EsOrderBounds {
+    u_linf: 1.8,
+    p_l2: 1.8,
+};
+/// The Crank–Nicolson pair of `--quick` (8 -> 16): measured 1.81 / 1.88 (the `p` bound was 1.7).
+pub const ES_CN_ORDERS_QUICK: EsOrderBounds = EsOrderBounds {
+    u_linf: 1.7,
+    p_l2: 1.75,
+};
+
+/// Bound on the composite multigrid's `worst_rate` (measured 0.097).
+pub const MAX_RATE: f64 = 0.15;
+/// Bound on `worst_rate_aniso` (2x2x1 levels, finest aspect 20): measured 0.109, the bound
+/// under 2x that (it was 0.3).
+pub const MAX_RATE_ANISO: f64 = 0.2;
+/// Bound on `order_poisson_2level`: measured 1.98 (base 16 -> 32) and 1.95 (`--quick`, 8 ->
+/// 16), the bound under 0.15 below both (it was 1.8).
+pub const MIN_POISSON_ORDER: f64 = 1.85;
 
 /// The error table of two-level Ethier–Steinman runs.
 fn es_table(runs: &[es_two_level::TwoLevelRun]) -> String {
@@ -96,7 +130,7 @@ pub fn report(quick: bool) -> Report {
     fig.put("worst_rate", r.worst_rate);
     fig.put("worst_rate_aniso", r.worst_rate_aniso);
     fig.put("worst_asymptotic_rate", worst_asym);
-    pass &= r.worst_rate <= 0.15 && r.worst_rate_aniso <= 0.3;
+    pass &= r.worst_rate <= MAX_RATE && r.worst_rate_aniso <= MAX_RATE_ANISO;
     text += "composite Poisson, V(2,2), random rhs, tol 1e-10:\n";
     for (name, st) in &r.rows {
         text += &format!(
@@ -107,14 +141,14 @@ pub fn report(quick: bool) -> Report {
         );
     }
     text += &format!(
-        "  worst_rate {:.3} (<= 0.15), worst_rate_aniso {:.3} (<= 0.3), worst_asymptotic_rate (last 3 cycles) {worst_asym:.3} (reported)\n",
+        "  worst_rate {:.3} (<= {MAX_RATE}), worst_rate_aniso {:.3} (<= {MAX_RATE_ANISO}), worst_asymptotic_rate (last 3 cycles) {worst_asym:.3} (reported)\n",
         r.worst_rate, r.worst_rate_aniso
     );
 
     let (e0, e1, ord) = accuracy_check(if quick { 8 } else { 16 }, false);
     fig.put("order_poisson_2level", ord);
-    pass &= ord >= 1.8;
-    text += &format!("composite Poisson accuracy, 2 levels: max error {e0:.3e} -> {e1:.3e}, order {ord:.3} (>= 1.8)\n");
+    pass &= ord >= MIN_POISSON_ORDER;
+    text += &format!("composite Poisson accuracy, 2 levels: max error {e0:.3e} -> {e1:.3e}, order {ord:.3} (>= {MIN_POISSON_ORDER})\n");
 
     let ns: &[i64] = if quick { &[8, 16] } else { &[16, 32] };
     let runs: Vec<_> = ns.iter().map(|&n| es_two_level::run(n)).collect();
@@ -127,12 +161,8 @@ pub fn report(quick: bool) -> Report {
     fig.put("order_u_l2_2level", order(c.errors.u_l2, f.errors.u_l2));
     let div = runs.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
     fig.put("max_rel_div_2level", div);
-    let omin = if quick {
-        ES_ORDER_MIN_QUICK
-    } else {
-        ES_ORDER_MIN
-    };
-    pass &= ou >= omin && op >= omin && div <= 1e-10;
+    let b = if quick { ES_ORDERS_QUICK } else { ES_ORDERS };
+    pass &= ou >= b.u_linf && op >= b.p_l2 && div <= 1e-10;
     text += &format!(
         "Ethier-Steinman, 2 levels (fine box [-1/2,1/2]^3, ratio 2), t = {}, explicit viscosity number {}:\n",
         es_two_level::T_END,
@@ -140,7 +170,8 @@ pub fn report(quick: bool) -> Report {
     );
     text += &es_table(&runs);
     text += &format!(
-        "  orders: u_linf {ou:.3} (>= {omin}), p_l2 {op:.3} (>= {omin}), p_linf {opi:.3}\n"
+        "  orders: u_linf {ou:.3} (>= {}), p_l2 {op:.3} (>= {}), p_linf {opi:.3}\n",
+        b.u_linf, b.p_l2
     );
 
     // the same pair with Crank–Nicolson viscosity and dt proportional to h
@@ -157,13 +188,21 @@ pub fn report(quick: bool) -> Report {
     );
     let div_cn = cn.iter().map(|r| r.max_rel_div).fold(0.0, nan_max);
     fig.put("max_rel_div_2level_cn", div_cn);
-    pass &= ou_cn >= omin && op_cn >= omin && div_cn <= 1e-10;
+    let b = if quick {
+        ES_CN_ORDERS_QUICK
+    } else {
+        ES_CN_ORDERS
+    };
+    pass &= ou_cn >= b.u_linf && op_cn >= b.p_l2 && div_cn <= 1e-10;
     text += &format!(
         "Ethier-Steinman, 2 levels, Crank-Nicolson viscosity, dt = {} / N (proportional to h):\n",
         es_two_level::CN_DT_N
     );
     text += &es_table(&cn);
-    text += &format!("  orders: u_linf {ou_cn:.3} (>= {omin}), p_l2 {op_cn:.3} (>= {omin})\n");
+    text += &format!(
+        "  orders: u_linf {ou_cn:.3} (>= {}), p_l2 {op_cn:.3} (>= {})\n",
+        b.u_linf, b.p_l2
+    );
 
     let a = adjoint::adjoint_figures();
     fig.put("adjoint_rel_err", a.adjoint_rel_err);

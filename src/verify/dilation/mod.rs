@@ -16,14 +16,32 @@ use crate::fiber::SpringLaw;
 use inflation::{RESIDUAL_TARGET, SETTLE_SPAN};
 use std::fmt::Write;
 
-/// Pass thresholds of the issue: against each law's exact steady state.
-pub const MAX_REL_ERR: f64 = 0.05;
-/// Mid-plane pressure/fiber force balance.
-pub const MAX_BALANCE_ERR: f64 = 0.02;
-/// The CI-sized (`--quick`) thresholds of the issue: P within 10 %, balance within 5 %, on
-/// grids of half the paper's cells across (h = 0.2; 0.375 for T = 1).
-pub const QUICK_MAX_REL_ERR: f64 = 0.10;
-/// See [`QUICK_MAX_REL_ERR`].
+/// Issue 3's requirements: `max_rel_err` <= 0.05 and `max_balance_err` <= 0.02 at full size,
+/// P within 10 % and the balance within 5 % on the CI-sized grids, `refinement_order` >= 0.7.
+/// The bounds below hold each figure within twice its measured value, or 0.15 of its order,
+/// and so within these too.
+pub const ISSUE_MAX_REL_ERR: f64 = 0.05;
+/// See [`ISSUE_MAX_REL_ERR`].
+pub const ISSUE_MAX_BALANCE_ERR: f64 = 0.02;
+/// See [`ISSUE_MAX_REL_ERR`]; also the bound of other CI-sized tube runs against the exact
+/// steady state (`tests/amr_run.rs`).
+pub const ISSUE_QUICK_MAX_REL_ERR: f64 = 0.10;
+/// See [`ISSUE_MAX_REL_ERR`].
+pub const ISSUE_MIN_REFINEMENT_ORDER: f64 = 0.7;
+
+/// Bound on `max_rel_err`, against each law's exact steady state: measured 5.997e-3 (the worst
+/// sample of every row, both laws; docs/verification.md, "Pre-dilated rows"), the bound under
+/// 2x that (issue 16, "Bounds that catch a regression"). Issue 3 asked for 0.05, the bound
+/// until then.
+pub const MAX_REL_ERR: f64 = 0.011;
+/// Bound on `max_balance_err`, the mid-plane pressure/fiber force balance: measured 8.662e-3,
+/// the bound under 2x that (issue 3 asked for 0.02, the bound until then).
+pub const MAX_BALANCE_ERR: f64 = 0.017;
+/// The CI-sized (`--quick`) bound on `max_rel_err`, on grids of half the paper's cells across
+/// (h = 0.2; 0.375 for T = 1): measured 4.04e-3 (`bolus verify dilation --quick --json`), the
+/// bound under 2x that. Issue 3 asked for P within 10 % here, the bound until then.
+pub const QUICK_MAX_REL_ERR: f64 = 8e-3;
+/// The quick bound on `max_balance_err`: issue 3's 5 %, 1.47x the measured 3.40e-2.
 pub const QUICK_MAX_BALANCE_ERR: f64 = 0.05;
 /// The inflation run's `U(r_i)` against the paper's level 2 (relative; the full run only):
 /// measured 3.99 % (docs/verification.md, "The paper's protocol"), bound under 2x that.
@@ -47,8 +65,12 @@ pub const MAX_LEAK_RATE_AT_REST: f64 = 2.5e-4;
 pub const QUICK_MAX_LEAK_RATE_AT_REST: f64 = 2e-3;
 /// Sampling interval of the inflation run (time units).
 pub const INFLATION_SAMPLE_DT: f64 = 0.01;
-/// The refinement study's least observed order.
-pub const MIN_REFINEMENT_ORDER: f64 = 0.7;
+/// The refinement study's least observed order (N = 20, 40, 80): measured 1.979, the bound
+/// 0.129 below it. Issue 3 asked for 0.7, the bound until then.
+pub const MIN_REFINEMENT_ORDER: f64 = 1.85;
+/// The quick study's order (N = 20 -> 40, t = 0.01): measured 2.005, the bound 0.105 below
+/// it (0.7 until then).
+pub const QUICK_MIN_REFINEMENT_ORDER: f64 = 1.9;
 
 fn other_law(law: SpringLaw) -> SpringLaw {
     match law {
@@ -181,7 +203,12 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
         .collect();
     let orders = refinement::orders(&errors);
     let order = orders.iter().copied().fold(f64::INFINITY, nan_min);
-    pass &= order >= MIN_REFINEMENT_ORDER;
+    let min_order = if quick {
+        QUICK_MIN_REFINEMENT_ORDER
+    } else {
+        MIN_REFINEMENT_ORDER
+    };
+    pass &= order >= min_order;
     let _ = writeln!(
         text,
         "Refinement study: z-periodic T = 0.2 segment, level-2 dilation, fixed nodes per cell, t = {t_end}:"
@@ -196,7 +223,7 @@ pub fn report(quick: bool) -> anyhow::Result<Report> {
     }
     let _ = writeln!(
         text,
-        "  orders {orders:.2?}: refinement_order = {order:.2} (>= {MIN_REFINEMENT_ORDER})"
+        "  orders {orders:.2?}: refinement_order = {order:.2} (>= {min_order})"
     );
     fig.put("refinement_n", ns)
         .put("refinement_errors", &errors)
