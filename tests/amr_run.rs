@@ -171,9 +171,10 @@ fn cell_array(path: &Path, name: &str) -> Option<Vec<f64>> {
 /// the ratios are the quotients of the summaries' figures, and the inner pressures agree.
 /// Both runs resolve the tube at the same spacing h = 0.2 with the same kernel widths, so
 /// they may differ only by the grid away from the tube and explicit against Crank-Nicolson
-/// viscosity: P_inner within the issue's 1 % of each other (measured 8e-5), and each within
-/// issue 3's CI-sized dilation bound (`ISSUE_QUICK_MAX_REL_ERR`, 10 %) of the exact steady
-/// state.
+/// viscosity: P_inner within 4.5e-3 of each other (measured 2.28e-3; the issue asks for 1 %),
+/// and each within 4.9 % of the exact steady state (measured 2.48 % and 2.65 %; issue 3's
+/// CI-sized dilation bound, `ISSUE_QUICK_MAX_REL_ERR`, is 10 %): each bound at most twice the
+/// measured figure (docs/verification.md, "Bounds and what they catch").
 #[test]
 fn compare_of_a_tiny_tube_pair_is_consistent() {
     let dir = fresh_dir("compare");
@@ -224,7 +225,7 @@ fn compare_of_a_tiny_tube_pair_is_consistent() {
         (dp - (pb - pa).abs() / pa.abs()).abs() <= 1e-12,
         "{dp} {pa} {pb}"
     );
-    assert!(dp <= 0.01, "P_inner {pa} against {pb}");
+    assert!(dp <= 4.5e-3, "P_inner {pa} against {pb}");
     eprintln!(
         "p_inner_rel_diff {dp:.3e}; p_rel_err A {:.4e}, B {:.4e}",
         f(&sa["tube"], "p_rel_err"),
@@ -233,7 +234,7 @@ fn compare_of_a_tiny_tube_pair_is_consistent() {
     for s in [sa, sb] {
         let err = f(&s["tube"], "p_rel_err");
         assert!(
-            err <= bolus::verify::dilation::ISSUE_QUICK_MAX_REL_ERR,
+            err <= 0.049 && err <= bolus::verify::dilation::ISSUE_QUICK_MAX_REL_ERR,
             "{}",
             s["tube"]
         );

@@ -138,7 +138,8 @@ fn composite_multigrid_rates() {
         f.worst_rate, f.worst_rate_aniso
     );
     assert!(f.worst_rate <= 0.15, "{}", f.worst_rate);
-    assert!(f.worst_rate_aniso <= 0.3, "{}", f.worst_rate_aniso);
+    // measured 0.109: at most 2x (bolus's `verify::amr::MAX_RATE_ANISO`)
+    assert!(f.worst_rate_aniso <= 0.2, "{}", f.worst_rate_aniso);
 }
 
 #[test]
@@ -166,7 +167,8 @@ fn composite_solve_is_second_order() {
                 "Neumann"
             }
         );
-        assert!(order >= 1.8, "{order}");
+        // measured 1.98 (both): at most 0.15 below (bolus's `verify::amr::MIN_POISSON_ORDER`)
+        assert!(order >= 1.85, "{order}");
     }
 }
 

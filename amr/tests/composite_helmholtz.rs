@@ -251,12 +251,16 @@ fn order_study(
 /// Dirichlet data through the prefilled ghosts, `a = 1`) for cells and the x and z faces,
 /// ratios 2 x 2 x 2 and 2 x 2 x 1:
 /// - `b` fixed with `b / h_f^2 = 10` at base 16 (40 at base 32): the elliptic regime, order
-///   >= 1.8;
-/// - `b / h_f^2 = 0.1` at both resolutions: order >= 1.8;
+///   >= 1.95 (measured 2.07 to 2.13);
+/// - `b / h_f^2 = 0.1` at both resolutions: order >= 2.85 (measured 2.97 to 3.09);
 /// - `b` fixed with `b / h_f^2 = 0.1` at base 16 (0.4 at base 32): the error is local,
 ///   `e ~ b tau / a` with `tau = O(h)` at the fine points beside the box's edges (the
 ///   quadratic ghosts' `O(h^3) / h^2`, the truncation the explicit scheme has too), so the
-///   order lies between 1 and 2 there; asserted >= 1 (first order at the box's edges).
+///   order lies between 1 and 2 there (first order at the box's edges); measured 1.46 to
+///   1.70, asserted >= 1.35.
+///
+/// Each bound sits at most 0.15 below the least order measured (docs/amr.md, "Composite
+/// Helmholtz"; docs/verification.md, "Bounds and what they catch"); they were 1.8, 1.8, 1.
 ///
 /// With `average_down` in place of `restrict_to_points` (covered values face-area or volume
 /// averages; a temporary change, not in the code) the first case gives order 0.77 (cells)
@@ -289,15 +293,15 @@ fn composite_helmholtz_is_second_order() {
          b/h^2 = 0.1 fixed b {:.2}",
         worst[0], worst[1], worst[2]
     );
-    assert!(worst[0] >= 1.8, "{worst:?}");
-    assert!(worst[1] >= 1.8, "{worst:?}");
-    assert!(worst[2] >= 1.0, "{worst:?}");
+    assert!(worst[0] >= 1.95, "{worst:?}");
+    assert!(worst[1] >= 2.85, "{worst:?}");
+    assert!(worst[2] >= 1.35, "{worst:?}");
 }
 
 /// `DirichletAverages` sides (the hierarchy fluid's wall rule for face averages; here the
 /// exact point data are folded in through the same affine rule): the solve is still the
 /// caller's operator (refilled residual) and second order, `b / h_f^2 = 10`, `b` fixed, on
-/// cells and x and y faces.
+/// cells and x and y faces (measured 2.11, 2.12, 2.13; the bound 0.14 below, 1.8 until then).
 #[test]
 fn composite_helmholtz_with_averages_walls_is_second_order() {
     let mut worst = f64::INFINITY;
@@ -317,11 +321,12 @@ fn composite_helmholtz_with_averages_walls_is_second_order() {
         );
         worst = worst.min(order);
     }
-    assert!(worst >= 1.8, "{worst}");
+    assert!(worst >= 1.97, "{worst}");
 }
 
-/// The fixed-`b` studies continued to base 64, bounds as in
-/// [`composite_helmholtz_is_second_order`] (slow, 30 s: ignored by default;
+/// The fixed-`b` studies continued to base 64 (32 -> 64 measured 2.08 to 2.09 at
+/// `b / h_f^2 = 10`, 1.74 to 1.97 at 0.1; each bound at most 0.15 below, 1.8 and 1 until then)
+/// (slow, 30 s: ignored by default;
 /// `cargo test --release -p bolus-amr --test composite_helmholtz -- --ignored --nocapture`).
 #[test]
 #[ignore]
@@ -344,7 +349,7 @@ fn composite_helmholtz_order_to_base_64() {
                 errs[2],
                 (errs[0] / errs[1]).log2()
             );
-            let bound = if bh2 > 1.0 { 1.8 } else { 1.0 };
+            let bound = if bh2 > 1.0 { 1.95 } else { 1.6 };
             assert!(order >= bound, "{c:?} b/h_f^2 = {bh2}: {order}");
         }
     }
