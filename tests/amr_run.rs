@@ -167,6 +167,11 @@ fn cell_array(path: &Path, name: &str) -> Option<Vec<f64>> {
         .find_map(|(n, v)| (n == name).then_some(v))
 }
 
+/// Bound on each run's P against the exact state: twice the measured 2.48 % (B: 2.65 %), and so
+/// within issue 3's `ISSUE_QUICK_MAX_REL_ERR`.
+const TINY_PAIR_MAX_P_REL_ERR: f64 = 0.049;
+const _: () = assert!(TINY_PAIR_MAX_P_REL_ERR <= bolus::verify::dilation::ISSUE_QUICK_MAX_REL_ERR);
+
 /// The comparison's figures are the runs' own: cell-steps are steps times cells (no regrid),
 /// the ratios are the quotients of the summaries' figures, and the inner pressures agree.
 /// Both runs resolve the tube at the same spacing h = 0.2 with the same kernel widths, so
@@ -233,11 +238,7 @@ fn compare_of_a_tiny_tube_pair_is_consistent() {
     );
     for s in [sa, sb] {
         let err = f(&s["tube"], "p_rel_err");
-        assert!(
-            err <= 0.049 && err <= bolus::verify::dilation::ISSUE_QUICK_MAX_REL_ERR,
-            "{}",
-            s["tube"]
-        );
+        assert!(err <= TINY_PAIR_MAX_P_REL_ERR, "{}", s["tube"]);
     }
     // this pair is too small for the adaptive run to save anything: the criteria fail
     assert!(f(&v, "cell_steps_ratio") > 0.4 && !pass, "{v}");

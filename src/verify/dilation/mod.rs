@@ -23,8 +23,7 @@ use std::fmt::Write;
 pub const ISSUE_MAX_REL_ERR: f64 = 0.05;
 /// See [`ISSUE_MAX_REL_ERR`].
 pub const ISSUE_MAX_BALANCE_ERR: f64 = 0.02;
-/// See [`ISSUE_MAX_REL_ERR`]; also the bound of other CI-sized tube runs against the exact
-/// steady state (`tests/amr_run.rs`).
+/// See [`ISSUE_MAX_REL_ERR`] (`tests/amr_run.rs` holds its tiny tube pair within it too).
 pub const ISSUE_QUICK_MAX_REL_ERR: f64 = 0.10;
 /// See [`ISSUE_MAX_REL_ERR`].
 pub const ISSUE_MIN_REFINEMENT_ORDER: f64 = 0.7;
