@@ -1,0 +1,425 @@
+//! The native checkpoint file (docs/checkpoints.md, "File format"): a header (magic, format
+//! version, total length, code version, step, time, config TOML), named little-endian arrays,
+//! and a 64-bit checksum over everything before it.
+
+use std::collections::BTreeMap;
+
+/// The first eight bytes of every checkpoint.
+pub const MAGIC: &[u8; 8] = b"BOLUSCKP";
+/// The layout this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+/// The code version stored in, and required of, a checkpoint.
+pub const CODE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// FNV-1a over 64-bit little-endian words (the last partial word byte by byte): each word is
+/// folded by a bijection, so any change confined to one word changes the hash.
+pub fn checksum(bytes: &[u8]) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
+    }
+    for &b in words.remainder() {
+        h = (h ^ u64::from(b)).wrapping_mul(PRIME);
+    }
+    h
+}
+
+/// What an array holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    F64 = 0,
+    U64 = 1,
+    Text = 2,
+}
+
+impl Kind {
+    fn of(b: u8) -> Option<Kind> {
+        [Kind::F64, Kind::U64, Kind::Text]
+            .into_iter()
+            .find(|k| *k as u8 == b)
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Kind::F64 => "f64",
+            Kind::U64 => "u64",
+            Kind::Text => "text",
+        }
+    }
+    fn width(self) -> usize {
+        match self {
+            Kind::F64 | Kind::U64 => 8,
+            Kind::Text => 1,
+        }
+    }
+}
+
+/// The named arrays of a state, in the order written. Names are unique.
+#[derive(Default)]
+pub struct StateWriter {
+    buf: Vec<u8>,
+    count: u64,
+    names: std::collections::BTreeSet<String>,
+}
+
+impl StateWriter {
+    fn entry(&mut self, name: &str, kind: Kind, count: usize) {
+        assert!(
+            self.names.insert(name.to_string()),
+            "checkpoint array {name} written twice"
+        );
+        let n = u16::try_from(name.len()).expect("array name under 64 KiB");
+        self.buf.extend_from_slice(&n.to_le_bytes());
+        self.buf.extend_from_slice(name.as_bytes());
+        self.buf.push(kind as u8);
+        self.buf.extend_from_slice(&(count as u64).to_le_bytes());
+        self.count += 1;
+    }
+    /// Adds the f64 array `name` (bit patterns kept, NaNs included).
+    pub fn f64s(&mut self, name: &str, v: &[f64]) {
+        self.entry(name, Kind::F64, v.len());
+        self.buf.reserve(8 * v.len());
+        for x in v {
+            self.buf.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    /// Adds the f64 array `name` from the slices of `parts`, one after another.
+    pub fn f64_parts<'a>(&mut self, name: &str, parts: impl Iterator<Item = &'a [f64]> + Clone) {
+        let n = parts.clone().map(<[f64]>::len).sum();
+        self.entry(name, Kind::F64, n);
+        self.buf.reserve(8 * n);
+        for p in parts {
+            for x in p {
+                self.buf.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+    }
+    pub fn u64s(&mut self, name: &str, v: &[u64]) {
+        self.entry(name, Kind::U64, v.len());
+        for x in v {
+            self.buf.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    pub fn f64(&mut self, name: &str, x: f64) {
+        self.f64s(name, &[x]);
+    }
+    pub fn u64(&mut self, name: &str, x: u64) {
+        self.u64s(name, &[x]);
+    }
+    pub fn text(&mut self, name: &str, s: &str) {
+        self.entry(name, Kind::Text, s.len());
+        self.buf.extend_from_slice(s.as_bytes());
+    }
+
+    /// The whole file: header for `step`, `time` and `config`, these arrays, checksum.
+    pub fn finish(self, step: u64, time: f64, config: &str) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.buf.len() + config.len() + 128);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&0u64.to_le_bytes());
+        out.extend_from_slice(&(CODE_VERSION.len() as u16).to_le_bytes());
+        out.extend_from_slice(CODE_VERSION.as_bytes());
+        out.extend_from_slice(&step.to_le_bytes());
+        out.extend_from_slice(&time.to_le_bytes());
+        out.extend_from_slice(&(config.len() as u64).to_le_bytes());
+        out.extend_from_slice(config.as_bytes());
+        out.extend_from_slice(&self.count.to_le_bytes());
+        out.extend_from_slice(&self.buf);
+        let total = out.len() as u64 + 8;
+        out[12..20].copy_from_slice(&total.to_le_bytes());
+        let h = checksum(&out);
+        out.extend_from_slice(&h.to_le_bytes());
+        out
+    }
+}
+
+/// Why a file is not a checkpoint this build can read.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FormatError {
+    #[error(
+        "not a bolus checkpoint (it does not start with {:?})",
+        String::from_utf8_lossy(MAGIC)
+    )]
+    Magic,
+    #[error("checkpoint format version {found}, this build reads version {FORMAT_VERSION}")]
+    Version { found: u32 },
+    #[error("truncated: {len} of the {total} bytes its header names (was its write interrupted?)")]
+    Truncated { len: u64, total: u64 },
+    #[error("corrupted: checksum mismatch (stored {stored:#018x}, computed {computed:#018x})")]
+    Checksum { stored: u64, computed: u64 },
+    #[error("malformed: {0}")]
+    Malformed(String),
+}
+
+/// A checkpoint read whole and validated (magic, version, length, checksum).
+pub struct StateReader {
+    pub code_version: String,
+    pub step: u64,
+    pub time: f64,
+    pub config: String,
+    bytes: Vec<u8>,
+    /// Per name: kind, element count, byte offset of the first element.
+    arrays: BTreeMap<String, (Kind, usize, usize)>,
+}
+
+/// A cursor over the header and array table.
+struct Cursor<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Cursor<'_> {
+    fn take(&mut self, n: usize, what: &str) -> Result<&[u8], FormatError> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
+        let Some(end) = end else {
+            return Err(FormatError::Malformed(format!("{what} runs past the end")));
+        };
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn u16(&mut self, what: &str) -> Result<u16, FormatError> {
+        Ok(u16::from_le_bytes(self.take(2, what)?.try_into().unwrap()))
+    }
+    fn u64(&mut self, what: &str) -> Result<u64, FormatError> {
+        Ok(u64::from_le_bytes(self.take(8, what)?.try_into().unwrap()))
+    }
+    fn text(&mut self, n: usize, what: &str) -> Result<String, FormatError> {
+        String::from_utf8(self.take(n, what)?.to_vec())
+            .map_err(|_| FormatError::Malformed(format!("{what} is not UTF-8")))
+    }
+}
+
+impl StateReader {
+    /// Validates `bytes` (magic, format version, length, checksum) and indexes its arrays.
+    pub fn parse(bytes: Vec<u8>) -> Result<StateReader, FormatError> {
+        if bytes.len() < 8 || &bytes[..8] != MAGIC {
+            return Err(FormatError::Magic);
+        }
+        let short = |total| FormatError::Truncated {
+            len: bytes.len() as u64,
+            total,
+        };
+        if bytes.len() < 20 {
+            return Err(short(0));
+        }
+        let found = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+        if found != FORMAT_VERSION {
+            return Err(FormatError::Version { found });
+        }
+        let total = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+        if (bytes.len() as u64) < total {
+            return Err(short(total));
+        }
+        if bytes.len() as u64 != total {
+            return Err(FormatError::Malformed(format!(
+                "{} bytes, its header names {total}",
+                bytes.len()
+            )));
+        }
+        let body = bytes.len() - 8;
+        let stored = u64::from_le_bytes(bytes[body..].try_into().unwrap());
+        let computed = checksum(&bytes[..body]);
+        if stored != computed {
+            return Err(FormatError::Checksum { stored, computed });
+        }
+        let mut c = Cursor {
+            b: &bytes[..body],
+            at: 20,
+        };
+        let n = c.u16("the code version")? as usize;
+        let code_version = c.text(n, "the code version")?;
+        let step = c.u64("the step")?;
+        let time = f64::from_bits(c.u64("the time")?);
+        let n = c.u64("the config")? as usize;
+        let config = c.text(n, "the config")?;
+        let count = c.u64("the array count")?;
+        let mut arrays = BTreeMap::new();
+        for _ in 0..count {
+            let n = c.u16("an array name")? as usize;
+            let name = c.text(n, "an array name")?;
+            let kind = c.take(1, &name)?[0];
+            let kind = Kind::of(kind)
+                .ok_or_else(|| FormatError::Malformed(format!("array {name} has kind {kind}")))?;
+            let len = c.u64(&name)? as usize;
+            let at = c.at;
+            c.take(len.saturating_mul(kind.width()), &name)?;
+            arrays.insert(name, (kind, len, at));
+        }
+        if c.at != body {
+            return Err(FormatError::Malformed(format!(
+                "{} bytes after the last array",
+                body - c.at
+            )));
+        }
+        Ok(StateReader {
+            code_version,
+            step,
+            time,
+            config,
+            bytes,
+            arrays,
+        })
+    }
+
+    /// The arrays' names, sorted.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.arrays.keys().map(String::as_str)
+    }
+
+    /// The raw little-endian bytes of array `name`, if present.
+    pub fn raw(&self, name: &str) -> Option<&[u8]> {
+        let &(kind, len, at) = self.arrays.get(name)?;
+        Some(&self.bytes[at..at + len * kind.width()])
+    }
+
+    fn find(&self, name: &str, kind: Kind) -> anyhow::Result<&[u8]> {
+        let Some(&(k, _, _)) = self.arrays.get(name) else {
+            anyhow::bail!("the checkpoint has no array {name}");
+        };
+        if k != kind {
+            anyhow::bail!(
+                "array {name} holds {}, the state needs {}",
+                k.name(),
+                kind.name()
+            );
+        }
+        Ok(self.raw(name).expect("indexed"))
+    }
+
+    pub fn f64s(&self, name: &str) -> anyhow::Result<Vec<f64>> {
+        let b = self.find(name, Kind::F64)?;
+        Ok(b.chunks_exact(8)
+            .map(|w| f64::from_le_bytes(w.try_into().unwrap()))
+            .collect())
+    }
+    pub fn u64s(&self, name: &str) -> anyhow::Result<Vec<u64>> {
+        let b = self.find(name, Kind::U64)?;
+        Ok(b.chunks_exact(8)
+            .map(|w| u64::from_le_bytes(w.try_into().unwrap()))
+            .collect())
+    }
+    /// Fills the slices of `parts`, one after another, from array `name`, which must have
+    /// exactly as many values.
+    pub fn f64_parts<'a>(
+        &self,
+        name: &str,
+        parts: impl Iterator<Item = &'a mut [f64]>,
+    ) -> anyhow::Result<()> {
+        let b = self.find(name, Kind::F64)?;
+        let have = b.len() / 8;
+        let mut at = 0usize;
+        let mut need = 0usize;
+        let mut short = false;
+        for p in parts {
+            need += p.len();
+            if short || need > have {
+                short = true;
+                continue;
+            }
+            for x in p.iter_mut() {
+                *x = f64::from_le_bytes(b[8 * at..8 * at + 8].try_into().unwrap());
+                at += 1;
+            }
+        }
+        if short || need != have {
+            anyhow::bail!("array {name} has {have} values, the state needs {need}");
+        }
+        Ok(())
+    }
+    /// Array `name`, which must hold exactly `n` values.
+    pub fn f64s_len(&self, name: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+        let v = self.f64s(name)?;
+        if v.len() != n {
+            anyhow::bail!("array {name} has {} values, the state needs {n}", v.len());
+        }
+        Ok(v)
+    }
+    /// Array `name`, which must hold exactly `n` values.
+    pub fn u64s_len(&self, name: &str, n: usize) -> anyhow::Result<Vec<u64>> {
+        let v = self.u64s(name)?;
+        if v.len() != n {
+            anyhow::bail!("array {name} has {} values, the state needs {n}", v.len());
+        }
+        Ok(v)
+    }
+    pub fn f64(&self, name: &str) -> anyhow::Result<f64> {
+        Ok(self.f64s_len(name, 1)?[0])
+    }
+    pub fn u64(&self, name: &str) -> anyhow::Result<u64> {
+        Ok(self.u64s_len(name, 1)?[0])
+    }
+    pub fn text(&self, name: &str) -> anyhow::Result<String> {
+        let b = self.find(name, Kind::Text)?;
+        String::from_utf8(b.to_vec()).map_err(|_| anyhow::anyhow!("array {name} is not UTF-8"))
+    }
+    /// Whether array `name` is present.
+    pub fn has(&self, name: &str) -> bool {
+        self.arrays.contains_key(name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Vec<u8> {
+        let mut w = StateWriter::default();
+        w.f64s("a", &[1.5, f64::NAN, -0.0]);
+        w.u64s("b", &[7, u64::MAX]);
+        w.text("c", "héllo");
+        w.finish(12, 0.25, "[run]\nname = \"x\"\n")
+    }
+
+    #[test]
+    fn round_trip_keeps_every_bit() {
+        let r = StateReader::parse(sample()).unwrap();
+        assert_eq!(
+            (r.step, r.time, r.code_version.as_str()),
+            (12, 0.25, CODE_VERSION)
+        );
+        assert_eq!(r.config, "[run]\nname = \"x\"\n");
+        let a = r.f64s("a").unwrap();
+        let bits: Vec<u64> = a.iter().map(|x| x.to_bits()).collect();
+        assert_eq!(
+            bits,
+            [1.5f64.to_bits(), f64::NAN.to_bits(), (-0.0f64).to_bits()]
+        );
+        assert_eq!(r.u64s("b").unwrap(), [7, u64::MAX]);
+        assert_eq!(r.text("c").unwrap(), "héllo");
+        assert_eq!(r.names().collect::<Vec<_>>(), ["a", "b", "c"]);
+        let e = r.f64s_len("a", 2).unwrap_err().to_string();
+        assert_eq!(e, "array a has 3 values, the state needs 2");
+        assert!(r.u64s("a").unwrap_err().to_string().contains("holds f64"));
+        assert!(r
+            .f64s("zz")
+            .unwrap_err()
+            .to_string()
+            .contains("no array zz"));
+    }
+
+    #[test]
+    fn truncation_corruption_magic_and_version_are_refused() {
+        let b = sample();
+        for cut in [b.len() - 1, b.len() / 2, 21] {
+            let e = StateReader::parse(b[..cut].to_vec()).err().unwrap();
+            assert!(matches!(e, FormatError::Truncated { .. }), "cut {cut}: {e}");
+        }
+        for at in [30, b.len() - 20, b.len() - 1] {
+            let mut c = b.clone();
+            c[at] ^= 0x10;
+            let e = StateReader::parse(c).err().unwrap();
+            assert!(matches!(e, FormatError::Checksum { .. }), "byte {at}: {e}");
+        }
+        let mut c = b.clone();
+        c[0] = b'X';
+        assert_eq!(StateReader::parse(c).err(), Some(FormatError::Magic));
+        let mut c = b;
+        c[8] = 9;
+        assert_eq!(
+            StateReader::parse(c).err(),
+            Some(FormatError::Version { found: 9 })
+        );
+    }
+}
