@@ -7,6 +7,7 @@
 //! ranges is documented in `docs/config.md`.
 
 mod amr_schema;
+mod checkpoint_schema;
 mod esophagus_schema;
 pub mod overrides;
 mod reader;
@@ -20,6 +21,7 @@ use crate::io::units::UnitSystem;
 use crate::model::{TubeSpec, TubeStructureOptions};
 pub use amr_schema::{AmrSection, FixedBox, EXPLICIT_VISCOUS_MAX};
 use bolus_amr::{Geometry, PatchLevel};
+pub use checkpoint_schema::{CheckpointEvery, CheckpointSection};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -411,6 +413,8 @@ pub struct Config {
     pub ib: IbSection,
     /// The refinement hierarchy (one level when `[amr]` is absent).
     pub amr: AmrSection,
+    /// When checkpoints are written (never when `[checkpoint]` is absent).
+    pub checkpoint: CheckpointSection,
     /// Directory relative structure files are resolved against: the config file's directory
     /// ([`Config::from_file`]), else the working directory (`.`).
     pub dir: PathBuf,

@@ -8,8 +8,9 @@ use crate::ib::DeltaKernel;
 use crate::io::units::{convert_between, format, format_number, Kind, UnitSystem};
 use toml::{Table, Value};
 
-const TOP_KEYS: [&str; 10] = [
+const TOP_KEYS: [&str; 11] = [
     "amr",
+    "checkpoint",
     "run",
     "domain",
     "fluid",
@@ -59,12 +60,13 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
     let output = output_section(&mut ctx, top.get("output"), run.as_ref());
     let solver = solver_section(&mut ctx, top.get("solver"));
     let ib = ib_section(&mut ctx, top.get("ib"));
+    let checkpoint = super::checkpoint_schema::checkpoint_section(&mut ctx, top.get("checkpoint"));
     if top.get("ib").is_some() && matches!(structure, Some(None)) {
         ctx.warn("[ib] has no effect without a [structure]");
     }
 
     match (
-        run, domain, fluid, time, boundary, output, solver, structure, ib, amr,
+        run, domain, fluid, time, boundary, output, solver, structure, ib, amr, checkpoint,
     ) {
         (
             Some(run),
@@ -77,6 +79,7 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
             Some(structure),
             Some(ib),
             Some(amr),
+            Some(checkpoint),
         ) if ctx.errors.is_empty() => {
             let Value::Table(effective) = root else {
                 unreachable!()
@@ -93,6 +96,7 @@ pub(super) fn resolve(table: Table, origin: &str, dir: &Path) -> Result<Config, 
                 structure,
                 ib,
                 amr,
+                checkpoint,
                 dir: dir.to_path_buf(),
                 warnings: ctx.warnings,
                 effective,

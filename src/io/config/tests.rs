@@ -753,3 +753,43 @@ fn paraboloid_faces_resolve_and_evaluate() {
     let e = error_of(CAVITY, &both);
     assert!(e.contains("must balance separately"), "{e}");
 }
+
+#[test]
+fn checkpoint_keys_resolve_and_bad_values_name_key_value_and_range() {
+    let c = load(CAVITY, &[]).unwrap();
+    assert_eq!(c.checkpoint, CheckpointSection::default());
+    assert!(!c.checkpoint.after_step(10, 0.0, 1.0));
+    let c = load(CAVITY, &["checkpoint.every=10", "checkpoint.keep=3"]).unwrap();
+    assert_eq!(c.checkpoint.every, CheckpointEvery::Steps(10));
+    assert_eq!(c.checkpoint.keep, 3);
+    assert!(c.checkpoint.after_step(20, 0.0, 0.1) && !c.checkpoint.after_step(21, 0.0, 0.1));
+    let out = std::path::Path::new("out/x");
+    assert_eq!(c.checkpoint.dir_for(out), out.join("checkpoints"));
+    let c = load(
+        CAVITY,
+        &["checkpoint.every_time=\"0.5 s\"", "checkpoint.dir=ck"],
+    )
+    .unwrap();
+    assert_eq!(c.checkpoint.every, CheckpointEvery::Time(0.5));
+    assert_eq!(c.checkpoint.dir_for(out), std::path::PathBuf::from("ck"));
+    // the first step at or past each multiple of 0.5
+    assert!(!c.checkpoint.after_step(3, 0.3, 0.45));
+    assert!(c.checkpoint.after_step(4, 0.45, 0.6));
+    assert!(c.checkpoint.after_step(5, 0.4, 0.5));
+    assert!(!c.checkpoint.after_step(6, 0.5, 0.55));
+    assert_eq!(
+        error_of(CAVITY, &["checkpoint.keep=0"]),
+        "test.toml: checkpoint.keep = 0: must be an integer >= 1"
+    );
+    assert_eq!(
+        error_of(CAVITY, &["checkpoint.every=0"]),
+        "test.toml: checkpoint.every = 0: must be an integer >= 1"
+    );
+    let e = error_of(CAVITY, &["checkpoint.every=5", "checkpoint.every_time=1"]);
+    assert!(
+        e.contains("checkpoint.every_time = 1: give checkpoint.every"),
+        "{e}"
+    );
+    let e = error_of(CAVITY, &["checkpoint.evry=5"]);
+    assert!(e.contains("did you mean `every`?"), "{e}");
+}
