@@ -23,6 +23,11 @@ pub struct RunArgs {
     /// No progress lines on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Continue from a checkpoint: a checkpoint file, or a directory (its latest checkpoint).
+    /// The config's physics keys must match the checkpoint's (docs/checkpoints.md); the run
+    /// goes on to time.t_end, appending to the output.
+    #[arg(long, value_name = "FILE|DIR")]
+    pub restart: Option<PathBuf>,
 }
 
 pub fn main(args: RunArgs) -> i32 {
@@ -42,7 +47,7 @@ pub fn main(args: RunArgs) -> i32 {
     }
     print!("{}", super::check::summary(&cfg));
     let out = cfg.output.dir.clone();
-    match execute_with(&cfg, &out, !args.quiet) {
+    match run_simulation(&cfg, &out, !args.quiet, args.restart.as_deref()) {
         Ok(()) => 0,
         Err(e) => {
             super::report_error(&format!("{e:#}"));
@@ -58,13 +63,19 @@ pub fn execute(cfg: &Config, out_dir: &Path) -> anyhow::Result<()> {
 
 /// [`execute`], with progress lines on stderr only when `progress`.
 pub fn execute_with(cfg: &Config, out_dir: &Path, progress: bool) -> anyhow::Result<()> {
-    run_simulation(cfg, out_dir, progress)
+    run_simulation(cfg, out_dir, progress, None)
 }
 
 /// The seam to the simulation driver: runs and prints the summary on stdout; then, with
-/// `output.plots`, makes the run's plots and (an esophagus run) prints its `summary.md`.
-fn run_simulation(cfg: &Config, out: &Path, progress: bool) -> anyhow::Result<()> {
-    let summary = crate::driver::run(cfg, out, progress)?;
+/// `output.plots`, makes the run's plots and (an esophagus run) prints its `summary.md`;
+/// `restart` continues from that checkpoint ([`crate::driver::run_from`]).
+fn run_simulation(
+    cfg: &Config,
+    out: &Path,
+    progress: bool,
+    restart: Option<&Path>,
+) -> anyhow::Result<()> {
+    let summary = crate::driver::run_from(cfg, out, progress, restart)?;
     print!("{summary}");
     if cfg.output.plots {
         let (plots, text) = crate::plot::finish(out, None)?;

@@ -90,6 +90,18 @@ impl EndCaps {
         Ok(caps)
     }
 
+    /// The running state a restart needs: `[outflow, q, width_x, width_y, width_z]` (the
+    /// width as taken from the t = 0 interaction levels).
+    pub fn state(&self) -> [f64; 5] {
+        let w = self.width;
+        [self.outflow, self.q, w[0], w[1], w[2]]
+    }
+
+    /// Sets the running state of [`state`](Self::state).
+    pub fn set_state(&mut self, s: [f64; 5]) {
+        (self.outflow, self.q, self.width) = (s[0], s[1], [s[2], s[3], s[4]]);
+    }
+
     /// Adds a step of length `dt` that ended in the state `it` (trapezoidal rule).
     pub fn advance(&mut self, it: &IbIntegrator, dt: f64) -> Result<(), IbError> {
         let q = self.rate(it)?;

@@ -8,6 +8,7 @@ use super::output::RunOutput;
 use super::{bc, fluid_params, run_loop, FluidFigures, RunSummary, Simulation};
 use super::{StepFailure, StepReport};
 use crate::fluid::{NavierStokes, StepStats};
+use crate::io::checkpoint::{StateReader, StateWriter};
 use crate::io::config::Config;
 use crate::io::regrid_log::regrid_summary;
 use crate::io::vtk::StructureFrame;
@@ -88,6 +89,13 @@ impl Simulation for FluidSim {
         output.write(&self.ns, &self.tags, step, None)?;
         Ok(None)
     }
+    /// The fluid (the tags are the config's t = 0 ones).
+    fn save_state(&self, w: &mut StateWriter) {
+        self.ns.save_state(w, "fluid");
+    }
+    fn restore_state(&mut self, r: &StateReader) -> Result<()> {
+        self.ns.restore_state(r, "fluid")
+    }
 }
 
 /// Run the fluid problem of the validated `cfg`, writing into `out`; `progress` prints a line
@@ -102,6 +110,17 @@ impl Simulation for FluidSim {
 /// a step becomes non-finite or unstable ([`super::monitor`]); nothing is written from such a
 /// state, so the files of the last good output stay valid.
 pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    fluid_run_from(cfg, out, progress, None)
+}
+
+/// [`fluid_run`], continued from the checkpoint `restart` (already checked against `cfg`,
+/// [`super::restart::load`]) when given.
+pub fn fluid_run_from(
+    cfg: &Config,
+    out: &Path,
+    progress: bool,
+    restart: Option<&StateReader>,
+) -> Result<RunSummary> {
     let start = Instant::now();
     let setup = initial_hierarchy_of(cfg, None, None)?;
     let (ns, initial) = fluid_on(cfg, &setup);
@@ -119,6 +138,7 @@ pub fn fluid_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary>
         &mut [&mut solver],
         &initial,
         start,
+        restart,
     )?;
     Ok(totals.summary(&sim, start, None, None, None))
 }

@@ -20,6 +20,7 @@ use crate::fiber::{image_near, spring_tension, stiffness_factor, ForceCore, Stru
 use crate::fluid::NavierStokes;
 use crate::ib::IbIntegrator;
 use crate::ib::{IbError, LevelIb};
+use crate::io::checkpoint::{StateReader, StateWriter};
 use crate::io::config::{Config, StructureSpec};
 use crate::io::ibamr::read_structure;
 use crate::io::regrid_log::regrid_summary;
@@ -260,6 +261,12 @@ impl Simulation for IbSim {
         output.write(&self.it.fluid, &self.it.tags, step, Some(&frame))?;
         Ok(Some((frame, energy)))
     }
+    fn save_state(&self, w: &mut StateWriter) {
+        self.it.save_state(w);
+    }
+    fn restore_state(&mut self, r: &StateReader) -> Result<()> {
+        self.it.restore_state(r)
+    }
 }
 
 /// Run the IB problem of the validated `cfg` (which has a `[structure]`) into `out`: the
@@ -272,6 +279,18 @@ impl Simulation for IbSim {
 /// domain; the last good output stays. A tube run's summary adds its mid-section figures
 /// (`TubeFigures`, the composite pressure).
 pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    ib_run_from(cfg, out, progress, None)
+}
+
+/// [`ib_run`], continued from the checkpoint `restart` (already checked against `cfg`,
+/// [`super::restart::load`]) when given: the observers are built from the t = 0 state, then
+/// restored with the integrator.
+pub fn ib_run_from(
+    cfg: &Config,
+    out: &Path,
+    progress: bool,
+    restart: Option<&StateReader>,
+) -> Result<RunSummary> {
     let start = Instant::now();
     let case = ib_setup(cfg)?;
     let it = case.integrator;
@@ -322,6 +341,7 @@ pub fn ib_run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
         &mut observers,
         &case.initial,
         start,
+        restart,
     )?;
     let structure = structure_summary(&sim.it.structure, &totals);
     let tube = match (&leakage, &cfg.structure) {

@@ -8,6 +8,7 @@ use crate::diag::esophagus::EsophagusGeometry;
 use crate::diag::manometry::{sensor_heights, Manometry};
 use crate::diag::plane::{plane_csv, plane_y};
 use crate::io::atomic::write_atomic;
+use crate::io::checkpoint::{StateReader, StateWriter};
 use std::path::PathBuf;
 
 /// Samples the manometry every `interval` of simulated time (at the first step at or past
@@ -74,6 +75,35 @@ impl Observer for ManometryColumns {
         let text = self.record.csv(&self.units[0], &self.units[1]);
         write_atomic(&self.path, text.as_bytes())
     }
+    /// Every sample so far and the next sample time.
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        let m = &self.record;
+        w.f64(&format!("{p}.next"), self.next);
+        w.f64s(&format!("{p}.z"), &m.z);
+        w.f64s(&format!("{p}.t"), &m.t);
+        w.f64s(&format!("{p}.p"), &m.p);
+        w.f64s(&format!("{p}.csa"), &m.csa);
+        w.f64s(&format!("{p}.head"), &m.head);
+        w.f64s(&format!("{p}.tail"), &m.tail);
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> anyhow::Result<()> {
+        let m = &mut self.record;
+        let z = r.f64s(&format!("{p}.z"))?;
+        if z.len() != m.z.len() || z.iter().zip(&m.z).any(|(a, b)| a.to_bits() != b.to_bits()) {
+            anyhow::bail!(
+                "{p}.z: the manometry's sensors differ from the checkpoint's (a restart keeps \
+                 output.manometry_spacing)"
+            );
+        }
+        self.next = r.f64(&format!("{p}.next"))?;
+        m.t = r.f64s(&format!("{p}.t"))?;
+        let (ns, nt) = (m.z.len(), m.t.len());
+        m.p = r.f64s_len(&format!("{p}.p"), ns * nt)?;
+        m.csa = r.f64s_len(&format!("{p}.csa"), ns * nt)?;
+        m.head = r.f64s_len(&format!("{p}.head"), nt)?;
+        m.tail = r.f64s_len(&format!("{p}.tail"), nt)?;
+        Ok(())
+    }
 }
 
 /// Writes the plane `y = axis y` of every output step to `dir/plane_<step>.csv`, pressure in Pa.
@@ -113,5 +143,10 @@ impl Observer for PlaneFiles {
             &self.dir.join(format!("plane_{:06}.csv", v.step)),
             text.as_bytes(),
         )
+    }
+    /// Nothing: the plane is of the current state only.
+    fn save(&self, _w: &mut StateWriter, _p: &str) {}
+    fn restore(&mut self, _r: &StateReader, _p: &str) -> anyhow::Result<()> {
+        Ok(())
     }
 }

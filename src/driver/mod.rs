@@ -17,6 +17,7 @@ pub mod monitor;
 pub mod observe;
 pub mod output;
 pub mod peak_memory;
+pub mod restart;
 pub mod summary;
 
 pub use fluid::{fluid_run, setup};
@@ -26,6 +27,7 @@ use crate::fluid::NavierStokes;
 use crate::fluid::{FluidParams, ViscousScheme};
 use crate::ib::IbIntegrator;
 use crate::io::atomic::write_atomic;
+use crate::io::checkpoint::{StateReader, StateWriter};
 use crate::io::config::Config;
 use crate::io::units::{format, Kind};
 use crate::io::vtk::StructureFrame;
@@ -136,9 +138,22 @@ fn hms(s: f64) -> String {
 /// `[structure]`, else a fluid run ([`fluid_run`]), each on one level or on the `[amr]`
 /// hierarchy. Writes `<out>/summary.json` ([`RunSummary::to_json`]) at the end.
 pub fn run(cfg: &Config, out: &Path, progress: bool) -> Result<RunSummary> {
+    run_from(cfg, out, progress, None)
+}
+
+/// [`run`], continued from the checkpoint `restart` names (a file, or the latest in a
+/// directory; docs/checkpoints.md) when given: validated and checked against `cfg` before
+/// anything is written, then stepped from its step to `time.t_end`.
+pub fn run_from(
+    cfg: &Config,
+    out: &Path,
+    progress: bool,
+    restart: Option<&Path>,
+) -> Result<RunSummary> {
+    let state = restart.map(|p| restart::load(p, cfg)).transpose()?;
     let summary = match cfg.structure.is_some() {
-        true => ib::ib_run(cfg, out, progress),
-        false => fluid_run(cfg, out, progress),
+        true => ib::ib_run_from(cfg, out, progress, state.as_ref()),
+        false => fluid::fluid_run_from(cfg, out, progress, state.as_ref()),
     }?;
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary.to_json())? + "\n";
@@ -200,6 +215,12 @@ pub(crate) trait Simulation {
     /// (IB runs), which the observers read.
     fn write(&mut self, output: &mut RunOutput, step: u64)
         -> Result<Option<(StructureFrame, f64)>>;
+    /// Writes the state the next step reads ([`NavierStokes::save_state`],
+    /// [`IbIntegrator::save_state`]).
+    fn save_state(&self, w: &mut StateWriter);
+    /// Restores what [`Simulation::save_state`] wrote into the simulation built from the
+    /// config at t = 0.
+    fn restore_state(&mut self, r: &StateReader) -> Result<()>;
 }
 
 /// What the shared loop measured.
@@ -311,7 +332,10 @@ fn level_cells(ns: &NavierStokes) -> Vec<u64> {
 /// and shown to every observer, with output steps, one `history.csv` row per output step
 /// (the loop's [`output::LOOP_COLUMNS`], then each observer's columns in the order given),
 /// progress lines and one log line per regrid (stderr when `progress`, and
-/// `<out>/regrids.log`).
+/// `<out>/regrids.log`). With `restart`, everything is first restored from that checkpoint
+/// and the loop continues after its step, writing no initial output; with `[checkpoint]`,
+/// a checkpoint follows the steps it names ([`restart`]).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_loop(
     cfg: &Config,
     out: &Path,
@@ -320,6 +344,7 @@ pub(crate) fn run_loop(
     observers: &mut [&mut dyn Observer],
     initial: &str,
     start: Instant,
+    restart: Option<&StateReader>,
 ) -> Result<LoopTotals> {
     let stem = cfg.run.name.as_str();
     let sys = cfg.run.units;
@@ -342,14 +367,18 @@ pub(crate) fn run_loop(
         columns.extend_from_slice(o.columns());
     }
     let mut output = RunOutput::new(out, stem, columns);
-    if let Some(line) = sim.initial_regrid() {
+    let resumed = match restart {
+        Some(r) => Some(restart::restore(r, sim, observers, &mut output)?),
+        None => None,
+    };
+    if let (None, Some(line)) = (&resumed, sim.initial_regrid()) {
         output.log_regrid(&line)?;
         if progress {
             eprintln!("{line}");
         }
     }
     let mut output_seconds = 0.0;
-    if every > 0 {
+    if every > 0 && resumed.is_none() {
         let t0 = Instant::now();
         emit(sim, &mut output, observers, 0, 0.0, dt, start)?;
         output_seconds += t0.elapsed().as_secs_f64();
@@ -361,7 +390,25 @@ pub(crate) fn run_loop(
     let (mut cell_steps, mut regrids) = (0u64, 0usize);
     let mut max_node_cfl: f64 = 0.0;
     let mut last_good = (sim.fluid().max_velocity(), sim.fluid().cfl(dt));
-    for k in 1..=n {
+    let (mut first, mut start) = (1, start);
+    if let Some((c, w)) = resumed {
+        (first, watch) = (c.step + 1, w);
+        (step_seconds, output_seconds) = (c.step_seconds, c.output_seconds);
+        (cell_steps, regrids, unconverged) = (c.cell_steps, c.regrids, c.unconverged);
+        (max_rel_div, max_cfl, max_node_cfl) = (c.max_rel_div, c.max_cfl, c.max_node_cfl);
+        last_good = c.last_good;
+        let wall = Duration::from_secs_f64(c.wall_seconds);
+        start = start.checked_sub(wall).unwrap_or(start);
+        if progress {
+            eprintln!(
+                "restarted from the checkpoint of step {} (t = {})",
+                c.step,
+                format(sim.fluid().time, Kind::Time, sys)
+            );
+        }
+    }
+    for k in first..=n {
+        let t_before = sim.fluid().time;
         let h = step_dt(k, n, sim.fluid().time, dt, t_end);
         cell_steps += level_cells(sim.fluid()).iter().sum::<u64>();
         let t0 = Instant::now();
@@ -448,6 +495,29 @@ pub(crate) fn run_loop(
             let t0 = Instant::now();
             emit(sim, &mut output, observers, k, h, dt, start)?;
             output_seconds += t0.elapsed().as_secs_f64();
+        }
+        if cfg.checkpoint.after_step(k, t_before, sim.fluid().time) {
+            let c = restart::LoopCounters {
+                step: k,
+                cell_steps,
+                regrids,
+                unconverged,
+                max_rel_div,
+                max_cfl,
+                max_node_cfl,
+                last_good,
+                step_seconds,
+                output_seconds,
+                wall_seconds: start.elapsed().as_secs_f64(),
+            };
+            let (path, bytes, secs) =
+                restart::write(cfg, out, sim, observers, &output, &watch, &c)?;
+            if progress {
+                eprintln!(
+                    "checkpoint {}: {bytes} bytes in {secs:.3} s",
+                    path.display()
+                );
+            }
         }
         progress_line.tick(cfg, k, n, sim.fluid().time, st.cfl);
     }

@@ -51,6 +51,14 @@ pub struct Watch {
 }
 
 impl Watch {
+    /// The history the growth test reads, `[prev (or empty)], [run]`, for a checkpoint.
+    pub fn state(&self) -> (Option<f64>, &[f64]) {
+        (self.prev, &self.run)
+    }
+    /// The watch with the history of [`state`](Self::state).
+    pub fn from_state(prev: Option<f64>, run: Vec<f64>) -> Self {
+        Watch { prev, run }
+    }
     /// Checks one completed step with CFL number `cfl` (`finite`: the state is finite).
     pub fn check(&mut self, finite: bool, cfl: f64) -> Result<(), Alarm> {
         if !finite || !cfl.is_finite() {

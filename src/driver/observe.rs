@@ -8,7 +8,9 @@ use super::{FluidFigures, StepReport};
 use crate::diag::Lumen;
 use crate::fluid::NavierStokes;
 use crate::ib::IbIntegrator;
+use crate::io::checkpoint::{StateReader, StateWriter};
 use crate::io::vtk::StructureFrame;
+use anyhow::{bail, Result};
 
 /// One cell of a `history.csv` row.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,6 +71,32 @@ pub trait Observer {
     fn files(&mut self, _v: &OutputView) -> std::io::Result<()> {
         Ok(())
     }
+    /// Writes the running state the rest of the run reads (folds, accumulations) as arrays
+    /// under the prefix `p` (docs/checkpoints.md, "Observers").
+    fn save(&self, w: &mut StateWriter, p: &str);
+    /// Restores what [`Observer::save`] wrote under `p` into an observer built from the
+    /// config at t = 0.
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()>;
+}
+
+/// `Some(v)` for a stored array of `n` values, `None` for an empty one.
+fn optional(v: Vec<f64>, n: usize, name: &str) -> Result<Option<Vec<f64>>> {
+    match v.len() {
+        0 => Ok(None),
+        m if m == n => Ok(Some(v)),
+        m => bail!("array {name} has {m} values, not 0 or {n}"),
+    }
+}
+
+/// The lumen account's running state `[inflow, q, volume0]` under `p`.
+fn save_lumen(w: &mut StateWriter, p: &str, l: &Lumen) {
+    w.f64s(&format!("{p}.lumen"), &[l.inflow, l.q, l.volume0]);
+}
+
+fn restore_lumen(r: &StateReader, p: &str, l: &mut Lumen) -> Result<()> {
+    let v = r.f64s_len(&format!("{p}.lumen"), 3)?;
+    (l.inflow, l.q, l.volume0) = (v[0], v[1], v[2]);
+    Ok(())
 }
 
 /// The solver's columns: the largest CFL number and relative divergence and the most pressure
@@ -104,6 +132,32 @@ impl Observer for SolverColumns {
             Cell::Count(f.pressure_cycles as u64),
             Cell::Count(f.helmholtz_cycles as u64),
         ]);
+    }
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        let f: Vec<f64> = self
+            .fold
+            .iter()
+            .flat_map(|f| {
+                [
+                    f.cfl,
+                    f.max_rel_div,
+                    f.pressure_cycles as f64,
+                    f.helmholtz_cycles as f64,
+                ]
+            })
+            .collect();
+        w.f64s(&format!("{p}.fold"), &f);
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()> {
+        let name = format!("{p}.fold");
+        self.fold = optional(r.f64s(&name)?, 4, &name)?.map(|v| FluidFigures {
+            cfl: v[0],
+            max_rel_div: v[1],
+            pressure_cycles: v[2] as usize,
+            helmholtz_cycles: v[3] as usize,
+            unconverged: 0,
+        });
+        Ok(())
     }
 }
 
@@ -162,6 +216,24 @@ impl Observer for IbColumns {
             Cell::Real(f.max_force),
         ]);
     }
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        let f: Vec<f64> = self
+            .fold
+            .iter()
+            .flat_map(|f| [f.elastic_energy, f.max_node_speed, f.node_cfl, f.max_force])
+            .collect();
+        w.f64s(&format!("{p}.fold"), &f);
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()> {
+        let name = format!("{p}.fold");
+        self.fold = optional(r.f64s(&name)?, 4, &name)?.map(|v| IbFigures {
+            elastic_energy: v[0],
+            max_node_speed: v[1],
+            node_cfl: v[2],
+            max_force: v[3],
+        });
+        Ok(())
+    }
 }
 
 /// The leakage columns of a tube run (docs/dilation.md, "Leakage"): the lumen volume of the
@@ -180,6 +252,12 @@ impl Observer for LeakageColumns {
         let ib = v.ib.expect("a tube run has a structure");
         let c = self.0.columns(&ib.x);
         out.extend([Cell::Real(c.volume), Cell::Real(c.inflow)]);
+    }
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        save_lumen(w, p, &self.0);
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()> {
+        restore_lumen(r, p, &mut self.0)
     }
 }
 
@@ -211,6 +289,16 @@ impl Observer for EndLeakage {
             Cell::Real(out_vol),
             Cell::Real(-(volume - self.lumen.volume0) - out_vol),
         ]);
+    }
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        save_lumen(w, p, &self.lumen);
+        w.f64s(&format!("{p}.caps"), &self.caps.state());
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()> {
+        restore_lumen(r, p, &mut self.lumen)?;
+        let v = r.f64s_len(&format!("{p}.caps"), 5)?;
+        self.caps.set_state([v[0], v[1], v[2], v[3], v[4]]);
+        Ok(())
     }
 }
 
@@ -304,5 +392,25 @@ impl Observer for EsophagusColumns {
         let path = self.dir.join(format!("profile_{:06}.csv", v.step));
         let text = prof.csv(&self.geometry.mesh.layer_names, self.pa_per_unit);
         crate::io::atomic::write_atomic(&path, text.as_bytes())
+    }
+    /// The bolus path of every row so far (`last` is empty between output steps).
+    fn save(&self, w: &mut StateWriter, p: &str) {
+        let b = &self.path;
+        w.f64s(&format!("{p}.time"), &b.time);
+        w.f64s(&format!("{p}.centroid"), &b.centroid);
+        w.f64s(&format!("{p}.volume"), &b.volume);
+        let at: Vec<u64> = b.at_lower_end.iter().map(|&a| u64::from(a)).collect();
+        w.u64s(&format!("{p}.at_lower_end"), &at);
+    }
+    fn restore(&mut self, r: &StateReader, p: &str) -> Result<()> {
+        let time = r.f64s(&format!("{p}.time"))?;
+        let n = time.len();
+        self.path.time = time;
+        self.path.centroid = r.f64s_len(&format!("{p}.centroid"), n)?;
+        self.path.volume = r.f64s_len(&format!("{p}.volume"), n)?;
+        let at = r.u64s_len(&format!("{p}.at_lower_end"), n)?;
+        self.path.at_lower_end = at.iter().map(|&a| a != 0).collect();
+        self.last = None;
+        Ok(())
     }
 }

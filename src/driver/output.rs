@@ -4,8 +4,9 @@
 use super::observe::Cell;
 use crate::fluid::NavierStokes;
 use crate::io::atomic::write_atomic;
+use crate::io::checkpoint::{StateReader, StateWriter};
 use crate::io::vtk::{
-    write_step, write_structure_step, HierarchyFields, PvdSeries, StructureFrame,
+    write_step, write_structure_step, HierarchyFields, PvdEntry, PvdSeries, StructureFrame,
 };
 use anyhow::{Context, Result};
 use bolus_amr::TagSet;
@@ -104,6 +105,104 @@ impl RunOutput {
         let path = self.dir.join("regrids.log");
         write_atomic(&path, self.regrid_log.as_bytes())
             .with_context(|| format!("writing {}", path.display()))
+    }
+
+    /// Writes what the rest of the run's output reads under `out.*`: the `.pvd` entries (time
+    /// bits, part, file), every history row (each cell as its kind and bit pattern), the
+    /// regrid log and the last output step.
+    pub fn save_state(&self, w: &mut StateWriter) {
+        let e = self.series.entries();
+        let times: Vec<f64> = e.iter().map(|e| e.time).collect();
+        let parts: Vec<u64> = e.iter().map(|e| u64::from(e.part)).collect();
+        let files: Vec<&str> = e.iter().map(|e| e.file.as_str()).collect();
+        w.f64s("out.pvd.time", &times);
+        w.u64s("out.pvd.part", &parts);
+        w.text("out.pvd.file", &files.join("\n"));
+        let cells: Vec<u64> = self
+            .history
+            .iter()
+            .flatten()
+            .flat_map(|c| match *c {
+                Cell::Real(v) => [0, v.to_bits()],
+                Cell::Count(n) => [1, n],
+                Cell::Seconds(s) => [2, s.to_bits()],
+            })
+            .collect();
+        w.u64("out.history.columns", self.columns.len() as u64);
+        w.u64s("out.history.cells", &cells);
+        w.text("out.regrid_log", &self.regrid_log);
+        let last: Vec<u64> = self
+            .last
+            .iter()
+            .flat_map(|&(s, t)| [s, t.to_bits()])
+            .collect();
+        w.u64s("out.last", &last);
+    }
+
+    /// Restores what [`save_state`](Self::save_state) wrote and rewrites `regrids.log`; the
+    /// `.pvd` and `history.csv` are rewritten whole at the next output step.
+    pub fn restore_state(&mut self, r: &StateReader) -> anyhow::Result<()> {
+        let times = r.f64s("out.pvd.time")?;
+        let parts = r.u64s_len("out.pvd.part", times.len())?;
+        let files = r.text("out.pvd.file")?;
+        let files: Vec<&str> = match files.is_empty() {
+            true => Vec::new(),
+            false => files.split('\n').collect(),
+        };
+        if files.len() != times.len() {
+            anyhow::bail!(
+                "out.pvd.file names {} files for {} entries",
+                files.len(),
+                times.len()
+            );
+        }
+        let entries = times
+            .iter()
+            .zip(&parts)
+            .zip(&files)
+            .map(|((&time, &part), &file)| PvdEntry {
+                time,
+                part: part as u32,
+                file: file.to_string(),
+            })
+            .collect();
+        self.series = PvdSeries::with_entries(self.series.path().to_path_buf(), entries);
+        let ncol = r.u64("out.history.columns")? as usize;
+        if ncol != self.columns.len() {
+            anyhow::bail!(
+                "out.history.columns: the checkpoint's history.csv has {ncol} columns, this run's {}",
+                self.columns.len()
+            );
+        }
+        let cells = r.u64s("out.history.cells")?;
+        if cells.len() % (2 * ncol.max(1)) != 0 {
+            anyhow::bail!(
+                "out.history.cells has {} values, not whole rows",
+                cells.len()
+            );
+        }
+        let cell = |k: u64, b: u64| match k {
+            0 => Ok(Cell::Real(f64::from_bits(b))),
+            1 => Ok(Cell::Count(b)),
+            2 => Ok(Cell::Seconds(f64::from_bits(b))),
+            _ => Err(anyhow::anyhow!("out.history.cells: unknown cell kind {k}")),
+        };
+        self.history = cells
+            .chunks_exact(2 * ncol.max(1))
+            .map(|row| row.chunks_exact(2).map(|c| cell(c[0], c[1])).collect())
+            .collect::<anyhow::Result<_>>()?;
+        self.regrid_log = r.text("out.regrid_log")?;
+        if !self.regrid_log.is_empty() {
+            let path = self.dir.join("regrids.log");
+            write_atomic(&path, self.regrid_log.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        self.last = match r.u64s("out.last")?.as_slice() {
+            [] => None,
+            [s, t] => Some((*s, f64::from_bits(*t))),
+            v => anyhow::bail!("out.last has {} values, not 0 or 2", v.len()),
+        };
+        Ok(())
     }
 
     /// Output steps written so far.

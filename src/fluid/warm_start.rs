@@ -56,6 +56,53 @@ impl IncrementGuess {
     pub fn reset(&mut self) {
         *self = IncrementGuess::default();
     }
+    /// Writes `last`, `older` (`(t, dt)` bit patterns, empty when absent) and `phi_older`
+    /// (its level count, then each level with ghosts) under `p`.
+    pub fn save_state(&self, w: &mut crate::io::checkpoint::StateWriter, p: &str) {
+        let pair = |s: Option<(f64, f64)>| match s {
+            Some((t, dt)) => vec![t.to_bits(), dt.to_bits()],
+            None => Vec::new(),
+        };
+        w.u64s(&format!("{p}.last"), &pair(self.last));
+        w.u64s(&format!("{p}.older"), &pair(self.older));
+        w.u64(
+            &format!("{p}.phi_older.levels"),
+            self.phi_older.len() as u64,
+        );
+        for (l, f) in self.phi_older.iter().enumerate() {
+            crate::io::checkpoint::save_level(w, &format!("{p}.phi_older.{l}"), f);
+        }
+    }
+    /// Restores what [`save_state`](Self::save_state) wrote under `p`; `phi` is the solver's
+    /// increment on the restored layout (the shape of `phi_older`).
+    pub fn restore_state(
+        &mut self,
+        r: &crate::io::checkpoint::StateReader,
+        p: &str,
+        phi: &[LevelData],
+    ) -> anyhow::Result<()> {
+        let pair = |name: &str| -> anyhow::Result<Option<(f64, f64)>> {
+            match r.u64s(name)?.as_slice() {
+                [] => Ok(None),
+                [t, dt] => Ok(Some((f64::from_bits(*t), f64::from_bits(*dt)))),
+                v => anyhow::bail!("{name} has {} values, not 0 or 2", v.len()),
+            }
+        };
+        self.last = pair(&format!("{p}.last"))?;
+        self.older = pair(&format!("{p}.older"))?;
+        let n = r.u64(&format!("{p}.phi_older.levels"))? as usize;
+        if n != 0 && n != phi.len() {
+            anyhow::bail!(
+                "{p}.phi_older.levels is {n}, the hierarchy has {} levels",
+                phi.len()
+            );
+        }
+        self.phi_older = phi[..n].to_vec();
+        for (l, f) in self.phi_older.iter_mut().enumerate() {
+            crate::io::checkpoint::restore_level(r, &format!("{p}.phi_older.{l}"), f)?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -17,8 +17,9 @@ use super::timers::IbTimers;
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
 use crate::fluid::{NavierStokes, StepStats};
+use crate::io::checkpoint::{StateReader, StateWriter};
 use bolus_amr::regrid::RegridTrigger;
-use bolus_amr::TagSet;
+use bolus_amr::{IBox, IntVect, TagSet};
 use std::time::Instant;
 
 /// A fluid on a patch hierarchy, a fiber structure and the level-aware transfer between them,
@@ -353,5 +354,118 @@ pub(crate) fn nan_max(m: f64, v: f64) -> f64 {
         f64::NAN
     } else {
         m.max(v)
+    }
+}
+
+/// `xs` flattened, three values per node.
+fn flat(xs: &[[f64; 3]]) -> Vec<f64> {
+    xs.iter().flatten().copied().collect()
+}
+
+/// Array `name` of three values per node.
+fn points(r: &StateReader, name: &str) -> anyhow::Result<Vec<[f64; 3]>> {
+    let v = r.f64s(name)?;
+    if v.len() % 3 != 0 {
+        anyhow::bail!("array {name} has {} values, not 3 per node", v.len());
+    }
+    Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+fn nodes(r: &StateReader, name: &str, n: usize) -> anyhow::Result<Vec<[f64; 3]>> {
+    let v = points(r, name)?;
+    if v.len() != n {
+        anyhow::bail!(
+            "array {name} holds {} nodes, the structure has {n}",
+            v.len()
+        );
+    }
+    Ok(v)
+}
+
+impl IbIntegrator {
+    /// Writes the state the next step reads under `ib.*` and the fluid's under `fluid.*`
+    /// (docs/checkpoints.md, "`IbIntegrator`"): positions, the interaction levels and the
+    /// positions they were evaluated at, the regrid trigger, the tags, counters and clock.
+    /// Muscle activation is a function of time alone, so the time is its history.
+    pub fn save_state(&self, w: &mut StateWriter) {
+        self.fluid.save_state(w, "fluid");
+        w.f64s("ib.x", &flat(&self.x));
+        w.f64s("ib.inter_x", &flat(&self.inter_x));
+        let i = &self.interaction;
+        w.u64s(
+            "ib.level",
+            &i.level.iter().map(|&l| u64::from(l)).collect::<Vec<_>>(),
+        );
+        w.u64s(
+            "ib.leak",
+            &i.leak.iter().map(|&l| u64::from(l)).collect::<Vec<_>>(),
+        );
+        w.f64s("ib.width", &flat(&i.width));
+        w.f64s("ib.trigger.positions", &flat(self.trigger.positions()));
+        let tl: Vec<u64> = self.trigger.levels().iter().map(|&l| l as u64).collect();
+        w.u64s("ib.trigger.levels", &tl);
+        w.u64("ib.tags", self.tags.len() as u64);
+        for (k, t) in self.tags.iter().enumerate() {
+            let d = t.domain();
+            let mut v: Vec<u64> = d.lo.0.iter().chain(&d.hi.0).map(|&c| c as u64).collect();
+            v.extend(t.iter().flat_map(|p| p.0.map(|c| c as u64)));
+            w.u64s(&format!("ib.tags.{k}"), &v);
+        }
+        w.u64s(
+            "ib.counters",
+            &[self.regrids as u64, self.layout_changes as u64, self.step],
+        );
+        w.f64("ib.time", self.time);
+        w.f64s("ib.last_finite", &[self.last_finite.0, self.last_finite.1]);
+    }
+
+    /// Restores what [`save_state`](Self::save_state) wrote: the fluid first (rebuilt on the
+    /// stored hierarchy when it differs), the transfer rebuilt on the fluid's hierarchy, then
+    /// the structure's state. Fails naming the array that is missing or does not fit.
+    pub fn restore_state(&mut self, r: &StateReader) -> anyhow::Result<()> {
+        self.fluid.restore_state(r, "fluid")?;
+        let bc = self.transfer.bc.clone();
+        self.transfer = LevelIb::new(self.fluid.hier.clone(), bc, self.transfer.kernel);
+        let n = self.structure.n_nodes();
+        self.x = nodes(r, "ib.x", n)?;
+        self.inter_x = points(r, "ib.inter_x")?;
+        if !self.inter_x.is_empty() && self.inter_x.len() != n {
+            anyhow::bail!(
+                "array ib.inter_x holds {} nodes, the structure has {n}",
+                self.inter_x.len()
+            );
+        }
+        let levels = r.u64s_len("ib.level", n)?;
+        let leak = r.u64s_len("ib.leak", n)?;
+        self.interaction = Interaction {
+            level: levels.iter().map(|&l| l as u8).collect(),
+            leak: leak.iter().map(|&l| l != 0).collect(),
+            width: nodes(r, "ib.width", n)?,
+        };
+        let tp = points(r, "ib.trigger.positions")?;
+        let tl = r.u64s_len("ib.trigger.levels", tp.len())?;
+        let tl: Vec<usize> = tl.iter().map(|&l| l as usize).collect();
+        self.trigger = RegridTrigger::new(&tp, &tl);
+        let ntags = r.u64("ib.tags")? as usize;
+        self.tags = (0..ntags)
+            .map(|k| {
+                let name = format!("ib.tags.{k}");
+                let v = r.u64s(&name)?;
+                if v.len() < 6 || v.len() % 3 != 0 {
+                    anyhow::bail!("array {name} has {} values: a box and 3 per cell", v.len());
+                }
+                let iv = |c: &[u64]| IntVect([c[0] as i64, c[1] as i64, c[2] as i64]);
+                let domain = IBox::new(iv(&v[0..3]), iv(&v[3..6]));
+                Ok(TagSet::from_points(domain, v[6..].chunks_exact(3).map(iv)))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let c = r.u64s_len("ib.counters", 3)?;
+        self.regrids = c[0] as usize;
+        self.layout_changes = c[1] as usize;
+        self.step = c[2];
+        self.time = r.f64("ib.time")?;
+        let lf = r.f64s_len("ib.last_finite", 2)?;
+        self.last_finite = (lf[0], lf[1]);
+        Ok(())
     }
 }

@@ -24,6 +24,14 @@ impl RegridTrigger {
         self.levels.clear();
         self.levels.extend_from_slice(levels);
     }
+    /// The node positions of the last regrid.
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
+    /// The node levels of the last regrid.
+    pub fn levels(&self) -> &[usize] {
+        &self.levels
+    }
     /// True when the node count changed, or some node `k` has
     /// `|x_k[d] - x_k^0[d]| > fine_h[d] / 2` in some direction `d` (lengths, `fine_h` the cell
     /// size of the finest level), or a level other than at the last regrid.

@@ -2,6 +2,7 @@
 //! (`docs/amr.md`, "Time step on the hierarchy").
 
 mod ab2;
+pub(crate) mod checkpoint;
 mod crank_nicolson;
 
 use super::advection::convection;

@@ -34,6 +34,12 @@ impl PvdSeries {
         }
     }
 
+    /// A series to be written at `path` that already lists `entries` (a restart's, from its
+    /// checkpoint); nothing is written before the next push.
+    pub fn with_entries(path: PathBuf, entries: Vec<PvdEntry>) -> Self {
+        PvdSeries { path, entries }
+    }
+
     /// The series stored at `path` by an earlier run, keeping the entries with time `<= t_max`
     /// (a restart at `t_max` drops the later ones it will write again). A missing file gives an
     /// empty series; the file is not rewritten until the next push.
