@@ -125,6 +125,30 @@ impl BolusTracers {
         Ok(t)
     }
 
+    /// Positions, velocities (flattened, 3 a tracer) and frozen flags (1 or 0): everything
+    /// [`BolusTracers::advance`] reads, for a checkpoint.
+    pub fn state(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        (
+            self.x.iter().flatten().copied().collect(),
+            self.v.iter().flatten().copied().collect(),
+            self.frozen
+                .iter()
+                .map(|&f| f64::from(u8::from(f)))
+                .collect(),
+        )
+    }
+
+    /// Restores [`BolusTracers::state`] (the same tracer count; lengths checked by the
+    /// caller).
+    pub fn set_state(&mut self, x: &[f64], v: &[f64], frozen: &[f64]) {
+        let triples = |a: &[f64]| -> Vec<[f64; 3]> {
+            a.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+        };
+        self.x = triples(x);
+        self.v = triples(v);
+        self.frozen = frozen.iter().map(|&f| f != 0.0).collect();
+    }
+
     /// Fluid volume the tracers stand for (length³).
     pub fn volume(&self) -> f64 {
         self.x.len() as f64 * self.spacing.powi(3)

@@ -169,6 +169,17 @@ pub struct Watch {
 }
 
 impl Watch {
+    /// The histories the growth test reads (fluid CFL, node CFL), for a checkpoint.
+    pub fn state(&self) -> (&[f64], &[f64]) {
+        (&self.cfl.values, &self.node_cfl.values)
+    }
+    /// The watch with the histories of [`state`](Self::state).
+    pub fn from_state(cfl: Vec<f64>, node_cfl: Vec<f64>) -> Self {
+        Watch {
+            cfl: Series { values: cfl },
+            node_cfl: Series { values: node_cfl },
+        }
+    }
     /// Checks one completed step against rules 1–4 (in that order).
     pub fn check(&mut self, s: &Sample) -> Result<(), Alarm> {
         let node = s.node_cfl.unwrap_or(0.0);
