@@ -257,14 +257,9 @@ fn bolus_run_of_the_segment_writes_grid_and_structure_parts() {
         "node speed, node CFL {:?}",
         rows[2]
     );
-    // VTK itself, when the Python wheel is there (tests/python/read_vtk.py)
+    // VTK itself (tests/python/read_vtk.py; skipped outside CI without the wheel)
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
-    let py = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let has_vtk = std::process::Command::new(&py)
-        .args(["-c", "import vtkmodules.vtkIOXML"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if has_vtk {
+    if let Some(py) = common::python::python_with("vtkmodules.vtkIOXML") {
         let r = std::process::Command::new(&py)
             .arg(&script)
             .arg(out.join("tube_segment.pvd"))
@@ -276,8 +271,6 @@ fn bolus_run_of_the_segment_writes_grid_and_structure_parts() {
         assert!(r.status.success(), "{stdout}\n{}", text(&r.stderr));
         assert_eq!(stdout.matches("part 1: ").count(), 3, "{stdout}");
         assert!(stdout.contains("OK"));
-    } else {
-        eprintln!("python3 with vtk not found: VTK reader check skipped");
     }
     std::fs::remove_dir_all(&out).unwrap();
 }

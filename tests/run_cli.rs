@@ -217,14 +217,9 @@ fn the_cavity_output_opens() {
         assert_eq!(names[..3], ["pressure", "divergence", "velocity"]);
         assert_eq!(cells, 16 * 16 * 16);
     }
-    // VTK itself, when the Python wheel is there (tests/python/read_vtk.py)
+    // VTK itself (tests/python/read_vtk.py; skipped outside CI without the wheel)
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
-    let py = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let has_vtk = Command::new(&py)
-        .args(["-c", "import vtkmodules.vtkIOXML"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if has_vtk {
+    if let Some(py) = common::python::python_with("vtkmodules.vtkIOXML") {
         let r = Command::new(&py)
             .arg(&script)
             .arg(out.join("cavity.pvd"))
@@ -238,8 +233,6 @@ fn the_cavity_output_opens() {
             text(&r.stderr)
         );
         assert!(text(&r.stdout).contains("OK"));
-    } else {
-        eprintln!("python3 with vtk not found: VTK reader check skipped");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,11 +1,15 @@
-//! ParaView output through the public API: a two-level example, read back with vtkio and (in
-//! the ignored test) with VTK itself via `tests/python/read_vtk.py`.
+//! ParaView output through the public API: a two-level example, read back with vtkio and (the
+//! `outside_reader_*` tests; in CI always, elsewhere when `$PYTHON` has `vtk`) with VTK
+//! itself via `tests/python/read_vtk.py`.
 
 use bolus::amr::{Centring, Geometry, IBox, IntVect, LevelData, PatchLevel};
 use bolus::io::vtk::{write_step, LevelOutput, PvdSeries, LEVEL, PATCH_ID};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
+
+#[path = "common/python.rs"]
+mod python;
 use vtkio::model::{Attribute, DataSet, Vtk};
 
 fn field(level: &Arc<PatchLevel>, c: Centring, f: impl Fn([f64; 3]) -> f64) -> LevelData {
@@ -126,12 +130,13 @@ fn two_level_example_reads_back_with_vtkio() {
 }
 
 /// VTK itself (Python `vtk` wheel) loads the series: 2 levels, 3 blocks, 8 coarse cells
-/// blanked. Needs `python3` with `pip install vtk`. Run with
-/// `cargo test --test vtk_output -- --ignored`; set `BOLUS_VTK_EXAMPLE_DIR` to keep the files
+/// blanked. Needs `python3` with `pip install vtk` (`$PYTHON`; skipped outside CI without it); set `BOLUS_VTK_EXAMPLE_DIR` to keep the files
 /// for ParaView.
 #[test]
-#[ignore = "needs python3 with the vtk wheel"]
-fn python_vtk_reads_two_level_example() {
+fn outside_reader_vtk_reads_two_level_example() {
+    let Some(python) = python::python_with("vtkmodules.vtkIOXML") else {
+        return;
+    };
     let dir = match std::env::var_os("BOLUS_VTK_EXAMPLE_DIR") {
         Some(d) => {
             let d = PathBuf::from(d);
@@ -142,7 +147,7 @@ fn python_vtk_reads_two_level_example() {
     };
     let pvd = write_example(&dir);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
-    let out = Command::new(std::env::var("PYTHON").unwrap_or_else(|_| "python3".into()))
+    let out = Command::new(&python)
         .arg(&script)
         .arg(&pvd)
         .args([
@@ -311,9 +316,10 @@ const THREE_LEVEL_CASES: [(&str, [IntVect; 2], usize); 3] = [
 /// per level (`vtkImageData::IsCellVisible`, i.e. bolus's `vtkGhostType`) must be 256 - 64,
 /// 256 - 32 and 128, which tile the domain exactly once.
 #[test]
-#[ignore = "needs python3 with the vtk wheel"]
-fn python_vtk_reads_three_level_hierarchies() {
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+fn outside_reader_vtk_reads_three_level_hierarchies() {
+    let Some(python) = python::python_with("vtkmodules.vtkIOXML") else {
+        return;
+    };
     {
         let (_, r, _) = THREE_LEVEL_CASES[2];
         let dir = fresh_dir("vtk-python-three-vtm");

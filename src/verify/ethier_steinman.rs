@@ -209,18 +209,14 @@ pub fn report(quick: bool) -> Report {
     fig.put("order_u_l2", ou_l2);
     fig.put("order_p_l2", op_l2);
     fig.put("order_p_linf", order(m.err_p_linf, f.err_p_linf));
-    fig.put(
-        "order_p_linf_wall_layer",
+    let (op_in, op_face, op_wall) = (
+        order(m.err_p_linf_interior, f.err_p_linf_interior),
+        order(m.err_p_linf_face, f.err_p_linf_face),
         order(m.err_p_linf_wall, f.err_p_linf_wall),
     );
-    fig.put(
-        "order_p_linf_interior",
-        order(m.err_p_linf_interior, f.err_p_linf_interior),
-    );
-    fig.put(
-        "order_p_linf_face_layer",
-        order(m.err_p_linf_face, f.err_p_linf_face),
-    );
+    fig.put("order_p_linf_wall_layer", op_wall);
+    fig.put("order_p_linf_interior", op_in);
+    fig.put("order_p_linf_face_layer", op_face);
     fig.put(
         "dt_order_p_linf_wall_layer",
         order(f.err_p_linf_wall, dt_runs[1].err_p_linf_wall) / 2.0,
@@ -243,11 +239,6 @@ pub fn report(quick: bool) -> Report {
     fig.put("max_rel_div", div);
     fig.put("patches_split", many.hier.levels[0].num_patches() as f64);
     let b = usize::from(quick);
-    let (op_in, op_face, op_wall) = (
-        order(m.err_p_linf_interior, f.err_p_linf_interior),
-        order(m.err_p_linf_face, f.err_p_linf_face),
-        order(m.err_p_linf_wall, f.err_p_linf_wall),
-    );
     let regions = op_in >= MIN_ORDER_P_LINF_INTERIOR[b]
         && op_face >= MIN_ORDER_P_LINF_FACE_LAYER[b]
         && op_wall >= MIN_ORDER_P_LINF_WALL_LAYER[b];
@@ -286,29 +277,23 @@ pub fn report(quick: bool) -> Report {
         "pressure L-inf by region (wall layer: within {} of a face; faces: of one face only):\n    N    wall layer      interior         faces   largest at (cells from a face, faces within a cell)\n",
         super::errors::WALL_LAYER
     );
-    for r in &runs {
-        text += &format!(
-            "{:>5} {:>12.4e} {:>13.4e} {:>13.4e}   {:.1}, {}\n",
+    let region_row = |r: &EsRun| {
+        format!(
+            "{:>5} {:>12.4e} {:>13.4e} {:>13.4e}   {:.1}, {}",
             r.n,
             r.err_p_linf_wall,
             r.err_p_linf_interior,
             r.err_p_linf_face,
             r.p_linf_wall_cells,
             r.p_linf_faces_near
-        );
+        )
+    };
+    for r in &runs {
+        text += &format!("{}\n", region_row(r));
     }
     text += &format!("at N = {}, dt / 2 and dt / 4:\n", f.n);
     for r in &dt_runs {
-        text += &format!(
-            "{:>5} {:>12.4e} {:>13.4e} {:>13.4e}   {:.1}, {}   ({} steps)\n",
-            r.n,
-            r.err_p_linf_wall,
-            r.err_p_linf_interior,
-            r.err_p_linf_face,
-            r.p_linf_wall_cells,
-            r.p_linf_faces_near,
-            r.steps
-        );
+        text += &format!("{}   ({} steps)\n", region_row(r), r.steps);
     }
     text += &format!(
         "orders {}->{}: p_linf wall layer {op_wall:.3} (>= {})  interior {op_in:.3} (>= {})  faces {op_face:.3} (>= {})\n",

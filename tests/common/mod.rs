@@ -1,5 +1,7 @@
 //! Helpers shared by the integration tests that run the `bolus` binary.
 
+pub mod python;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
