@@ -479,3 +479,32 @@ fn a_run_killed_while_writing_checkpoints_restarts_from_its_directory() {
     ));
     assert_same_state(&ckpt(&straight, 200), &ckpt(&killed, 200));
 }
+
+/// With the cargo feature `hdf5`: a run writing HDF5 checkpoints, restarted from one, ends in
+/// the straight native run's state (the two formats hold the same arrays).
+#[cfg(feature = "hdf5")]
+#[test]
+fn hdf5_checkpoints_restart_bit_for_bit_like_native_ones() {
+    let root = fresh_dir("ckpt-hdf5");
+    let (cfg, sets) = (cavity_config(), cavity_sets("0.625"));
+    let (a, c, b) = (
+        root.join("native"),
+        root.join("h5"),
+        root.join("h5_restarted"),
+    );
+    run_ok(&args(&cfg, &a, &sets, &["--set", "checkpoint.every=20"]));
+    let h5 = ["--set", "checkpoint.format=\"hdf5\""];
+    let mut e = vec!["--set", "checkpoint.every=10"];
+    e.extend(h5);
+    run_ok(&args(&cfg, &c, &sets, &e));
+    let from = c.join("checkpoints/checkpoint_000000010.h5");
+    let head = std::fs::read(&from).unwrap();
+    assert_eq!(&head[..8], b"\x89HDF\r\n\x1a\n", "an HDF5 file");
+    let f = from.display().to_string();
+    e.extend(["--restart", &f]);
+    run_ok(&args(&cfg, &b, &sets, &e));
+    assert_same_state(
+        &ckpt(&a, 20),
+        &b.join("checkpoints/checkpoint_000000020.h5"),
+    );
+}

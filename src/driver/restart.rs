@@ -104,6 +104,7 @@ pub(crate) fn write(
         &cfg.effective_toml(),
         w,
         cfg.checkpoint.keep,
+        cfg.checkpoint.format,
     )
     .with_context(|| format!("writing the checkpoint of step {}", c.step))?;
     Ok((path, bytes, t0.elapsed().as_secs_f64()))

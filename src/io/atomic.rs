@@ -50,6 +50,40 @@ where
     Ok(())
 }
 
+/// Replace (or create) `path` atomically with the file `fill` creates at the temporary path
+/// it is given (in the same directory; e.g. a library that opens files by name): the file is
+/// fsynced, renamed over `path` and the directory fsynced. If `fill` fails the target is
+/// left untouched and the temporary file is removed.
+pub fn write_atomic_path<F>(path: &Path, fill: F) -> io::Result<()>
+where
+    F: FnOnce(&Path) -> io::Result<()>,
+{
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("write_atomic_path: {} has no file name", path.display()),
+        )
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    fs::create_dir_all(&dir)?;
+    let (tmp, file) = create_temp(&dir, &name.to_string_lossy())?;
+    drop(file);
+    let result = (|| {
+        fill(&tmp)?;
+        File::open(&tmp)?.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
+    }
+    sync_dir(&dir);
+    Ok(())
+}
+
 /// A new file `.<name>.<pid>.<n>.tmp` in `dir`, unique within and across processes.
 fn create_temp(dir: &Path, name: &str) -> io::Result<(PathBuf, File)> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);

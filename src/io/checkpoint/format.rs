@@ -268,6 +268,11 @@ impl StateReader {
         self.arrays.keys().map(String::as_str)
     }
 
+    /// What array `name` holds, if present.
+    pub fn kind(&self, name: &str) -> Option<Kind> {
+        self.arrays.get(name).map(|a| a.0)
+    }
+
     /// The raw little-endian bytes of array `name`, if present.
     pub fn raw(&self, name: &str) -> Option<&[u8]> {
         let &(kind, len, at) = self.arrays.get(name)?;

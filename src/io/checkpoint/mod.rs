@@ -1,5 +1,6 @@
 //! Checkpoints (docs/checkpoints.md): one native file per checkpoint
-//! (`checkpoint_<step:09>.bolus`, [`format`]) written atomically, the latest complete one of a
+//! (`checkpoint_<step:09>.bolus`, [`format`]; HDF5 `.h5` with the cargo feature `hdf5`)
+//! written atomically, the latest complete one of a
 //! directory, pruning to `checkpoint.keep`, and the validation a restart runs (format, code
 //! version, config compatibility, [`compat`]).
 //!
@@ -8,22 +9,36 @@
 
 pub mod compat;
 pub mod format;
+#[cfg(feature = "hdf5")]
+pub mod hdf5;
 
 pub use format::{StateReader, StateWriter, CODE_VERSION, FORMAT_VERSION};
 
 use crate::io::atomic::write_atomic;
+use crate::io::config::CheckpointFormat;
 use anyhow::{bail, Context, Result};
 use bolus_amr::LevelData;
 use std::path::{Path, PathBuf};
 
-/// The file name of the checkpoint after step `step`.
+/// The file name of the native checkpoint after step `step`.
 pub fn file_name(step: u64) -> String {
     format!("checkpoint_{step:09}.bolus")
 }
 
-/// The step of a checkpoint file name ([`file_name`]), if it is one.
+/// The file name of the checkpoint after step `step` in `format`.
+pub fn file_name_in(step: u64, format: CheckpointFormat) -> String {
+    match format {
+        CheckpointFormat::Native => file_name(step),
+        CheckpointFormat::Hdf5 => format!("checkpoint_{step:09}.h5"),
+    }
+}
+
+/// The step of a checkpoint file name ([`file_name_in`], either format), if it is one.
 pub fn step_of(name: &str) -> Option<u64> {
-    let digits = name.strip_prefix("checkpoint_")?.strip_suffix(".bolus")?;
+    let stem = name.strip_prefix("checkpoint_")?;
+    let digits = stem
+        .strip_suffix(".bolus")
+        .or_else(|| stem.strip_suffix(".h5"))?;
     (!digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
         .then(|| digits.parse().ok())
         .flatten()
@@ -48,8 +63,8 @@ pub fn list(dir: &Path) -> std::io::Result<Vec<(u64, PathBuf)>> {
 }
 
 /// Writes `state` as the checkpoint after step `step` at `time` (the run's effective config
-/// `config`) into `dir` atomically, then deletes all but the `keep` newest checkpoints there.
-/// Returns the file and its size in bytes.
+/// `config`) in `format` into `dir` atomically, then deletes all but the `keep` newest
+/// checkpoints there. Returns the file and its size in bytes.
 pub fn write(
     dir: &Path,
     step: u64,
@@ -57,16 +72,28 @@ pub fn write(
     config: &str,
     state: StateWriter,
     keep: usize,
+    format: CheckpointFormat,
 ) -> Result<(PathBuf, u64)> {
     let bytes = state.finish(step, time, config);
-    let path = dir.join(file_name(step));
-    write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    let path = dir.join(file_name_in(step, format));
+    match format {
+        CheckpointFormat::Native => {
+            write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?
+        }
+        #[cfg(feature = "hdf5")]
+        CheckpointFormat::Hdf5 => hdf5::write(&path, bytes)?,
+        #[cfg(not(feature = "hdf5"))]
+        CheckpointFormat::Hdf5 => bail!("this build has no HDF5 (the cargo feature hdf5)"),
+    }
+    let size = std::fs::metadata(&path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .len();
     let all = list(dir).with_context(|| format!("listing {}", dir.display()))?;
     let old = all.len().saturating_sub(keep.max(1));
     for (_, p) in &all[..old] {
         std::fs::remove_file(p).with_context(|| format!("removing {}", p.display()))?;
     }
-    Ok((path, bytes.len() as u64))
+    Ok((path, size))
 }
 
 /// The checkpoint `path` names: the file itself, or in a directory the one of the largest
@@ -89,8 +116,12 @@ pub fn resolve(path: &Path) -> Result<PathBuf> {
 /// length, checksum) and code version. Errors name the file.
 pub fn read(path: &Path) -> Result<StateReader> {
     let file = resolve(path)?;
-    let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-    let r = StateReader::parse(bytes).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let r = if file.extension().is_some_and(|e| e == "h5") {
+        read_hdf5(&file)?
+    } else {
+        let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
+        StateReader::parse(bytes).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?
+    };
     if r.code_version != CODE_VERSION {
         bail!(
             "{}: written by bolus {}, this is bolus {CODE_VERSION}: a restart is bit-for-bit \
@@ -100,6 +131,20 @@ pub fn read(path: &Path) -> Result<StateReader> {
         );
     }
     Ok(r)
+}
+
+#[cfg(feature = "hdf5")]
+fn read_hdf5(file: &Path) -> Result<StateReader> {
+    hdf5::read(file)
+}
+
+#[cfg(not(feature = "hdf5"))]
+fn read_hdf5(file: &Path) -> Result<StateReader> {
+    bail!(
+        "{} is an HDF5 checkpoint: this build has no HDF5; build with `cargo build --release \
+         --features hdf5` (needs `apt-get install -y libhdf5-dev pkg-config`)",
+        file.display()
+    )
 }
 
 /// Adds `f` (every patch, ghosts included, in patch order) as array `name`.

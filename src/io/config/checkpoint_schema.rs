@@ -18,10 +18,21 @@ pub enum CheckpointEvery {
     Time(f64),
 }
 
+/// How checkpoints are stored (docs/checkpoints.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CheckpointFormat {
+    /// The native file, `checkpoint_<step>.bolus`.
+    #[default]
+    Native,
+    /// HDF5, `checkpoint_<step>.h5` (builds with the cargo feature `hdf5` only).
+    Hdf5,
+}
+
 /// `[checkpoint]`
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckpointSection {
     pub every: CheckpointEvery,
+    pub format: CheckpointFormat,
     /// How many checkpoints to keep (>= 1): older ones are deleted once a new one is complete.
     pub keep: usize,
     /// Where they go; `None`: `<output dir>/checkpoints`.
@@ -32,6 +43,7 @@ impl Default for CheckpointSection {
     fn default() -> Self {
         CheckpointSection {
             every: CheckpointEvery::Never,
+            format: CheckpointFormat::Native,
             keep: 2,
             dir: None,
         }
@@ -62,7 +74,7 @@ pub(super) fn checkpoint_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Che
         ctx,
         "checkpoint",
         v,
-        &["every", "every_time", "keep", "dir"],
+        &["every", "every_time", "keep", "dir", "format"],
     );
     let steps = opt(ctx, &sec, "every", None, |ctx, k, v| {
         integer(ctx, k, v, Range::at_least(1.0)).map(|n| Some(n as u64))
@@ -81,6 +93,29 @@ pub(super) fn checkpoint_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Che
         }
         Some(Some(PathBuf::from(s)))
     });
+    let format = opt(
+        ctx,
+        &sec,
+        "format",
+        CheckpointFormat::Native,
+        |ctx, k, v| match string(ctx, k, v, "\"native\" or \"hdf5\"")? {
+            "native" => Some(CheckpointFormat::Native),
+            "hdf5" if cfg!(feature = "hdf5") => Some(CheckpointFormat::Hdf5),
+            "hdf5" => {
+                ctx.error(
+                    k,
+                    Some(v),
+                    "this build has no HDF5: build with `cargo build --release --features hdf5` \
+                     (needs `apt-get install -y libhdf5-dev pkg-config`), or use \"native\"",
+                );
+                None
+            }
+            _ => {
+                ctx.error(k, Some(v), "must be \"native\" or \"hdf5\"");
+                None
+            }
+        },
+    );
     let every = match (steps?, time?) {
         (Some(_), Some(_)) => {
             ctx.error(
@@ -96,6 +131,7 @@ pub(super) fn checkpoint_section(ctx: &mut Ctx, v: Option<&Value>) -> Option<Che
     };
     Some(CheckpointSection {
         every,
+        format: format?,
         keep: keep? as usize,
         dir: dir?,
     })

@@ -21,7 +21,7 @@ use crate::io::units::UnitSystem;
 use crate::model::{TubeSpec, TubeStructureOptions};
 pub use amr_schema::{AmrSection, FixedBox, EXPLICIT_VISCOUS_MAX};
 use bolus_amr::{Geometry, PatchLevel};
-pub use checkpoint_schema::{CheckpointEvery, CheckpointSection};
+pub use checkpoint_schema::{CheckpointEvery, CheckpointFormat, CheckpointSection};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -790,6 +790,20 @@ fn checkpoint_keys_resolve_and_bad_values_name_key_value_and_range() {
         e.contains("checkpoint.every_time = 1: give checkpoint.every"),
         "{e}"
     );
+    let e = load(CAVITY, &["checkpoint.format=\"hdf5\""]).map(|c| c.checkpoint.format);
+    if cfg!(feature = "hdf5") {
+        assert_eq!(e.unwrap(), CheckpointFormat::Hdf5);
+    } else {
+        let e = e.unwrap_err().to_string();
+        assert!(
+            e.contains("checkpoint.format = \"hdf5\": this build has no HDF5"),
+            "{e}"
+        );
+        assert!(
+            e.contains("--features hdf5") && e.contains("libhdf5-dev"),
+            "{e}"
+        );
+    }
     let e = error_of(CAVITY, &["checkpoint.evry=5"]);
     assert!(e.contains("did you mean `every`?"), "{e}");
 }
