@@ -488,3 +488,95 @@ fn a_run_killed_while_writing_checkpoints_restarts_from_its_directory() {
     ));
     assert_same_state(&ckpt(&straight, 200), &ckpt(&killed, 200));
 }
+
+/// With the cargo feature `hdf5`: a run writing HDF5 checkpoints, restarted from one, ends in
+/// the straight native run's state (the two formats hold the same arrays).
+#[cfg(feature = "hdf5")]
+#[test]
+fn hdf5_checkpoints_restart_bit_for_bit_like_native_ones() {
+    let root = fresh_dir("ckpt-hdf5");
+    let (cfg, sets) = (cavity_config(), cavity_sets("0.625"));
+    let (a, c, b) = (
+        root.join("native"),
+        root.join("h5"),
+        root.join("h5_restarted"),
+    );
+    run_ok(&args(&cfg, &a, &sets, &["--set", "checkpoint.every=20"]));
+    let h5 = ["--set", "checkpoint.format=\"hdf5\""];
+    let mut e = vec!["--set", "checkpoint.every=10"];
+    e.extend(h5);
+    run_ok(&args(&cfg, &c, &sets, &e));
+    let from = c.join("checkpoints/checkpoint_000000010.h5");
+    let head = std::fs::read(&from).unwrap();
+    assert_eq!(&head[..8], b"\x89HDF\r\n\x1a\n", "an HDF5 file");
+    let f = from.display().to_string();
+    e.extend(["--restart", &f]);
+    run_ok(&args(&cfg, &b, &sets, &e));
+    assert_same_state(
+        &ckpt(&a, 20),
+        &b.join("checkpoints/checkpoint_000000020.h5"),
+    );
+}
+
+/// With the cargo feature `hdf5`: h5py (an outside reader; in CI always, elsewhere when
+/// `$PYTHON` has it) opens an HDF5 checkpoint and finds the header and the arrays bolus's own
+/// reader finds, with the same lengths, step and time, and the same velocity values.
+#[cfg(feature = "hdf5")]
+#[test]
+fn outside_reader_h5py_reads_an_hdf5_checkpoint() {
+    let Some(py) = common::python::python_with("h5py") else {
+        return;
+    };
+    let root = fresh_dir("ckpt-h5py");
+    let (cfg, sets) = (cavity_config(), cavity_sets("0.3125"));
+    let dir = root.join("run");
+    run_ok(&args(
+        &cfg,
+        &dir,
+        &sets,
+        &[
+            "--set",
+            "checkpoint.every=10",
+            "--set",
+            "checkpoint.format=\"hdf5\"",
+        ],
+    ));
+    let file = dir.join("checkpoints/checkpoint_000000010.h5");
+    let r = checkpoint::read(&file).unwrap();
+    let name = r
+        .names()
+        .find(|n| n.contains(".u.0.0") && r.f64s(n).is_ok())
+        .expect("the level-0 x velocity")
+        .to_string();
+    let u: Vec<f64> = r.f64s(&name).unwrap();
+    let script = r#"
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+h = f["header"]
+step = int(h["step"][0]); time = float(h["time"][0])
+u = f["f64"][sys.argv[2]][()]
+print(step, repr(time), len(f["f64"]), len(u), repr(float(u.sum())), repr(float(abs(u).max())))
+"#;
+    let out = std::process::Command::new(&py)
+        .args(["-c", script])
+        .arg(&file)
+        .arg(&name)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let got = text(&out.stdout);
+    let v: Vec<&str> = got.split_whitespace().collect();
+    assert_eq!(v[0], "10", "{got}");
+    assert_eq!(v[1].parse::<f64>().unwrap(), r.time, "{got}");
+    assert_eq!(v[3].parse::<usize>().unwrap(), u.len(), "{got}");
+    let (sum, max) = (
+        u.iter().sum::<f64>(),
+        u.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+    );
+    assert!(
+        (v[4].parse::<f64>().unwrap() - sum).abs() <= 1e-12 * (1.0 + sum.abs()),
+        "{got}"
+    );
+    assert_eq!(v[5].parse::<f64>().unwrap(), max, "{got}");
+    eprintln!("h5py: {got}");
+}
