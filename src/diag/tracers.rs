@@ -48,7 +48,8 @@ pub struct BolusTracers {
     v: Vec<[f64; 3]>,
     /// Whether a tracer has reached a non-periodic face (then frozen).
     frozen: Vec<bool>,
-    width: [f64; 3],
+    /// The kernel width of every tracer (the ring-0 nodes'), kept for the interpolations.
+    widths: Vec<[f64; 3]>,
 }
 
 /// Shares of the tracers (each in [0, 1], summing to 1).
@@ -117,8 +118,8 @@ impl BolusTracers {
             spacing,
             v: Vec::new(),
             frozen: vec![false; x.len()],
+            widths: vec![width; x.len()],
             x,
-            width,
         };
         t.freeze(it);
         t.v = t.velocity(it, &t.x)?;
@@ -240,8 +241,7 @@ impl BolusTracers {
                 })
             })
             .collect();
-        let w = vec![self.width; pts.len()];
-        let mut u = it.velocity_at(&pts, &w)?;
+        let mut u = it.velocity_at(&pts, &self.widths)?;
         for (k, u) in u.iter_mut().enumerate() {
             if self.frozen[k] {
                 *u = [0.0; 3];

@@ -22,18 +22,7 @@ pub fn write_atomic_with<F>(path: &Path, fill: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    let name = path.file_name().ok_or_else(|| {
-        io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("write_atomic: {} has no file name", path.display()),
-        )
-    })?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    fs::create_dir_all(&dir)?;
-    let (tmp, file) = create_temp(&dir, &name.to_string_lossy())?;
+    let (dir, tmp, file) = temp_beside(path, "write_atomic")?;
     let result = (|| {
         let mut w = BufWriter::new(file);
         fill(&mut w)?;
@@ -50,18 +39,13 @@ where
     Ok(())
 }
 
-/// Replace (or create) `path` atomically with the file `fill` creates at the temporary path
-/// it is given (in the same directory; e.g. a library that opens files by name): the file is
-/// fsynced, renamed over `path` and the directory fsynced. If `fill` fails the target is
-/// left untouched and the temporary file is removed.
-pub fn write_atomic_path<F>(path: &Path, fill: F) -> io::Result<()>
-where
-    F: FnOnce(&Path) -> io::Result<()>,
-{
+/// The directory of `path` (created if missing) and a new temporary file in it for `path`
+/// (`who` names the caller in the error for a path without a file name).
+fn temp_beside(path: &Path, who: &str) -> io::Result<(PathBuf, PathBuf, File)> {
     let name = path.file_name().ok_or_else(|| {
         io::Error::new(
             io::ErrorKind::InvalidInput,
-            format!("write_atomic_path: {} has no file name", path.display()),
+            format!("{who}: {} has no file name", path.display()),
         )
     })?;
     let dir = match path.parent() {
@@ -70,6 +54,18 @@ where
     };
     fs::create_dir_all(&dir)?;
     let (tmp, file) = create_temp(&dir, &name.to_string_lossy())?;
+    Ok((dir, tmp, file))
+}
+
+/// Replace (or create) `path` atomically with the file `fill` creates at the temporary path
+/// it is given (in the same directory; e.g. a library that opens files by name): the file is
+/// fsynced, renamed over `path` and the directory fsynced. If `fill` fails the target is
+/// left untouched and the temporary file is removed.
+pub fn write_atomic_path<F>(path: &Path, fill: F) -> io::Result<()>
+where
+    F: FnOnce(&Path) -> io::Result<()>,
+{
+    let (dir, tmp, file) = temp_beside(path, "write_atomic_path")?;
     drop(file);
     let result = (|| {
         fill(&tmp)?;
