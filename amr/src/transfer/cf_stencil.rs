@@ -15,17 +15,83 @@ enum Src {
     Coarse(u32, usize),
 }
 
+/// The samples of one ghost from one array, relative to a base offset in that array:
+/// `sum_i w_i a[base + off_i]`. Sample positions are exact dyadic numbers relative to the
+/// ghost, so every ghost with the same neighbourhood (strides, samples, window) computes
+/// bit-identical weights and shares one pattern.
+#[derive(Default, Debug, Clone)]
+struct Patterns {
+    /// `off[start[k]..start[k + 1]]`, `w[..]`: pattern `k`.
+    start: Vec<usize>,
+    off: Vec<i32>,
+    w: Vec<f64>,
+    index: std::collections::HashMap<Vec<(i32, u64)>, u32>,
+}
+
+impl Patterns {
+    fn new() -> Self {
+        Patterns {
+            start: vec![0],
+            ..Default::default()
+        }
+    }
+    /// The id of the pattern `(offset, weight)` list `key` (weights as bits), added if new.
+    fn intern(&mut self, key: &[(i32, u64)]) -> u32 {
+        if let Some(&k) = self.index.get(key) {
+            return k;
+        }
+        let k = (self.start.len() - 1) as u32;
+        self.off.extend(key.iter().map(|&(o, _)| o));
+        self.w.extend(key.iter().map(|&(_, b)| f64::from_bits(b)));
+        self.start.push(self.off.len());
+        self.index.insert(key.to_vec(), k);
+        k
+    }
+    fn key(&self, k: u32) -> Vec<(i32, u64)> {
+        let r = self.start[k as usize]..self.start[k as usize + 1];
+        self.off[r.clone()]
+            .iter()
+            .zip(&self.w[r])
+            .map(|(&o, w)| (o, w.to_bits()))
+            .collect()
+    }
+    /// `v + sum_i w_i a[base + off_i]` over pattern `k`, added in the pattern's order.
+    #[inline]
+    fn dot(&self, mut v: f64, k: u32, a: &[f64], base: usize) -> f64 {
+        let r = self.start[k as usize]..self.start[k as usize + 1];
+        for (&o, &w) in self.off[r.clone()].iter().zip(&self.w[r]) {
+            v += w * a[base.wrapping_add_signed(o as isize)];
+        }
+        v
+    }
+    fn heap_bytes(&self) -> usize {
+        self.start.capacity() * 8
+            + self.off.capacity() * 4
+            + self.w.capacity() * 8
+            + self.index.capacity() * 48
+            + self.index.keys().map(|k| k.capacity() * 16).sum::<usize>()
+    }
+}
+
+/// A run of a ghost's coarse samples in one coarse patch: pattern `pat` at `base` of patch `q`.
+#[derive(Clone, Copy, Debug)]
+struct CoarseRun {
+    q: u32,
+    pat: u32,
+    base: usize,
+}
+
 /// The stencil of the ghosts of one fine patch.
 #[derive(Default, Debug, Clone)]
 struct PatchStencil {
     /// Linear offsets of the ghosts in the fine patch's array.
     ghosts: Vec<usize>,
-    /// `fine[fine_start[n]..fine_start[n + 1]]`: (offset in the same array, weight) of ghost `n`.
-    fine_start: Vec<usize>,
-    fine: Vec<(usize, f64)>,
-    /// (coarse patch, offset in its array, weight).
-    coarse_start: Vec<usize>,
-    coarse: Vec<(u32, usize, f64)>,
+    /// The fine samples of ghost `n`: pattern `fine[n]` at the ghost's own offset.
+    fine: Vec<u32>,
+    /// The coarse samples of ghost `n`: `coarse[coarse_start[n]..coarse_start[n + 1]]`, in
+    /// sample order (a new run where the coarse patch changes).
+    coarse_start: Vec<u32>,
+    coarse: Vec<CoarseRun>,
     /// The first `n_face` ghosts are the face ghosts (outside the valid box in one direction,
     /// by one point): all a 7-point stencil reads ([`CfStencil::apply_faces`]). Among them
     /// the first `n_even` have an even index sum `i + j + k`. The first `n_near` are the
@@ -37,6 +103,9 @@ struct PatchStencil {
 }
 
 impl PatchStencil {
+    fn coarse_runs(&self, n: usize) -> &[CoarseRun] {
+        &self.coarse[self.coarse_start[n] as usize..self.coarse_start[n + 1] as usize]
+    }
     /// The same stencil with the ghosts listed by `order` (a permutation of `0..ghosts`).
     fn permuted(
         &self,
@@ -51,18 +120,27 @@ impl PatchStencil {
             n_near,
             ..Default::default()
         };
-        st.fine_start.push(0);
         st.coarse_start.push(0);
         for &n in order {
             st.ghosts.push(self.ghosts[n]);
-            st.fine
-                .extend_from_slice(&self.fine[self.fine_start[n]..self.fine_start[n + 1]]);
-            st.coarse
-                .extend_from_slice(&self.coarse[self.coarse_start[n]..self.coarse_start[n + 1]]);
-            st.fine_start.push(st.fine.len());
-            st.coarse_start.push(st.coarse.len());
+            st.fine.push(self.fine[n]);
+            st.coarse.extend_from_slice(self.coarse_runs(n));
+            st.coarse_start.push(st.coarse.len() as u32);
         }
         st
+    }
+    /// Pattern ids mapped by `map` (a patch's own table into the stencil's).
+    fn remap(&mut self, map: &[u32]) {
+        self.fine.iter_mut().for_each(|k| *k = map[*k as usize]);
+        self.coarse
+            .iter_mut()
+            .for_each(|r| r.pat = map[r.pat as usize]);
+    }
+    fn heap_bytes(&self) -> usize {
+        self.ghosts.capacity() * 8
+            + self.fine.capacity() * 4
+            + self.coarse_start.capacity() * 4
+            + self.coarse.capacity() * std::mem::size_of::<CoarseRun>()
     }
 }
 
@@ -101,6 +179,8 @@ pub struct CfStencil {
     fine_ngrow: i64,
     coarse_ngrow: i64,
     patches: Vec<PatchStencil>,
+    /// Every distinct sample pattern of the fine and coarse parts.
+    patterns: Patterns,
     orphans: Vec<Vec<(usize, IntVect, IBox)>>,
 }
 
@@ -122,7 +202,7 @@ impl CfStencil {
         debug_assert_eq!(coarse.geom.domain.refine(ratio), fine.geom.domain);
         let fine_shifts = fine.geom.periodic_shifts();
         let coarse_shifts = coarse.geom.periodic_shifts();
-        let patches = (0..fine.num_patches())
+        let built = (0..fine.num_patches())
             .into_par_iter()
             .map(|p| {
                 build_patch(
@@ -137,15 +217,46 @@ impl CfStencil {
                     c,
                 )
             })
+            .collect::<Vec<_>>();
+        // one table of patterns for the whole level (patches of one size share them)
+        let mut patterns = Patterns::new();
+        let patches = built
+            .into_iter()
+            .map(|(mut st, local)| {
+                let map: Vec<u32> = (0..local.start.len() as u32 - 1)
+                    .map(|k| patterns.intern(&local.key(k)))
+                    .collect();
+                st.remap(&map);
+                st
+            })
             .collect();
+        patterns.index = Default::default();
         CfStencil {
             centring: c,
             ratio,
             fine_ngrow,
             coarse_ngrow,
             patches,
+            patterns,
             orphans: orphan_copies(fine, c, fine_ngrow, &fine_shifts),
         }
+    }
+    /// Bytes the stencil holds on the heap (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        self.patches
+            .iter()
+            .map(PatchStencil::heap_bytes)
+            .sum::<usize>()
+            + self.patterns.heap_bytes()
+            + self
+                .orphans
+                .iter()
+                .map(|o| o.capacity() * std::mem::size_of::<(usize, IntVect, IBox)>())
+                .sum::<usize>()
+    }
+    /// Number of distinct sample patterns.
+    pub fn num_patterns(&self) -> usize {
+        self.patterns.start.len() - 1
     }
     /// Number of ghost points the stencil fills.
     pub fn num_ghosts(&self) -> usize {
@@ -155,10 +266,13 @@ impl CfStencil {
     /// patch's array.
     pub fn fine_terms(&self, p: usize) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         let s = &self.patches[p];
-        s.ghosts.iter().enumerate().flat_map(move |(n, &g)| {
-            s.fine[s.fine_start[n]..s.fine_start[n + 1]]
+        let pt = &self.patterns;
+        s.ghosts.iter().zip(&s.fine).flat_map(move |(&g, &k)| {
+            let r = pt.start[k as usize]..pt.start[k as usize + 1];
+            pt.off[r.clone()]
                 .iter()
-                .map(move |&(f, w)| (g, f, w))
+                .zip(&pt.w[r])
+                .map(move |(&o, &w)| (g, g.wrapping_add_signed(o as isize), w))
         })
     }
     /// Fill the coarse-fine ghosts of `fine` (and the unowned interface faces from the patch
@@ -187,18 +301,13 @@ impl CfStencil {
         assert_eq!(coarse.ngrow(), self.coarse_ngrow);
         let ca = coarse.arrays();
         sums.0.resize(self.patches.len(), Vec::new());
+        let pt = &self.patterns;
         sums.0
             .par_iter_mut()
             .zip(&self.patches)
             .for_each(|(out, s)| {
                 out.clear();
-                out.extend((0..s.n_face).map(|n| {
-                    let mut v = 0.0;
-                    for &(q, i, w) in &s.coarse[s.coarse_start[n]..s.coarse_start[n + 1]] {
-                        v += w * ca[q as usize].data()[i];
-                    }
-                    v
-                }));
+                out.extend((0..s.n_face).map(|n| coarse_part(0.0, pt, s.coarse_runs(n), ca)));
             });
     }
     /// The face ghosts of index parity `parity` (`(i + j + k) mod 2`; `None`: all of them)
@@ -236,6 +345,7 @@ impl CfStencil {
             Coarse::Data(c) => Some(c.arrays()),
             _ => None,
         };
+        let pt = &self.patterns;
         fine.arrays_mut()
             .par_iter_mut()
             .zip(&self.patches)
@@ -248,14 +358,9 @@ impl CfStencil {
                 };
                 for n in range(s) {
                     let g = s.ghosts[n];
-                    let mut v = 0.0;
-                    for &(f, w) in &s.fine[s.fine_start[n]..s.fine_start[n + 1]] {
-                        v += w * d[f];
-                    }
+                    let mut v = pt.dot(0.0, s.fine[n], d, g);
                     if let Some(ca) = carr {
-                        for &(q, i, w) in &s.coarse[s.coarse_start[n]..s.coarse_start[n + 1]] {
-                            v += w * ca[q as usize].data()[i];
-                        }
+                        v = coarse_part(v, pt, s.coarse_runs(n), ca);
                     }
                     if let Some(cs) = sums {
                         v += cs[n];
@@ -290,6 +395,15 @@ impl CfStencil {
     }
 }
 
+/// `v + sum_c w_gc U_c` over a ghost's coarse runs, added in sample order.
+#[inline]
+fn coarse_part(mut v: f64, pt: &Patterns, runs: &[CoarseRun], ca: &[FArray]) -> f64 {
+    for r in runs {
+        v = pt.dot(v, r.pat, ca[r.q as usize].data(), r.base);
+    }
+    v
+}
+
 #[allow(clippy::too_many_arguments)]
 fn build_patch(
     p: usize,
@@ -301,7 +415,7 @@ fn build_patch(
     coarse_shifts: &[IntVect],
     r: IntVect,
     c: Centring,
-) -> PatchStencil {
+) -> (PatchStencil, Patterns) {
     let valid = fl.valid(p, c);
     let gbox = valid.grow(g);
     let fdom = fl.domain(c);
@@ -320,11 +434,12 @@ fn build_patch(
         }
     }
     let mut st = PatchStencil::default();
-    st.fine_start.push(0);
     st.coarse_start.push(0);
+    let mut local = Patterns::new();
     if todo.max_abs(&gbox) == 0.0 {
-        return st;
+        return (st, local);
     }
+    let mut key: Vec<(i32, u64)> = Vec::with_capacity(256);
     let mut cbox = gbox.coarsen(r).grow(COARSE_HALF + 1);
     cbox.centring = c;
     const NONE: u32 = u32::MAX;
@@ -404,7 +519,8 @@ fn build_patch(
                 fl.boxes()[p]
             )
         });
-        st.ghosts.push(gbox.linear_index(pt));
+        let gi = gbox.linear_index(pt);
+        st.ghosts.push(gi);
         // weights, then one step of refinement on the moment conditions
         // `sum_i alpha_i a(x_i) = e_0` (exactness for quadratics)
         alpha.clear();
@@ -424,14 +540,37 @@ fn build_patch(
         for ((x, w, _), a) in samples.iter().zip(alpha.iter_mut()) {
             *a += w * basis(*x).iter().zip(&dz).map(|(b, d)| b * d).sum::<f64>();
         }
+        // the fine samples, relative to the ghost; the coarse ones in runs of one patch,
+        // relative to each run's first sample (the order of the samples kept)
+        key.clear();
         for ((_, _, s), &wt) in samples.iter().zip(&alpha) {
-            match *s {
-                Src::Fine(i) => st.fine.push((i, wt)),
-                Src::Coarse(q, i) => st.coarse.push((q, i, wt)),
+            if let Src::Fine(i) = *s {
+                key.push((rel(i, gi), wt.to_bits()));
             }
         }
-        st.fine_start.push(st.fine.len());
-        st.coarse_start.push(st.coarse.len());
+        st.fine.push(local.intern(&key));
+        let mut run: Option<(u32, usize)> = None;
+        key.clear();
+        for ((_, _, s), &wt) in samples.iter().zip(&alpha) {
+            let Src::Coarse(q, i) = *s else { continue };
+            match run {
+                Some((rq, base)) if rq == q => key.push((rel(i, base), wt.to_bits())),
+                _ => {
+                    if let Some((rq, base)) = run {
+                        let pat = local.intern(&key);
+                        st.coarse.push(CoarseRun { q: rq, pat, base });
+                    }
+                    run = Some((q, i));
+                    key.clear();
+                    key.push((0, wt.to_bits()));
+                }
+            }
+        }
+        if let Some((q, base)) = run {
+            let pat = local.intern(&key);
+            st.coarse.push(CoarseRun { q, pat, base });
+        }
+        st.coarse_start.push(st.coarse.len() as u32);
         is_face.push(face_ghost(&valid, pt));
         near.push(valid.grow(1).contains(pt));
         odd.push(pt.sum().rem_euclid(2) == 1);
@@ -446,7 +585,12 @@ fn build_patch(
     let n_face = is_face.iter().filter(|&&f| f).count();
     let n_even = (0..ng).filter(|&n| is_face[n] && !odd[n]).count();
     let n_near = near.iter().filter(|&&f| f).count();
-    st.permuted(&order, n_face, n_even, n_near)
+    (st.permuted(&order, n_face, n_even, n_near), local)
+}
+
+/// `i - base` as a pattern offset.
+fn rel(i: usize, base: usize) -> i32 {
+    i32::try_from(i as i64 - base as i64).expect("a stencil offset beyond i32")
 }
 
 /// True when `pt` lies outside `valid` in exactly one direction, by one point.
