@@ -90,7 +90,8 @@ pub fn ib_setup(cfg: &Config) -> Result<IbCase> {
 }
 
 /// A structure built from `[structure]`, its tube layout (generated tubes and esophagi) and
-/// its esophagus mesh (esophagi).
+/// its esophagus mesh (esophagi); the two meshes keep their layout only
+/// ([`TubeMesh::drop_elements`]: the structure holds the springs and beams).
 pub type BuiltStructure = (Structure, Option<TubeMesh>, Option<EsophagusMesh>);
 
 /// The structure of `[structure]`: a tube or an esophagus generated from the config and moved
@@ -101,12 +102,15 @@ pub fn config_structure(spec: &StructureSpec) -> Result<BuiltStructure> {
         StructureSpec::Tube(t) => {
             let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
             mesh.translate([t.center[0], t.center[1], t.z0]);
-            (tube_structure(&mesh, &t.options), Some(mesh), None)
+            let s = tube_structure(&mesh, &t.options);
+            mesh.drop_elements();
+            (s, Some(mesh), None)
         }
         StructureSpec::Esophagus(e) => {
             let mut mesh = generate_esophagus(&e.spec).context("generating the esophagus")?;
             mesh.tube.translate([e.center[0], e.center[1], e.z0]);
             let s = esophagus_structure(&mesh, &e.spec, &e.options);
+            mesh.drop_elements();
             (s, Some(mesh.tube.clone()), Some(mesh))
         }
         StructureSpec::Ibamr { files, .. } => {

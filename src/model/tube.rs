@@ -192,6 +192,15 @@ impl CylPatch {
 }
 
 impl TubeMesh {
+    /// The layout alone (nodes, rings, sections, targets): the element lists emptied and
+    /// their memory returned, once a [`crate::fiber::Structure`] holds the elements. The
+    /// diagnostics of a run read only the layout.
+    pub fn drop_elements(&mut self) {
+        self.radial = Vec::new();
+        self.circumferential = Vec::new();
+        self.axial = Vec::new();
+        self.beams = Vec::new();
+    }
     /// Moves the tube rigidly by `offset` (length units): nodes, reference positions and
     /// [`TubeMesh::origin`].
     pub fn translate(&mut self, offset: [f64; 3]) {

@@ -188,6 +188,13 @@ pub struct EsophagusMesh {
 }
 
 impl EsophagusMesh {
+    /// The layout alone ([`TubeMesh::drop_elements`]): the spring and beam lists emptied,
+    /// once a [`crate::fiber::Structure`] holds the elements.
+    pub fn drop_elements(&mut self) {
+        self.tube.drop_elements();
+        self.springs = Vec::new();
+        self.beams = Vec::new();
+    }
     /// The helix angle against the axis each ring's lattice gives,
     /// `atan(2 r sin(p dθ/2) / dz)` (degrees), `None` for rings without helices.
     pub fn helix_angles(&self) -> Vec<Option<f64>> {
