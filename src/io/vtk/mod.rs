@@ -36,11 +36,11 @@ pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
 pub use vti::{patch_vti, HIDDEN_CELL, LEVEL, PATCH_ID, TAGS, VTK_GHOST_TYPE};
 pub use vtp::{
-    structure_vtp, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER, LEAK_RISK, STRAIN,
-    TENSION, TRANSFER_LEVEL, VELOCITY,
+    structure_vtp, structure_xml, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER,
+    LEAK_RISK, STRAIN, TENSION, TRANSFER_LEVEL, VELOCITY,
 };
 
-use crate::io::atomic::write_atomic;
+use crate::io::atomic::{write_atomic, write_atomic_with};
 use bolus_amr::{Centring, LevelData, PatchLevel, TagSet};
 use error::{bail, ensure, write_error, Context};
 use rayon::prelude::*;
@@ -280,10 +280,14 @@ pub fn write_structure_step(
         !stem.is_empty() && !stem.contains(['/', '\\']),
         "write_structure_step: stem {stem:?} must be a plain file name"
     );
-    let bytes = structure_vtp(frame, opts.compression).context("building the structure .vtp")?;
+    let xml = structure_xml(frame, opts.compression).context("building the structure .vtp")?;
     let vtp = PathBuf::from(format!("{}.vtp", step_name(stem, step)));
     let path = dir.join(&vtp);
-    write_atomic(&path, &bytes).map_err(write_error(&path))?;
+    write_atomic_with(&path, |w| {
+        xml.write(w)
+            .map_err(|e| std::io::Error::other(e.to_string()))
+    })
+    .map_err(write_error(&path))?;
     Ok(vtp)
 }
 

@@ -175,6 +175,19 @@ fn int32(name: &str, v: &[u16]) -> Attribute {
 /// cell data `tension`, `strain` (Float64), `family`, `layer` (Int32), then the extra cell
 /// arrays.
 pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result<Vec<u8>> {
+    let mut xml = Vec::new();
+    structure_xml(frame, compression)?
+        .write(&mut xml)
+        .context("vtkio: writing PolyData XML")?;
+    Ok(xml)
+}
+
+/// The XML model of [`structure_vtp`]'s file, for a caller that writes it to a stream (the
+/// run's output writes it straight into the file, with no copy of the text in memory).
+pub fn structure_xml(
+    frame: &StructureFrame,
+    compression: Compression,
+) -> Result<vtkio::xml::VTKFile> {
     frame.validate()?;
     let mut point = vec![
         Attribute::DataArray(DataArray::vectors(FORCE).with_data(flat(&frame.force))),
@@ -233,13 +246,8 @@ pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result
         },
     };
     let (compressor, level) = compression.vtkio();
-    let file = vtk
-        .try_into_xml_format(compressor, level)
-        .context("vtkio: building the PolyData XML model")?;
-    let mut xml = Vec::new();
-    file.write(&mut xml)
-        .context("vtkio: writing PolyData XML")?;
-    Ok(xml)
+    vtk.try_into_xml_format(compressor, level)
+        .context("vtkio: building the PolyData XML model")
 }
 
 #[cfg(test)]
