@@ -10,7 +10,7 @@
 mod common;
 
 use bolus::io::checkpoint::{self, StateReader};
-use common::{bolus, fresh_dir, text};
+use common::{bolus, fresh_dir, text, ESOPHAGUS_SEGMENT as ESOPHAGUS};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -78,59 +78,6 @@ radial_tension_only = true
 kernel = "IB_4"
 [output]
 every = 10
-plots = false
-"#;
-
-/// `tests/esophagus_activation.rs`'s 12 mm esophagus (case 1, the wave's segment over the
-/// upper part from the first step), open on every side, with a small bolus (so the bolus's
-/// tracers are in the checkpoint).
-const ESOPHAGUS: &str = r#"
-[run]
-name = "eso"
-units = "mm-g-s"
-[domain]
-lo = ["-8 mm", "-8 mm", "-3 mm"]
-hi = ["8 mm", "8 mm", "15 mm"]
-cells = [32, 32, 18]
-max_box_size = 16
-blocking_factor = 2
-[fluid]
-density = "1 g/cm^3"
-viscosity = "10 cP"
-[time]
-t_end = "1 ms"
-[boundary]
-x_lo = "open"
-x_hi = "open"
-y_lo = "open"
-y_hi = "open"
-z_lo = "open"
-z_hi = "open"
-[structure]
-kind = "esophagus"
-case = 1
-length = "12 mm"
-dz = "0.5 mm"
-z0 = 0
-target_kappa = "5000 g/s^2"
-[structure.layers.IF]
-n_theta = 64
-[structure.layers.CM]
-n_theta = 64
-[structure.layers.LM]
-n_theta = 64
-[structure.cm]
-segment = "6 mm"
-t0 = "-0.05 s"
-[structure.lm]
-segment = "6 mm"
-t0 = "-0.05 s"
-[structure.bolus]
-volume = "0.03 mL"
-length = "5 mm"
-z_bottom = "4 mm"
-[output]
-every = 4
 plots = false
 "#;
 

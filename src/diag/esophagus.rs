@@ -397,12 +397,60 @@ pub fn centreline_pressure(p: &dyn PressureCells, center: [f64; 2], zs: &[f64]) 
         .collect()
 }
 
+/// One column of a profile: its name (the CSV header's), unit and one value per section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProfileColumn {
+    pub name: String,
+    pub unit: crate::io::series::Unit,
+    pub values: Vec<f64>,
+}
+
 impl Profile {
+    /// The columns after `k` of [`Profile::csv`] (`z_ref, z, z_muscle, lumen_csa,
+    /// <layer>_csa..., muscle_csa, pressure_pa, pressure_mmhg, cm_activation,
+    /// lm_activation`): lengths and areas in the run's units, the pressure in Pa and mmHg
+    /// when `pa_per_unit` converts the run's pressure unit to Pa.
+    pub fn columns(&self, layer_names: &[String], pa_per_unit: f64) -> Vec<ProfileColumn> {
+        use crate::io::series::Unit;
+        let col = |name: &str, unit: Unit, f: &dyn Fn(&ProfileRow) -> f64| ProfileColumn {
+            name: name.to_string(),
+            unit,
+            values: self.rows.iter().map(f).collect(),
+        };
+        let mut v = vec![
+            col("z_ref", Unit::Length, &|r| r.z_ref),
+            col("z", Unit::Length, &|r| r.z),
+            col("z_muscle", Unit::Length, &|r| r.z_muscle),
+            col("lumen_csa", Unit::Area, &|r| r.lumen),
+        ];
+        for (i, n) in layer_names.iter().enumerate() {
+            v.push(col(&format!("{n}_csa"), Unit::Area, &|r| r.layers[i]));
+        }
+        v.extend([
+            col("muscle_csa", Unit::Area, &|r| r.muscle),
+            col("pressure_pa", Unit::Pa, &|r| r.pressure * pa_per_unit),
+            col("pressure_mmhg", Unit::MmHg, &|r| {
+                r.pressure * pa_per_unit / MMHG_PA
+            }),
+            col("cm_activation", Unit::Dimensionless, &|r| r.activation[0]),
+            col("lm_activation", Unit::Dimensionless, &|r| r.activation[1]),
+        ]);
+        v
+    }
+
+    /// The section indices `k` of the rows.
+    pub fn sections(&self) -> Vec<u64> {
+        self.rows.iter().map(|r| r.k as u64).collect()
+    }
+
     /// The CSV text: a comment line with the time and ambient pressure, a header, one row a
-    /// section (`z_ref, z, lumen_csa, <layer>_csa..., muscle_csa, pressure_pa,
-    /// pressure_mmhg, cm_activation, lm_activation`); lengths in the run's units, the pressure
-    /// in Pa and mmHg when `pa_per_unit` converts the run's pressure unit to Pa.
+    /// section (`k`, then the [`Profile::columns`]).
     pub fn csv(&self, layer_names: &[String], pa_per_unit: f64) -> String {
+        self.csv_of(&self.columns(layer_names, pa_per_unit), pa_per_unit)
+    }
+
+    /// [`Profile::csv`] of its `columns`, already computed.
+    pub fn csv_of(&self, columns: &[ProfileColumn], pa_per_unit: f64) -> String {
         use std::fmt::Write;
         let mut s = String::new();
         let _ = writeln!(
@@ -411,30 +459,17 @@ impl Profile {
             self.time,
             self.ambient * pa_per_unit
         );
-        s.push_str("k,z_ref,z,z_muscle,lumen_csa");
-        for n in layer_names {
-            let _ = write!(s, ",{n}_csa");
+        s.push('k');
+        for c in columns {
+            let _ = write!(s, ",{}", c.name);
         }
-        s.push_str(",muscle_csa,pressure_pa,pressure_mmhg,cm_activation,lm_activation\n");
-        for r in &self.rows {
-            let _ = write!(
-                s,
-                "{},{:e},{:e},{:e},{:e}",
-                r.k, r.z_ref, r.z, r.z_muscle, r.lumen
-            );
-            for a in &r.layers {
-                let _ = write!(s, ",{a:e}");
+        s.push('\n');
+        for (i, r) in self.rows.iter().enumerate() {
+            let _ = write!(s, "{}", r.k);
+            for c in columns {
+                let _ = write!(s, ",{:e}", c.values[i]);
             }
-            let pa = r.pressure * pa_per_unit;
-            let _ = writeln!(
-                s,
-                ",{:e},{:e},{:e},{:e},{:e}",
-                r.muscle,
-                pa,
-                pa / MMHG_PA,
-                r.activation[0],
-                r.activation[1]
-            );
+            s.push('\n');
         }
         s
     }

@@ -9,6 +9,7 @@ use crate::diag::manometry::{sensor_heights, Manometry};
 use crate::diag::plane::{plane_csv, plane_y};
 use crate::io::atomic::write_atomic;
 use crate::io::checkpoint::{StateReader, StateWriter};
+use crate::io::series::{Series, Unit};
 use std::path::PathBuf;
 
 /// Samples the manometry every `interval` of simulated time (at the first step at or past
@@ -59,6 +60,9 @@ impl Observer for ManometryColumns {
     fn columns(&self) -> &[&'static str] {
         &[]
     }
+    fn units(&self) -> &[Unit] {
+        &[]
+    }
     fn step(&mut self, v: &StepView) {
         if v.fluid.time >= self.next - 1e-9 * self.interval {
             let ib = v.ib.expect("an esophagus run has a structure");
@@ -70,6 +74,10 @@ impl Observer for ManometryColumns {
             let ib = v.ib.expect("an esophagus run has a structure");
             self.sample(&ib.x, v.fluid);
         }
+    }
+    /// The samples since the last output step (every sample of the record the file lacks).
+    fn series(&self, _v: &OutputView, s: &mut Series) -> anyhow::Result<()> {
+        s.manometry(&self.record)
     }
     fn files(&mut self, _v: &OutputView) -> std::io::Result<()> {
         let text = self.record.csv(&self.units[0], &self.units[1]);
@@ -120,6 +128,9 @@ pub struct PlaneFiles {
 
 impl Observer for PlaneFiles {
     fn columns(&self) -> &[&'static str] {
+        &[]
+    }
+    fn units(&self) -> &[Unit] {
         &[]
     }
     fn step(&mut self, _v: &StepView) {}

@@ -384,6 +384,10 @@ fn emit(
     ];
     for o in observers.iter_mut() {
         o.row(&view, &mut row);
+        if let Some(s) = output.series()? {
+            o.series(&view, s)
+                .with_context(|| format!("writing {}", s.path().display()))?;
+        }
         o.files(&view)
             .with_context(|| format!("writing the diagnostics of output step {step}"))?;
     }
@@ -436,10 +440,16 @@ pub(crate) fn run_loop(
         );
     }
     let mut columns = output::LOOP_COLUMNS.to_vec();
+    let mut units = output::LOOP_UNITS.to_vec();
     for o in observers.iter() {
+        assert_eq!(o.columns().len(), o.units().len(), "a unit per column");
         columns.extend_from_slice(o.columns());
+        units.extend_from_slice(o.units());
     }
     let mut output = RunOutput::new(out, stem, columns);
+    if cfg.output.series == crate::io::config::SeriesFormat::Hdf5 {
+        output = output.with_series(units, sys);
+    }
     let resumed = match restart {
         Some(r) => Some(restart::restore(r, sim, observers, &mut output)?),
         None => None,

@@ -9,6 +9,7 @@ use crate::diag::Lumen;
 use crate::fluid::NavierStokes;
 use crate::ib::IbIntegrator;
 use crate::io::checkpoint::{StateReader, StateWriter};
+use crate::io::series::{Series, Unit};
 use crate::io::vtk::StructureFrame;
 use anyhow::{bail, Result};
 
@@ -63,10 +64,17 @@ pub struct OutputView<'a> {
 pub trait Observer {
     /// Its `history.csv` column names, in order.
     fn columns(&self) -> &[&'static str];
+    /// The unit of each of its columns (`series.h5`'s `units` attributes).
+    fn units(&self) -> &[Unit];
     /// Folds one accepted step.
     fn step(&mut self, v: &StepView);
     /// Appends its cells of the output row (one per column) and starts the next row's fold.
     fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>);
+    /// Appends what it adds to the time series at the output step, after [`Observer::row`]
+    /// and before [`Observer::files`], from what they write (nothing by default).
+    fn series(&self, _v: &OutputView, _s: &mut Series) -> Result<()> {
+        Ok(())
+    }
     /// Writes its own files of the output step, after [`Observer::row`] (none by default).
     fn files(&mut self, _v: &OutputView) -> std::io::Result<()> {
         Ok(())
@@ -114,6 +122,14 @@ impl Observer for SolverColumns {
             "max_rel_div",
             "pressure_cycles",
             "max_helmholtz_cycles",
+        ]
+    }
+    fn units(&self) -> &[Unit] {
+        &[
+            Unit::Dimensionless,
+            Unit::Dimensionless,
+            Unit::Count,
+            Unit::Count,
         ]
     }
     fn step(&mut self, v: &StepView) {
@@ -192,6 +208,14 @@ impl Observer for IbColumns {
     fn columns(&self) -> &[&'static str] {
         &["elastic_energy", "max_node_speed", "node_cfl", "max_force"]
     }
+    fn units(&self) -> &[Unit] {
+        &[
+            Unit::Energy,
+            Unit::Velocity,
+            Unit::Dimensionless,
+            Unit::Force,
+        ]
+    }
     fn step(&mut self, v: &StepView) {
         let Some(s) = v.report.ib else { return };
         let f = self.fold.get_or_insert_with(IbFigures::default);
@@ -249,6 +273,9 @@ impl Observer for LeakageColumns {
     fn columns(&self) -> &[&'static str] {
         &["lumen_volume", "inflow_volume"]
     }
+    fn units(&self) -> &[Unit] {
+        &[Unit::Volume, Unit::Volume]
+    }
     fn step(&mut self, v: &StepView) {
         self.0.advance(v.fluid.prescribed_inflow(), v.dt);
     }
@@ -277,6 +304,9 @@ pub struct EndLeakage {
 impl Observer for EndLeakage {
     fn columns(&self) -> &[&'static str] {
         &["lumen_volume", "end_outflow_volume", "leaked_volume"]
+    }
+    fn units(&self) -> &[Unit] {
+        &[Unit::Volume; 3]
     }
     fn step(&mut self, v: &StepView) {
         let ib = v.ib.expect("an esophagus run has a structure");
@@ -318,8 +348,12 @@ pub struct EsophagusColumns {
     pub dir: std::path::PathBuf,
     /// Pa per pressure unit of the run.
     pub pa_per_unit: f64,
-    /// The last row's profile, written by [`Observer::files`].
-    last: Option<crate::diag::esophagus::Profile>,
+    /// The last row's profile and its columns, appended by [`Observer::series`] and written
+    /// by [`Observer::files`].
+    last: Option<(
+        crate::diag::esophagus::Profile,
+        Vec<crate::diag::esophagus::ProfileColumn>,
+    )>,
     /// The bolus at every row, for the run's summary.
     pub path: super::summary::BolusPath,
 }
@@ -362,6 +396,22 @@ impl Observer for EsophagusColumns {
             "bolus_at_body_end",
         ]
     }
+    fn units(&self) -> &[Unit] {
+        &[
+            Unit::Volume,
+            Unit::Length,
+            Unit::Length,
+            Unit::Length,
+            Unit::Length,
+            Unit::MmHg,
+            Unit::Length,
+            Unit::Length,
+            Unit::Pressure,
+            Unit::Flag,
+            Unit::Volume,
+            Unit::Flag,
+        ]
+    }
     fn step(&mut self, _v: &StepView) {}
     fn row(&mut self, v: &OutputView, out: &mut Vec<Cell>) {
         let ib = v.ib.expect("an esophagus run has a structure");
@@ -386,15 +436,22 @@ impl Observer for EsophagusColumns {
         self.path.centroid.push(f.centroid);
         self.path.volume.push(f.body_volume);
         self.path.at_lower_end.push(f.at_body_end);
-        self.last = Some(prof);
+        let columns = prof.columns(&self.geometry.mesh.layer_names, self.pa_per_unit);
+        self.last = Some((prof, columns));
+    }
+    fn series(&self, v: &OutputView, s: &mut Series) -> Result<()> {
+        let Some((prof, columns)) = &self.last else {
+            return Ok(());
+        };
+        s.profile(v.step, prof.time, &prof.sections(), columns)
     }
     fn files(&mut self, v: &OutputView) -> std::io::Result<()> {
-        let Some(prof) = self.last.take() else {
+        let Some((prof, columns)) = self.last.take() else {
             return Ok(());
         };
         std::fs::create_dir_all(&self.dir)?;
         let path = self.dir.join(format!("profile_{:06}.csv", v.step));
-        let text = prof.csv(&self.geometry.mesh.layer_names, self.pa_per_unit);
+        let text = prof.csv_of(&columns, self.pa_per_unit);
         crate::io::atomic::write_atomic(&path, text.as_bytes())
     }
     /// The bolus path of every row so far (`last` is empty between output steps).
@@ -449,6 +506,9 @@ impl Observer for TracerColumns {
             "bolus_tracers_in_lumen",
             "bolus_tracers_elsewhere",
         ]
+    }
+    fn units(&self) -> &[Unit] {
+        &[Unit::Dimensionless; 3]
     }
     fn step(&mut self, v: &StepView) {
         let ib = v.ib.expect("an esophagus run has a structure");

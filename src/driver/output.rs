@@ -1,10 +1,13 @@
-//! What a run writes: VTK steps with their `.pvd` series, and `history.csv` (its columns from
-//! the run loop and its observers, [`super::observe`]).
+//! What a run writes: VTK steps with their `.pvd` series, `history.csv` (its columns from
+//! the run loop and its observers, [`super::observe`]) and, with `output.series = "hdf5"`,
+//! the same rows in `series.h5` ([`crate::io::series`]).
 
 use super::observe::Cell;
 use crate::fluid::NavierStokes;
 use crate::io::atomic::write_atomic;
 use crate::io::checkpoint::{StateReader, StateWriter};
+use crate::io::series::{Series, Unit};
+use crate::io::units::UnitSystem;
 use crate::io::vtk::{
     write_step, write_structure_step, HierarchyFields, PvdEntry, PvdSeries, StructureFrame,
 };
@@ -16,6 +19,9 @@ use std::path::{Path, PathBuf};
 /// The columns of `history.csv` the run loop itself writes, before the observers' columns
 /// ([`super::observe::Observer::columns`]).
 pub const LOOP_COLUMNS: [&str; 4] = ["step", "time", "dt", "wall_seconds"];
+
+/// The units of [`LOOP_COLUMNS`].
+pub const LOOP_UNITS: [Unit; 4] = [Unit::Count, Unit::Time, Unit::Time, Unit::WallSeconds];
 
 /// The output directory of one run: `<stem>_<step>.vthb` steps, `<stem>.pvd`, `history.csv`
 /// (and `regrids.log` on a hierarchy).
@@ -29,6 +35,11 @@ pub struct RunOutput {
     regrid_log: String,
     /// The last step written, if any.
     pub last: Option<(u64, f64)>,
+    /// The units of the history columns and the run's unit system, when the run writes
+    /// `series.h5` ([`RunOutput::with_series`]).
+    series_units: Option<(Vec<Unit>, UnitSystem)>,
+    /// `series.h5`, once opened.
+    h5: Option<Series>,
 }
 
 impl RunOutput {
@@ -43,7 +54,40 @@ impl RunOutput {
             history: Vec::new(),
             regrid_log: String::new(),
             last: None,
+            series_units: None,
+            h5: None,
         }
+    }
+
+    /// Also writes every history row, profile and manometry sample to `series.h5`, the
+    /// history columns in `units` (one per column) of the unit system `sys`.
+    pub fn with_series(mut self, units: Vec<Unit>, sys: UnitSystem) -> Self {
+        assert_eq!(
+            units.len(),
+            self.columns.len(),
+            "one unit per history column"
+        );
+        self.series_units = Some((units, sys));
+        self
+    }
+
+    /// The path of `series.h5`.
+    pub fn series_path(&self) -> PathBuf {
+        self.dir.join(crate::io::series::FILE_NAME)
+    }
+
+    /// The run's `series.h5` (created at the first call of a run that did not restart), or
+    /// `None` when it writes none.
+    pub fn series(&mut self) -> Result<Option<&mut Series>> {
+        if let (None, Some((units, sys))) = (&self.h5, &self.series_units) {
+            self.h5 = Some(Series::create(
+                &self.series_path(),
+                &self.columns,
+                units,
+                *sys,
+            )?);
+        }
+        Ok(self.h5.as_mut())
     }
 
     pub fn pvd_path(&self) -> &Path {
@@ -89,9 +133,14 @@ impl RunOutput {
         Ok(grid)
     }
 
-    /// Appends `row` (one cell per column) to `history.csv`, rewritten atomically.
+    /// Appends `row` (one cell per column) to `history.csv`, rewritten atomically, and to
+    /// `series.h5` (flushed) when the run writes it.
     pub fn push_row(&mut self, row: Vec<Cell>) -> Result<()> {
         assert_eq!(row.len(), self.columns.len(), "one cell per history column");
+        if let Some(s) = self.series()? {
+            s.history(&row)
+                .with_context(|| format!("writing {}", s.path().display()))?;
+        }
         self.history.push(row);
         let path = self.history_path();
         write_atomic(&path, self.history_csv().as_bytes())
@@ -140,7 +189,8 @@ impl RunOutput {
     }
 
     /// Restores what [`save_state`](Self::save_state) wrote and rewrites `regrids.log`; the
-    /// `.pvd` and `history.csv` are rewritten whole at the next output step.
+    /// `.pvd` and `history.csv` are rewritten whole at the next output step; `series.h5` is
+    /// cut back to the checkpoint ([`Series::resume`]).
     pub fn restore_state(&mut self, r: &StateReader) -> anyhow::Result<()> {
         let times = r.f64s("out.pvd.time")?;
         let parts = r.u64s_len("out.pvd.part", times.len())?;
@@ -202,6 +252,20 @@ impl RunOutput {
             [s, t] => Some((*s, f64::from_bits(*t))),
             v => anyhow::bail!("out.last has {} values, not 0 or 2", v.len()),
         };
+        if let Some((units, sys)) = &self.series_units {
+            let path = self.series_path();
+            let s = Series::resume(
+                &path,
+                &self.columns,
+                units,
+                *sys,
+                &self.history,
+                r.step,
+                r.time,
+            )
+            .with_context(|| format!("continuing {}", path.display()))?;
+            self.h5 = Some(s);
+        }
         Ok(())
     }
 

@@ -245,6 +245,19 @@ pub struct Output {
     pub manometry_spacing: f64,
     /// Time between manometry samples (time).
     pub manometry_interval: f64,
+    /// The time series file (`OUTDIR/series.h5`, docs/output.md, "Time series").
+    pub series: SeriesFormat,
+}
+
+/// `[output] series`: whether a run also writes its history, profiles and manometry as one
+/// HDF5 file (docs/output.md, "Time series (`series.h5`)").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SeriesFormat {
+    /// No series file (the CSV files only).
+    #[default]
+    None,
+    /// `OUTDIR/series.h5` (builds with the cargo feature `hdf5` only).
+    Hdf5,
 }
 
 /// `[solver] viscous`: how a hierarchy advances the viscous term (docs/amr.md, "Time step on

@@ -848,6 +848,7 @@ fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) ->
             "plots",
             "manometry_spacing",
             "manometry_interval",
+            "series",
         ],
     );
     let default_dir = PathBuf::from("out").join(run.map_or("run", |r| r.name.as_str()));
@@ -877,12 +878,36 @@ fn output_section(ctx: &mut Ctx, v: Option<&Value>, run: Option<&RunSection>) ->
     let interval = opt(ctx, &sec, "manometry_interval", interval0, |ctx, k, v| {
         quantity(ctx, k, v, Kind::Time, Range::POSITIVE)
     });
+    let series = opt(
+        ctx,
+        &sec,
+        "series",
+        SeriesFormat::None,
+        |ctx, k, v| match string(ctx, k, v, "\"none\" or \"hdf5\"")? {
+            "none" => Some(SeriesFormat::None),
+            "hdf5" if cfg!(feature = "hdf5") => Some(SeriesFormat::Hdf5),
+            "hdf5" => {
+                ctx.error(
+                    k,
+                    Some(v),
+                    "this build has no HDF5: build with `cargo build --release --features hdf5` \
+                     (needs `apt-get install -y libhdf5-dev pkg-config`), or use \"none\"",
+                );
+                None
+            }
+            _ => {
+                ctx.error(k, Some(v), "must be \"none\" or \"hdf5\"");
+                None
+            }
+        },
+    );
     Some(Output {
         dir: dir?,
         every: every? as u64,
         plots: plots?,
         manometry_spacing: spacing?,
         manometry_interval: interval?,
+        series: series?,
     })
 }
 

@@ -807,3 +807,27 @@ fn checkpoint_keys_resolve_and_bad_values_name_key_value_and_range() {
     let e = error_of(CAVITY, &["checkpoint.evry=5"]);
     assert!(e.contains("did you mean `every`?"), "{e}");
 }
+
+#[test]
+fn output_series_is_none_or_hdf5_and_hdf5_needs_the_feature() {
+    assert_eq!(load(CAVITY, &[]).unwrap().output.series, SeriesFormat::None);
+    let e = load(CAVITY, &["output.series=\"hdf5\""]).map(|c| c.output.series);
+    if cfg!(feature = "hdf5") {
+        assert_eq!(e.unwrap(), SeriesFormat::Hdf5);
+    } else {
+        let e = e.unwrap_err().to_string();
+        assert!(
+            e.contains("output.series = \"hdf5\": this build has no HDF5"),
+            "{e}"
+        );
+        assert!(
+            e.contains("--features hdf5") && e.contains("libhdf5-dev"),
+            "{e}"
+        );
+    }
+    let e = error_of(CAVITY, &["output.series=\"csv\""]);
+    assert!(
+        e.contains("output.series = \"csv\": must be \"none\" or \"hdf5\""),
+        "{e}"
+    );
+}
