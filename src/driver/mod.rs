@@ -234,6 +234,24 @@ pub fn run_from(
     Ok(summary)
 }
 
+/// A function called after every accepted step `k` of `n` (its output and checkpoint
+/// written) of the runs on this thread: [`with_step_probe`].
+type StepProbe = Box<dyn FnMut(u64, u64)>;
+
+thread_local! {
+    static STEP_PROBE: std::cell::RefCell<Option<StepProbe>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` with `probe(k, n)` called after every accepted step `k` of `n` of every run it
+/// starts on this thread (after the step's output and checkpoint), then removes it: how
+/// `bolus bench --only long-run` reads the memory in the middle of a run.
+pub fn with_step_probe<R>(probe: impl FnMut(u64, u64) + 'static, f: impl FnOnce() -> R) -> R {
+    STEP_PROBE.with(|p| *p.borrow_mut() = Some(Box::new(probe)));
+    let r = f();
+    STEP_PROBE.with(|p| *p.borrow_mut() = None);
+    r
+}
+
 /// One step's figures for the shared loop.
 pub struct StepReport {
     /// The fluid step's figures.
@@ -607,6 +625,11 @@ pub(crate) fn run_loop(
             }
         }
         progress_line.tick(cfg, k, n, sim.fluid().time, h, st.cfl);
+        STEP_PROBE.with(|p| {
+            if let Some(p) = p.borrow_mut().as_mut() {
+                p(k, n);
+            }
+        });
     }
     Ok(LoopTotals {
         steps: n,

@@ -6,14 +6,18 @@
 //! the peak resident memory of a fluid-only run, measured in a fresh child process; and the
 //! immersed-boundary step of the T = 0.2 dilation tube at N = 40, split into force, spread,
 //! fluid solve, interpolation and the rest, with ns per node per call of spread and
-//! interpolation.
+//! interpolation. `--only long-run` (not part of the default set: minutes) runs 10^4 steps of
+//! an adaptive IB run with output and checkpoints in a fresh process and reports its peak
+//! memory after 10 % and 100 % of them.
 
 //!
 //! One file per case: [`triad`], [`vcycle`] (the cycle and its split), [`step`], [`memory`],
-//! [`ib`] (the immersed-boundary step of the T = 0.2 dilation tube).
+//! [`ib`] (the immersed-boundary step of the T = 0.2 dilation tube), [`long_run`] (memory
+//! over a long run).
 
 mod composite;
 mod ib;
+mod long_run;
 mod memory;
 mod step;
 mod triad;
@@ -47,7 +51,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<i64>,
     /// Only these parts: vcycle, split, step, composite, ib, transfer, triad,
-    /// memory (comma separated; default all).
+    /// memory, long-run (comma separated; default all but long-run).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Triad array size in MiB (each of the three arrays); default 256 (quick: 64).
@@ -56,16 +60,38 @@ pub struct BenchArgs {
     /// Internal: build and step the n^3 Ethier–Steinman problem, print its memory as JSON.
     #[arg(long, hide = true, value_name = "N")]
     pub memory_child: Option<i64>,
+    /// The long run's config as it is (long-run); default configs/tube_segment.toml on two
+    /// levels, the lumen refined, regridding as the tube relaxes.
+    #[arg(long, value_name = "CONFIG")]
+    pub long_config: Option<std::path::PathBuf>,
+    /// Steps of the long run (long-run).
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    pub long_steps: u64,
+    /// Internal: run the long run (of --long-config), print its memory as JSON.
+    #[arg(long, hide = true)]
+    pub long_run_child: bool,
 }
 
 fn wants(a: &BenchArgs, part: &str) -> bool {
-    a.only.is_empty() || a.only.iter().any(|p| p == part)
+    (a.only.is_empty() && part != "long-run") || a.only.iter().any(|p| p == part)
 }
 
 pub fn main(args: BenchArgs) -> i32 {
     if let Some(n) = args.memory_child {
         println!("{}", memory_child(n));
         return 0;
+    }
+    if args.long_run_child {
+        return match long_run::long_run_child(args.long_config.as_deref(), args.long_steps) {
+            Ok(v) => {
+                println!("{v}");
+                0
+            }
+            Err(e) => {
+                super::report_error(&format!("{e:#}"));
+                super::EXIT_FAILURE
+            }
+        };
     }
     match run(&args) {
         Ok(v) => {
@@ -240,6 +266,13 @@ fn run(a: &BenchArgs) -> anyhow::Result<Value> {
             }
         }
         out.insert("memory".into(), m);
+    }
+    if wants(a, "long-run") {
+        let v = long_run::long_run_spawn(a.long_config.as_deref(), a.long_steps)?;
+        if text {
+            long_run::print(&v);
+        }
+        out.insert("long_run".into(), v);
     }
     Ok(Value::Object(out))
 }
