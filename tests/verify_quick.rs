@@ -23,18 +23,45 @@ fn ethier_steinman_second_order_on_16_to_32() {
     assert!(r.pass);
 }
 
+/// The duct's outlet study at 4, 8, 16 across (docs/verification.md, "Square duct"): every
+/// run steady, the interior second order against the series, the zero-traction outlet region
+/// self-convergent away from the wall-outlet edges, the do-nothing outlet second order up to
+/// the outlet plane; each figure against the constant `bolus verify duct --quick` judges.
 #[test]
-fn duct_flux_and_gradient_at_16_across() {
+fn duct_outlet_study_at_4_8_16_across() {
     let r = verify::run("duct", true).unwrap();
     eprintln!("{}", r.text);
-    // second order from the 1.4 % error at 8 across predicts ~0.35 % here (0.28 % measured);
-    // both figures held under 2x that
-    let bound = verify::duct::QUICK_MAX_FLUX_REL_ERR;
-    assert!(r.figure("flux_rel_err") <= bound, "{}", r.text);
-    assert!(r.figure("dpdx_rel_err") <= bound, "{}", r.text);
-    let steady = verify::duct::QUICK_MAX_STEADY_RESIDUAL;
-    assert!(r.figure("steady_residual") <= steady, "{}", r.text);
-    assert!(r.pass);
+    use verify::duct as d;
+    assert_eq!(r.figures["steady"], true, "{}", r.text);
+    let finest = |name: &str| r.figures[name][2].as_f64().unwrap();
+    assert!(
+        finest("profile_linf_rel_err") <= d::QUICK_MAX_PROFILE_LINF_REL_ERR,
+        "{}",
+        r.text
+    );
+    assert!(
+        r.figure("profile_order") >= d::QUICK_MIN_PROFILE_ORDER,
+        "{}",
+        r.text
+    );
+    assert!(
+        r.figure("outlet_self_order") >= d::QUICK_MIN_OUTLET_SELF_ORDER,
+        "{}",
+        r.text
+    );
+    assert!(
+        finest("donothing_outlet_linf_rel_err") <= d::QUICK_MAX_DONOTHING_OUTLET_LINF_REL_ERR,
+        "{}",
+        r.text
+    );
+    assert!(
+        r.figure("donothing_outlet_order") >= d::QUICK_MIN_DONOTHING_OUTLET_ORDER,
+        "{}",
+        r.text
+    );
+    assert!(r.figure("max_rel_div") <= d::MAX_REL_DIV, "{}", r.text);
+    assert!(r.figure("outlet_transverse_exponent").is_finite());
+    assert!(r.pass, "{}", r.text);
 }
 
 #[test]
