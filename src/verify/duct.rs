@@ -185,15 +185,17 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
 /// The study's duct length, in widths `H`: the interior `H <= x <= 2H` (where the series is
 /// the reference) and the outlet region, the last width `2H <= x <= 3H`. The inlet has no
 /// region of its own at steady state (it prescribes the developed profile), and the outlet's
-/// region decays within a fraction of `H` upstream (measured: the error against the series
-/// falls below the interior's `0.3 H` upstream of the outlet, docs/verification.md).
+/// region does not reach the interior: the interior's error against the series is the same
+/// with a zero-traction and with a do-nothing outlet (1.0548e-3 and 1.0566e-3 at 32 across,
+/// docs/verification.md, "Square duct").
 pub const STUDY_LENGTH: i64 = 3;
 /// Viscosity of the study (Re = 50 on the mean velocity and side, as `configs/duct.toml`).
 pub const STUDY_MU: f64 = 0.02;
 /// Steady: `max |u^{n+1} - u^n| / (dt max |u|)` over every face of the duct below this
-/// (1/time). The slowest transient the runs show decays at rate ~1 or faster, so what is left
-/// of it is below ~1e-5 of `u_max`, two decades under the smallest self-convergence
-/// difference measured.
+/// (1/time). The runs from rest reach it at t = 3.35 to 3.98, the residual falling five
+/// decades or more in that time, so the transient decays at a rate of about 3 (1/time) and what is
+/// left of it is of order 1e-5 / 3 = 3e-6 of `u_max` (an estimate), under the smallest error
+/// the study measures (1.05e-3) by more than two decades.
 pub const STEADY_TOL: f64 = 1e-5;
 /// `dt / h` of the study.
 pub const STUDY_DT_OVER_H: f64 = 0.112;
