@@ -189,6 +189,7 @@ impl IbIntegrator {
         let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&g));
         tm.fluid += t0.elapsed();
+        self.transfer.recycle(g.into_iter().flatten());
         // X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2, one interpolation of the mean
         let t0 = Instant::now();
         let mut u_mid = u_old;

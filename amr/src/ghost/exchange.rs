@@ -17,6 +17,8 @@ pub struct Copy {
 #[derive(Debug)]
 pub struct ExchangePlan {
     pub copies: Vec<Vec<Copy>>,
+    /// [`incoming`](Self::incoming), computed with the plan.
+    incoming: Vec<Vec<(usize, usize, usize)>>,
 }
 
 impl ExchangePlan {
@@ -45,23 +47,28 @@ impl ExchangePlan {
                 }
                 v
             })
-            .collect();
-        ExchangePlan { copies }
+            .collect::<Vec<Vec<Copy>>>();
+        let incoming = incoming_of(&copies);
+        ExchangePlan { copies, incoming }
     }
 
     /// The reverse of the plan: for every owner patch `q`, the copies `(p, i, offset)` that read
     /// from it (`copies[p][i].src == q`), ordered by `p` then `i`; `offset` is where copy `i`'s
     /// values start in patch `p`'s packed buffer (copies packed in order, `i` fastest).
-    pub fn incoming(&self) -> Vec<Vec<(usize, usize, usize)>> {
-        let n = self.copies.len();
-        let mut inc = vec![Vec::new(); n];
-        for (p, cs) in self.copies.iter().enumerate() {
-            let mut off = 0;
-            for (i, c) in cs.iter().enumerate() {
-                inc[c.src].push((p, i, off));
-                off += c.dst_region.num_pts();
-            }
-        }
-        inc
+    pub fn incoming(&self) -> &[Vec<(usize, usize, usize)>] {
+        &self.incoming
     }
+}
+
+/// [`ExchangePlan::incoming`] of `copies`.
+fn incoming_of(copies: &[Vec<Copy>]) -> Vec<Vec<(usize, usize, usize)>> {
+    let mut inc = vec![Vec::new(); copies.len()];
+    for (p, cs) in copies.iter().enumerate() {
+        let mut off = 0;
+        for (i, c) in cs.iter().enumerate() {
+            inc[c.src].push((p, i, off));
+            off += c.dst_region.num_pts();
+        }
+    }
+    inc
 }

@@ -65,6 +65,52 @@ pub struct LevelIb {
     /// Per level, component `d` and patch: the faces of `Face(d)` the patch holds that lie on
     /// the level's coarse-fine interface (empty on level 0).
     cf_faces: Vec<[Vec<Vec<IntVect>>; 3]>,
+    /// Scratch arrays of the transfer, reused from step to step ([`Scratch`]).
+    scratch: Scratch,
+}
+
+/// Arrays of this hierarchy's levels that [`LevelIb`] hands out zeroed ([`Scratch::take`])
+/// and takes back ([`LevelIb::recycle`]) instead of allocating them every step: the spread
+/// force and the interpolation's work arrays. A fresh allocation each step kept glibc's
+/// heap growing over a long run (docs/performance.md, "Memory over a long run"); a reused
+/// array also keeps its exchange buffers. A clone starts empty.
+#[derive(Default)]
+struct Scratch(std::sync::Mutex<Vec<LevelData>>);
+
+impl std::fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.0.lock().map_or(0, |p| p.len());
+        write!(f, "Scratch({n} arrays)")
+    }
+}
+
+/// At most this many arrays wait in a [`Scratch`] (a step uses about a dozen per level).
+const SCRATCH_CAP: usize = 64;
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Scratch::default()
+    }
+}
+
+impl Scratch {
+    /// An array of `level`'s layout, centring `c` and `ngrow` ghosts, every value zero, as
+    /// [`LevelData::new`] makes it.
+    fn take(&self, level: &Arc<PatchLevel>, c: Centring, ngrow: i64) -> LevelData {
+        let found = {
+            let mut pool = self.0.lock().expect("scratch pool");
+            pool.iter()
+                .position(|d| Arc::ptr_eq(&d.level, level) && d.centring == c && d.ngrow() == ngrow)
+                .map(|i| pool.swap_remove(i))
+        };
+        match found {
+            Some(mut d) => {
+                d.set_val(0.0);
+                d
+            }
+            None => LevelData::new(level, c, ngrow),
+        }
+    }
 }
 
 /// True when every cell of `b` inside the domain (periodic directions: through the images) is
@@ -180,6 +226,23 @@ impl LevelIb {
             cover,
             finer,
             cf_faces,
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// Give arrays back for reuse (the spread force once the fluid step has read it); arrays
+    /// of other layouts are dropped.
+    pub fn recycle(&self, data: impl IntoIterator<Item = LevelData>) {
+        let mut pool = self.scratch.0.lock().expect("scratch pool");
+        for d in data {
+            let ours = self
+                .hierarchy
+                .levels
+                .iter()
+                .any(|l| Arc::ptr_eq(l, &d.level));
+            if ours && pool.len() < SCRATCH_CAP {
+                pool.push(d);
+            }
         }
     }
 
@@ -357,7 +420,7 @@ impl LevelIb {
                 if placed[m] {
                     self.spread_level(m, place, &bins[m], fs)
                 } else {
-                    [0, 1, 2].map(|d| LevelData::new(self.level(m), Centring::Face(d), 1))
+                    [0, 1, 2].map(|d| self.scratch.take(self.level(m), Centring::Face(d), 1))
                 }
             })
             .collect();
@@ -384,7 +447,7 @@ impl LevelIb {
         let level = self.level(m);
         let geom = &level.geom;
         let ngrow = self.ngrow(bins, place);
-        let mut w = [0, 1, 2].map(|d| LevelData::new(level, Centring::Face(d), ngrow));
+        let mut w = [0, 1, 2].map(|d| self.scratch.take(level, Centring::Face(d), ngrow));
         let inv_vol = 1.0 / geom.cell_volume();
         let [w0, w1, w2] = &mut w;
         w0.arrays_mut()
@@ -461,7 +524,7 @@ impl LevelIb {
             let level = self.level(m);
             let ngrow = self.ngrow(&bins[m], place).max(rmax - 1);
             let mut w: FaceData = std::array::from_fn(|comp| {
-                let mut w = LevelData::new(level, Centring::Face(comp), ngrow);
+                let mut w = self.scratch.take(level, Centring::Face(comp), ngrow);
                 w.par_for_each(|p, _, a| {
                     let v = *a.valid();
                     a.copy_region(u[m][comp].patch(p), &v);
@@ -514,6 +577,7 @@ impl LevelIb {
                 }
             }
         }
+        self.recycle(works.into_iter().flatten().flatten());
         out
     }
 }
