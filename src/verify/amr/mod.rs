@@ -21,6 +21,10 @@ use bolus_amr::composite::layouts::projection_hierarchy;
 /// one-level run (uniform coarse, uniform fine, uniform fine with the rule's widths).
 pub const RING_FACTOR: f64 = 1.25;
 
+/// Issue 16's bound on the two-level ring at rest over the same ring on the uniform fine
+/// grid (`ring_over_uniform_fine`): not met yet (6.1, docs/amr.md "Ring at rest").
+pub const RING_OVER_FINE: f64 = 2.0;
+
 /// The moving-membrane bound: the regrid's face interpolation keeps the velocity discretely
 /// divergence-free and every node transfers on the fine level on both grids, so regridding
 /// adds no volume source; the drift left is the IB's own, the same on both grids, within this
@@ -213,26 +217,57 @@ pub fn report(quick: bool) -> Report {
         a.per_level, a.broadened, a.adjoint_rel_err
     );
 
-    let two = ring::run(16, 2);
-    let coarse = ring::run(16, 1);
-    let fine = ring::run(32, 1);
-    let same = ring::run_with(32, 1, ring::Widths::Of { n: 16, levels: 2 });
-    let level0 = ring::run_with(16, 2, ring::Widths::Level0);
+    // the ring: after the start-up transient (`--quick`) or at rest (full)
+    let stop = if quick {
+        ring::Stop::Steps(ring::STEPS)
+    } else {
+        ring::Stop::Steady
+    };
+    let two = ring::run_with(16, 2, ring::Widths::Rule, stop);
+    let coarse = ring::run_with(16, 1, ring::Widths::Rule, stop);
+    let fine = ring::run_with(32, 1, ring::Widths::Rule, stop);
+    let same = ring::run_with(32, 1, ring::Widths::Of { n: 16, levels: 2 }, stop);
+    let level0 = ring::run_with(16, 2, ring::Widths::Level0, stop);
     let reference = [coarse.max_velocity, fine.max_velocity, same.max_velocity]
         .into_iter()
         .fold(0.0, nan_max);
+    let over_fine = two.max_velocity / fine.max_velocity;
+    let runs = [&two, &coarse, &fine, &same, &level0];
+    let all_steady = runs.iter().all(|r| r.steady);
     fig.put("ring_spurious_velocity", two.max_velocity);
     fig.put("ring_uniform_coarse", coarse.max_velocity);
     fig.put("ring_uniform_fine", fine.max_velocity);
-    fig.put("ring_uniform_same_widths", same.max_velocity);
+    fig.put("ring_rule_one_level", same.max_velocity);
     fig.put("ring_two_level_level0_widths", level0.max_velocity);
+    fig.put("ring_over_uniform_fine", over_fine);
     fig.put("ring_bound", RING_FACTOR * reference);
+    fig.put("ring_at_rest", !quick && all_steady);
+    fig.put("ring_steps", runs.map(|r| r.steps));
+    // null for a run too short to have been checked (`--quick`)
+    fig.put(
+        "ring_last_change",
+        runs.map(|r| (r.steps >= ring::STEADY_EVERY).then_some(r.last_change)),
+    );
     pass &= two.max_velocity <= RING_FACTOR * reference;
+    // the issue's criterion, judged at rest (the full check): the two-level ring within
+    // RING_OVER_FINE of the uniform fine ring
+    if !quick {
+        pass &= all_steady && over_fine <= RING_OVER_FINE;
+    }
     text += &format!(
-        "tensioned ring at rest, {} steps: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
+        "tensioned ring {}: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
          cells {:?}); one level h0 {:.3e}, h0/2 {:.3e}, h0/2 with the rule's widths {:.3e}; \
-         bound {RING_FACTOR} x {:.3e} = {:.3e}; two levels, every node at the level-0 width {:.3e}\n",
-        ring::STEPS,
+         bound {RING_FACTOR} x {:.3e} = {:.3e}; two levels, every node at the level-0 width {:.3e}; \
+         two levels over the uniform fine {over_fine:.2} ({}); steps {:?}, last change of max |u| per {} steps {:?}\n",
+        if quick {
+            format!("after {} steps (the start-up transient)", ring::STEPS)
+        } else {
+            format!(
+                "at rest (max |u| changing by less than {} per {} steps)",
+                ring::STEADY_TOL,
+                ring::STEADY_EVERY
+            )
+        },
         two.max_velocity,
         two.per_level,
         two.cells,
@@ -241,7 +276,15 @@ pub fn report(quick: bool) -> Report {
         same.max_velocity,
         reference,
         RING_FACTOR * reference,
-        level0.max_velocity
+        level0.max_velocity,
+        if quick {
+            "reported; judged at rest in the full check".to_string()
+        } else {
+            format!("<= {RING_OVER_FINE}")
+        },
+        runs.map(|r| r.steps),
+        ring::STEADY_EVERY,
+        runs.map(|r| r.last_change),
     );
 
     let t_end = if quick { 0.1 } else { 1.6 };

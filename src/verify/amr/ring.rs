@@ -12,8 +12,27 @@ use crate::ib::{Kernel, LevelIb};
 use crate::model::membrane::tensioned_cylinder;
 use bolus_amr::{ClusterParams, Geometry, IntVect, PatchLevel};
 
-/// Steps of every ring run.
+/// Steps of every ring run of `--quick` (the start-up transient, t = 0.002).
 pub const STEPS: usize = 200;
+
+/// When a ring run is at rest: `max |u|` checked every [`STEADY_EVERY`] steps, steady once it
+/// changed by less than [`STEADY_TOL`] of itself since the last check (measured near rest,
+/// t = 0.2: every run's change per 1 000 steps is below 0.5 % and still falling, so the last
+/// check is within a few per cent of the rest state; docs/amr.md, "Ring at rest").
+pub const STEADY_TOL: f64 = 5e-3;
+/// Steps between the steadiness checks.
+pub const STEADY_EVERY: usize = 1000;
+/// The longest a ring run goes looking for rest (t = 0.4, six viscous times `R^2/nu`).
+pub const STEADY_MAX_STEPS: usize = 40_000;
+
+/// How long a ring run goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// A fixed number of steps.
+    Steps(usize),
+    /// Until steady ([`STEADY_TOL`], [`STEADY_EVERY`], at most [`STEADY_MAX_STEPS`]).
+    Steady,
+}
 /// Time step: `nu dt sum_d 2 / h_d^2 = 0.046` on the finest cells `(1/32, 1/32, 1/16)`.
 pub const DT: f64 = 1e-5;
 
@@ -32,6 +51,13 @@ pub struct RingRun {
     pub max_node_speed: f64,
     /// Where `max |u|` is: level, component and face position.
     pub max_at: (usize, usize, [f64; 3]),
+    /// Steps taken.
+    pub steps: usize,
+    /// The relative change of `max |u|` over the last [`STEADY_EVERY`] steps (NaN for a run
+    /// of fewer steps).
+    pub last_change: f64,
+    /// Whether the run met the steadiness test ([`Stop::Steady`]; false for [`Stop::Steps`]).
+    pub steady: bool,
 }
 
 /// The kernel widths a ring run's nodes transfer at.
@@ -53,7 +79,7 @@ pub enum Widths {
 /// 1/4, 96 nodes around (spacing `1 + 0.6 cos(phi)` times the mean), 8 rings, tension 1,
 /// stiffness 1000; rho = mu = 1.
 pub fn run(n: i64, max_levels: usize) -> RingRun {
-    run_with(n, max_levels, Widths::Rule)
+    run_with(n, max_levels, Widths::Rule, Stop::Steps(STEPS))
 }
 
 /// The ring's structure and the node-density rule of the hierarchy over the base `n x n x 4`
@@ -73,8 +99,8 @@ fn ring_and_rule(n: i64, max_levels: usize) -> (crate::fiber::Structure, AmrRule
     (m.structure, rule)
 }
 
-/// [`run`] with the nodes transferring at `widths`.
-pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
+/// [`run`] with the nodes transferring at `widths`, for as long as `stop` says.
+pub fn run_with(n: i64, max_levels: usize, widths: Widths, stop: Stop) -> RingRun {
     let (s, rule) = ring_and_rule(n, max_levels);
     let base = PatchLevel::chopped(rule.geoms[0].clone(), [n / 2, n / 2, 4], 2);
     // the rule's widths on one level too: the one-level rings are its references
@@ -125,9 +151,25 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
     let mut it =
         IbIntegrator::new(fluid, transfer, s, inter, None).expect("the ring's structure is valid");
     let mut max_node_speed = 0.0;
-    for _ in 0..STEPS {
+    let (max_steps, check) = match stop {
+        Stop::Steps(k) => (k, false),
+        Stop::Steady => (STEADY_MAX_STEPS, true),
+    };
+    let (mut steps, mut last_change, mut steady) = (0, f64::NAN, false);
+    let mut last = f64::NAN;
+    while steps < max_steps {
         let st = it.step(DT).expect("the ring step");
         max_node_speed = st.max_node_speed;
+        steps += 1;
+        if steps % STEADY_EVERY == 0 {
+            let u = it.fluid.max_velocity();
+            last_change = ((u - last) / u).abs();
+            last = u;
+            if check && last_change < STEADY_TOL {
+                steady = true;
+                break;
+            }
+        }
     }
     let (mut max_velocity, mut max_at) = (0.0, (0, 0, [0.0; 3]));
     for (l, u) in it.fluid.u.iter().enumerate() {
@@ -151,15 +193,19 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths) -> RingRun {
         max_velocity,
         max_node_speed,
         max_at,
+        steps,
+        last_change,
+        steady,
     }
 }
 
 #[cfg(test)]
 mod tests {
-    /// The ring runs of `bolus verify amr` and the coarse-kernel split, printed and held to
-    /// the check's bound (the two-level ring within [`super::super::RING_FACTOR`] of the
-    /// largest one-level reference): `cargo test --release --lib ring_runs -- --ignored
-    /// --nocapture`.
+    /// The ring runs of `bolus verify amr` at rest and the coarse-kernel split, printed and
+    /// held to the check's regression bound (the two-level ring within
+    /// [`super::super::RING_FACTOR`] of the largest one-level reference; every run at rest);
+    /// the issue's ratio to the uniform fine ring is printed (not met, docs/amr.md):
+    /// `cargo test --release --lib ring_runs -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn ring_runs() {
@@ -174,15 +220,22 @@ mod tests {
                 (32, 1, Rule),
                 (32, 1, Of { n: 16, levels: 2 }),
             ] {
-                let r = super::run_with(n, l, c);
+                let r = super::run_with(n, l, c, super::Stop::Steady);
                 println!(
-                    "n {n} levels {l} widths {c:?}: max |u| {:.4e} at {:?}, nodes {:?}",
-                    r.max_velocity, r.max_at, r.per_level
+                    "n {n} levels {l} widths {c:?}: max |u| {:.4e} at {:?}, nodes {:?}, {} steps, \
+                     last change {:.2e}, steady {}",
+                    r.max_velocity, r.max_at, r.per_level, r.steps, r.last_change, r.steady
                 );
+                assert!(r.steady, "not at rest after {} steps", r.steps);
                 u.push(r.max_velocity);
             }
             let reference = u[2..].iter().copied().fold(0.0, crate::verify::nan_max);
             let bound = super::super::RING_FACTOR * reference;
+            println!(
+                "two levels over the uniform fine: {:.3} (issue 16 asks <= {}: not met)",
+                u[0] / u[3],
+                super::super::RING_OVER_FINE
+            );
             assert!(u[0] <= bound, "two-level ring {} > {bound}", u[0]);
         });
     }
