@@ -131,43 +131,8 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
             steady = middle_third_change(&ns, &b) / dt;
         }
     }
-    // cross-section mean pressure per x cell, least-squares line over the middle third
-    let nx = 6 * n;
-    let mut psum = vec![0.0; nx as usize];
-    let mut count = vec![0usize; nx as usize];
-    let pi = &ns.pi[0];
-    for p in 0..pi.num_patches() {
-        for q in pi.owned_points(p) {
-            psum[q[0] as usize] += pi.patch(p).get(q[0], q[1], q[2]);
-            count[q[0] as usize] += 1;
-        }
-    }
-    let (mut sx, mut sy, mut sxx, mut sxy, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..nx {
-        let x = level.geom.coord(0, i, Centring::Cell);
-        if (2.0..=4.0).contains(&x) {
-            let pm = psum[i as usize] / count[i as usize] as f64 * 1.0; // rho = 1
-            sx += x;
-            sy += pm;
-            sxx += x * x;
-            sxy += x * pm;
-            m += 1.0;
-        }
-    }
-    let slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
-    let g_fit = -slope;
-    // flux through the face x = 3
-    let imid = 3 * n;
-    let mut q = 0.0;
-    let ux = &ns.u[0][0];
-    for p in 0..ux.num_patches() {
-        for f in ux.owned_points(p) {
-            if f[0] == imid {
-                q += ux.patch(p).get(f[0], f[1], f[2]) * h * h;
-            }
-        }
-    }
-    let q_series = duct.flow_rate(g_fit);
+    // the least-squares gradient over the middle third, the flux through the face x = 3
+    let (dpdx_rel_err, flux_rel_err) = gradient_and_flux(&ns, &duct, g, 2.0, 4.0, 3.0);
     let (interior_err, outlet_err, outlet_transverse) = profile_errors(&ns, &duct, g);
     DuctRun {
         interior_err,
@@ -175,8 +140,8 @@ pub fn run_with_outlet(n: i64, t_end: f64, mu: f64, full: bool) -> DuctRun {
         outlet_transverse,
         cells_across: n,
         steps,
-        flux_rel_err: (q - q_series).abs() / q_series,
-        dpdx_rel_err: (g_fit - g).abs() / g,
+        flux_rel_err,
+        dpdx_rel_err,
         steady_residual: steady,
         max_rel_div: max_div,
     }
