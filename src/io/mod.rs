@@ -1,5 +1,6 @@
 //! Input and output: configs with units, atomic files, ParaView output, the HDF5 time series.
 pub mod atomic;
+pub mod cell;
 pub mod checkpoint;
 pub mod config;
 pub mod ibamr;

@@ -15,7 +15,7 @@
 use super::Unit;
 use crate::diag::esophagus::ProfileColumn;
 use crate::diag::manometry::Manometry;
-use crate::driver::observe::Cell;
+use crate::io::cell::Cell;
 use crate::io::units::UnitSystem;
 use anyhow::{anyhow, bail, Context, Result};
 use hdf5::types::VarLenUnicode;

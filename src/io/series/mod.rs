@@ -11,7 +11,7 @@ mod hdf5;
 
 use crate::diag::esophagus::ProfileColumn;
 use crate::diag::manometry::Manometry;
-use crate::driver::observe::Cell;
+use crate::io::cell::Cell;
 use crate::io::units::{Kind, UnitSystem};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
