@@ -13,6 +13,7 @@
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
 use super::error::{check_inside, clamp_inside, IbError};
+use super::level_aware::FaceData;
 use super::timers::IbTimers;
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
@@ -185,7 +186,12 @@ impl IbIntegrator {
             .transfer
             .spread_binned(&place_h, &bins_h, self.core.forces());
         tm.spread += t0.elapsed();
-        let u_old = self.fluid.u.clone();
+        let u_old: Vec<FaceData> = self
+            .fluid
+            .u
+            .iter()
+            .map(|f| f.each_ref().map(|a| self.transfer.scratch_copy(a)))
+            .collect();
         let t0 = Instant::now();
         let fluid = self.fluid.step(dt, Some(&g));
         tm.fluid += t0.elapsed();
@@ -200,6 +206,7 @@ impl IbIntegrator {
         }
         let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
         tm.interp += t0.elapsed();
+        self.transfer.recycle(u_mid.into_iter().flatten());
         let (fastest_node, max_node_speed) =
             ubar.iter()
                 .map(norm)

@@ -230,6 +230,17 @@ impl LevelIb {
         }
     }
 
+    /// A copy of `a` (every point, ghosts included) in an array from the scratch pool: what
+    /// `a.clone()` makes, without allocating once the pool holds one of its layout. `a` must
+    /// lie on this hierarchy's levels.
+    pub fn scratch_copy(&self, a: &LevelData) -> LevelData {
+        let mut b = self.scratch.take(&a.level, a.centring, a.ngrow());
+        for (x, y) in b.arrays_mut().iter_mut().zip(a.arrays()) {
+            x.data_mut().copy_from_slice(y.data());
+        }
+        b
+    }
+
     /// Give arrays back for reuse (the spread force once the fluid step has read it); arrays
     /// of other layouts are dropped.
     pub fn recycle(&self, data: impl IntoIterator<Item = LevelData>) {
