@@ -31,11 +31,17 @@ where
         drop(file);
         fs::rename(&tmp, path)
     })();
+    finish(&dir, &tmp, result)
+}
+
+/// The end of an atomic write: on success the directory is fsynced (the rename made durable);
+/// on failure the temporary file is removed and the error returned.
+fn finish(dir: &Path, tmp: &Path, result: io::Result<()>) -> io::Result<()> {
     if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
+        let _ = fs::remove_file(tmp);
         return Err(e);
     }
-    sync_dir(&dir);
+    sync_dir(dir);
     Ok(())
 }
 
@@ -72,12 +78,7 @@ where
         File::open(&tmp)?.sync_all()?;
         fs::rename(&tmp, path)
     })();
-    if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
-        return Err(e);
-    }
-    sync_dir(&dir);
-    Ok(())
+    finish(&dir, &tmp, result)
 }
 
 /// A new file `.<name>.<pid>.<n>.tmp` in `dir`, unique within and across processes.

@@ -97,19 +97,20 @@ impl Scratch {
     /// An array of `level`'s layout, centring `c` and `ngrow` ghosts, every value zero, as
     /// [`LevelData::new`] makes it.
     fn take(&self, level: &Arc<PatchLevel>, c: Centring, ngrow: i64) -> LevelData {
-        let found = {
-            let mut pool = self.0.lock().expect("scratch pool");
-            pool.iter()
-                .position(|d| Arc::ptr_eq(&d.level, level) && d.centring == c && d.ngrow() == ngrow)
-                .map(|i| pool.swap_remove(i))
-        };
-        match found {
+        match self.reuse(level, c, ngrow) {
             Some(mut d) => {
                 d.set_val(0.0);
                 d
             }
             None => LevelData::new(level, c, ngrow),
         }
+    }
+    /// A pooled array of that layout with whatever values it last held, if there is one.
+    fn reuse(&self, level: &Arc<PatchLevel>, c: Centring, ngrow: i64) -> Option<LevelData> {
+        let mut pool = self.0.lock().expect("scratch pool");
+        pool.iter()
+            .position(|d| Arc::ptr_eq(&d.level, level) && d.centring == c && d.ngrow() == ngrow)
+            .map(|i| pool.swap_remove(i))
     }
 }
 
@@ -234,7 +235,10 @@ impl LevelIb {
     /// `a.clone()` makes, without allocating once the pool holds one of its layout. `a` must
     /// lie on this hierarchy's levels.
     pub fn scratch_copy(&self, a: &LevelData) -> LevelData {
-        let mut b = self.scratch.take(&a.level, a.centring, a.ngrow());
+        // every point is overwritten, so a pooled array is not zeroed first
+        let Some(mut b) = self.scratch.reuse(&a.level, a.centring, a.ngrow()) else {
+            return a.clone();
+        };
         for (x, y) in b.arrays_mut().iter_mut().zip(a.arrays()) {
             x.data_mut().copy_from_slice(y.data());
         }
