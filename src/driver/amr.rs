@@ -4,7 +4,7 @@
 use crate::fiber::Structure;
 use crate::ib::{interaction_levels, node_spacing, surface_groups, tag_interaction_levels};
 use crate::ib::{Interaction, Kernel, Layers, LevelRule, RegridStrategy};
-use crate::io::config::Config;
+use crate::io::config::{Config, InteractionLevel};
 use crate::model::TubeMesh;
 use anyhow::{Context, Result};
 use bolus_amr::regrid::{build_hierarchy, tag_buffer, HierarchyParams};
@@ -31,6 +31,8 @@ pub struct AmrRule {
     pub lumen_cells: Option<f64>,
     /// The tube's mesh and axis (x, y) the lumen tags read (set by the run; `None`: no tube).
     pub tube: Option<(TubeMesh, [f64; 2])>,
+    /// `[amr] interaction_level`: the node-density rule or every node on the finest level.
+    pub interaction_level: InteractionLevel,
 }
 
 impl AmrRule {
@@ -69,6 +71,7 @@ impl AmrRule {
             vorticity_tag: a.vorticity_tag,
             lumen_cells: a.lumen_cells,
             tube: None,
+            interaction_level: a.interaction_level,
         })
     }
 
@@ -97,6 +100,7 @@ impl AmrRule {
             vorticity_tag: None,
             lumen_cells: None,
             tube: None,
+            interaction_level: InteractionLevel::Spacing,
         }
     }
 
@@ -117,7 +121,23 @@ impl AmrRule {
     /// IB's kernel, with the leak flag still set where the nodes are sparser than half a cell:
     /// the widened kernel of a flagged node is the remedy of the `[amr]` rule, which refines
     /// instead where it can (`docs/ib.md`, "Interaction level").
+    ///
+    /// With `interaction_level = "finest"` every node is on the finest level at scale 1 (its
+    /// width that level's cell), the one-level treatment on the finest cells: the leak flag
+    /// marks a node sparser than half a finest cell (`h_f[d] < 2 s_d`), and nothing widens.
     pub fn interaction(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
+        let finest = self.geoms.last().expect("a rule has levels");
+        if self.interaction_level == InteractionLevel::Finest {
+            let spacing = node_spacing(s, x);
+            return Interaction {
+                level: vec![(self.geoms.len() - 1) as u8; x.len()],
+                leak: spacing
+                    .iter()
+                    .map(|sp| (0..3).any(|d| finest.dx[d] < 2.0 * sp[d]))
+                    .collect(),
+                width: vec![finest.dx; x.len()],
+            };
+        }
         let mut inter = self.interaction_rule(s, x, prev);
         if let [g] = self.geoms.as_slice() {
             inter.width.iter_mut().for_each(|w| *w = g.dx);
@@ -361,6 +381,49 @@ mod tests {
         assert!(
             fine.boxes().iter().any(|b| b.contains(axis)),
             "axis not refined"
+        );
+    }
+
+    /// With `interaction_level = "finest"` the same tube, whose nodes the rule keeps on the
+    /// base, interacts on level 1: every node at the fine cells' width, and the fine level
+    /// covers every node's kernel support (its cell grown by the IB_4 half-width 2, plus one
+    /// for the face stencils).
+    #[test]
+    fn finest_interaction_puts_every_node_on_the_finest_level() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/dilation_t02_level2_amr.toml"
+        );
+        let sets = [
+            "structure.layers=[[4, 128]]".to_string(),
+            "amr.interaction_level=\"finest\"".to_string(),
+        ];
+        let cfg = Config::from_file(path, &sets).expect("config");
+        let setup = initial_hierarchy(&cfg).expect("hierarchy");
+        assert_eq!(setup.hierarchy.num_levels(), 2);
+        let inter = setup.interaction.expect("a structure");
+        let g = &setup.hierarchy.levels[1].geom;
+        assert!(inter.level.iter().all(|&l| l == 1));
+        assert!(inter.width.iter().all(|w| *w == g.dx));
+        let boxes = setup.hierarchy.levels[1].boxes();
+        for x in &setup.nodes {
+            let c = IntVect(std::array::from_fn(|d| {
+                g.domain.lo[d] + ((x[d] - g.prob_lo[d]) / g.dx[d]).floor() as i64
+            }));
+            let sup = IBox::new(c, c).grow(3).intersect(&g.domain);
+            let covered: usize = boxes.iter().map(|b| b.intersect(&sup).num_pts()).sum();
+            assert_eq!(
+                covered,
+                sup.num_pts(),
+                "support of the node at {x:?} not on level 1"
+            );
+        }
+        let e = Config::from_file(path, &["amr.interaction_level=\"coarsest\"".to_string()])
+            .expect_err("a bad value");
+        let msg = format!("{e}");
+        assert!(
+            msg.contains("amr.interaction_level") && msg.contains("\"finest\""),
+            "{msg}"
         );
     }
 }

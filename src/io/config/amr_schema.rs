@@ -1,6 +1,6 @@
 //! The `[amr]` table: the refinement hierarchy (docs/config.md, "[amr]").
 
-use super::reader::{array3, boolean, integer, quantity, Ctx, Range, Section};
+use super::reader::{array3, boolean, integer, quantity, string, Ctx, Range, Section};
 use super::schema::{length, opt};
 use super::*;
 use crate::io::units::Kind;
@@ -48,7 +48,21 @@ pub struct AmrSection {
     /// Tag the lumen of a tube where its narrowest gap spans fewer than this many cells of a
     /// level; `None`: no lumen tags.
     pub lumen_cells: Option<f64>,
+    /// Which level each node talks to the fluid on (`interaction_level`).
+    pub interaction_level: InteractionLevel,
     pub boxes: Vec<FixedBox>,
+}
+
+/// `[amr] interaction_level`: the level a structure's node spreads and interpolates on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InteractionLevel {
+    /// The node-density rule: the finest level whose cells are at least two node spacings
+    /// wide, with hysteresis and layer uniformity (docs/ib.md, "Interaction level").
+    #[default]
+    Spacing,
+    /// Every node on the finest level at the kernel's own width, as on a uniform grid of the
+    /// finest cells; the hierarchy refines wherever the nodes are (IBAMR's convention).
+    Finest,
 }
 
 impl Default for AmrSection {
@@ -64,6 +78,7 @@ impl Default for AmrSection {
             regrid_displacement: 0.5,
             vorticity_tag: None,
             lumen_cells: None,
+            interaction_level: InteractionLevel::Spacing,
             boxes: Vec::new(),
         }
     }
@@ -83,7 +98,7 @@ impl AmrSection {
     }
 }
 
-const KEYS: [&str; 12] = [
+const KEYS: [&str; 13] = [
     "max_levels",
     "ratio",
     "ratios",
@@ -95,6 +110,7 @@ const KEYS: [&str; 12] = [
     "regrid_displacement",
     "vorticity_tag",
     "lumen_cells",
+    "interaction_level",
     "box",
 ];
 
@@ -184,6 +200,20 @@ pub(super) fn amr_section(
     let lumen_cells = opt(ctx, &sec, "lumen_cells", None, |ctx, k, v| {
         quantity(ctx, k, v, Kind::Dimensionless, Range::at_least(1.0)).map(Some)
     });
+    let interaction_level = opt(
+        ctx,
+        &sec,
+        "interaction_level",
+        d.interaction_level,
+        |ctx, k, v| match string(ctx, k, v, "\"spacing\" or \"finest\"")? {
+            "spacing" => Some(InteractionLevel::Spacing),
+            "finest" => Some(InteractionLevel::Finest),
+            _ => {
+                ctx.error(k, Some(v), "must be \"spacing\" or \"finest\"");
+                None
+            }
+        },
+    );
     let (max_levels, one, many) = (max_levels?, one?, many?);
     let ratios = match (one, many) {
         (Some(_), Some(_)) => {
@@ -261,6 +291,7 @@ pub(super) fn amr_section(
         regrid_displacement: regrid_displacement?,
         vorticity_tag: vorticity_tag?,
         lumen_cells: lumen_cells?,
+        interaction_level: interaction_level?,
         boxes,
     })
 }

@@ -19,7 +19,7 @@ pub use crate::fluid::Schedule;
 use crate::ib::Kernel;
 use crate::io::units::UnitSystem;
 use crate::model::{TubeSpec, TubeStructureOptions};
-pub use amr_schema::{AmrSection, FixedBox, EXPLICIT_VISCOUS_MAX};
+pub use amr_schema::{AmrSection, FixedBox, InteractionLevel, EXPLICIT_VISCOUS_MAX};
 use bolus_amr::{Geometry, PatchLevel};
 pub use checkpoint_schema::{CheckpointEvery, CheckpointFormat, CheckpointSection};
 use std::fmt;
