@@ -16,6 +16,9 @@ pub enum VtkError {
         #[source]
         source: std::io::Error,
     },
+    /// The stream a writer encodes into failed.
+    #[error("writing the stream: {0}")]
+    Stream(#[from] std::io::Error),
     /// vtkio refused the model or failed to serialise it.
     #[error("vtkio: {0}")]
     Vtkio(String),

@@ -26,6 +26,7 @@
 mod error;
 mod hierarchy;
 mod pvd;
+mod stream;
 mod vthb;
 mod vti;
 mod vtp;
@@ -36,7 +37,7 @@ pub use pvd::{PvdEntry, PvdSeries};
 pub use vthb::{AmrBlock, AmrIndex, AmrLevel};
 pub use vti::{patch_vti, HIDDEN_CELL, LEVEL, PATCH_ID, TAGS, VTK_GHOST_TYPE};
 pub use vtp::{
-    structure_vtp, structure_xml, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER,
+    structure_vtp, write_structure, StructureFrame, FAMILY, FORCE, INTERACTION_LEVEL, LAYER,
     LEAK_RISK, STRAIN, TENSION, TRANSFER_LEVEL, VELOCITY,
 };
 
@@ -99,8 +100,8 @@ impl<'a> LevelOutput<'a> {
     }
 }
 
-/// How the `.vti` data arrays are compressed (always binary, base64 inline, little-endian,
-/// UInt64 headers).
+/// How the `.vti` and `.vtp` data arrays are compressed (always binary, base64 inline,
+/// little-endian, UInt64 headers; `stream`). zlib levels are clamped to 1..=9.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Compression {
     None,
@@ -109,18 +110,6 @@ pub enum Compression {
         level: u32,
     },
     Lz4,
-}
-
-impl Compression {
-    /// vtkio's compressor and level for this choice (zlib levels clamped to 1..=9).
-    pub(crate) fn vtkio(self) -> (vtkio::xml::Compressor, u32) {
-        use vtkio::xml::Compressor;
-        match self {
-            Compression::None => (Compressor::None, 0),
-            Compression::ZLib { level } => (Compressor::ZLib, level.clamp(1, 9)),
-            Compression::Lz4 => (Compressor::LZ4, 1),
-        }
-    }
 }
 
 impl Default for Compression {
@@ -198,17 +187,14 @@ pub fn write_step_with(
         .collect();
     jobs.par_iter()
         .map(|&(l, p)| {
-            let bytes = vti::patch_vti_hiding(
-                &levels[l],
-                l,
-                p,
-                origin,
-                opts.compression,
-                hidden[l].as_deref(),
-            )
-            .with_context(|| format!("level {l} patch {p}"))?;
             let path = dir.join(patch_file(&name, l, p));
-            write_atomic(&path, &bytes).map_err(write_error(&path))
+            write_atomic_with(&path, |w| {
+                let hide = hidden[l].as_deref();
+                vti::write_patch(w, &levels[l], l, p, origin, opts.compression, hide)
+                    .map(|_| ())
+                    .map_err(|e| std::io::Error::other(format!("level {l} patch {p}: {e}")))
+            })
+            .map_err(write_error(&path))
         })
         .collect::<Result<Vec<()>>>()?;
 
@@ -280,12 +266,13 @@ pub fn write_structure_step(
         !stem.is_empty() && !stem.contains(['/', '\\']),
         "write_structure_step: stem {stem:?} must be a plain file name"
     );
-    let xml = structure_xml(frame, opts.compression).context("building the structure .vtp")?;
+    frame.validate().context("the structure .vtp")?;
     let vtp = PathBuf::from(format!("{}.vtp", step_name(stem, step)));
     let path = dir.join(&vtp);
     write_atomic_with(&path, |w| {
-        xml.write(w)
-            .map_err(|e| std::io::Error::other(e.to_string()))
+        vtp::write_structure(w, frame, opts.compression)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
     })
     .map_err(write_error(&path))?;
     Ok(vtp)

@@ -6,13 +6,11 @@
 //! touching the writer. Same encoding as the `.vti` patches: binary, base64 inline,
 //! little-endian, UInt64 headers, compressed as chosen by [`Compression`].
 
-use super::error::{bail, ensure, Context, Result};
+use super::error::{bail, ensure, Result};
+use super::stream::XmlWriter;
 use super::Compression;
 use std::collections::HashSet;
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, DataArray, DataSet, IOBuffer, Piece, PolyDataPiece, Version,
-    VertexNumbers, Vtk,
-};
+use std::io::Write;
 
 /// Point array: force on each node (force units of the run).
 pub const FORCE: &str = "force";
@@ -161,98 +159,88 @@ impl StructureFrame {
     }
 }
 
-fn flat(v: &[[f64; 3]]) -> Vec<f64> {
-    v.iter().flatten().copied().collect()
-}
-
-fn int32(name: &str, v: &[u16]) -> Attribute {
-    Attribute::generic(name, 1).with_data(v.iter().map(|&x| i32::from(x)).collect::<Vec<i32>>())
-}
-
 /// The `.vtp` bytes of `frame`: a PolyData of `points` (Float64) with `lines` as two-point
 /// `Lines` cells; point data `force`, `velocity` (3 components), the level arrays that are
 /// set (`interaction_level`, `leak_risk`, `transfer_level`), then the extra point arrays;
 /// cell data `tension`, `strain` (Float64), `family`, `layer` (Int32), then the extra cell
 /// arrays.
 pub fn structure_vtp(frame: &StructureFrame, compression: Compression) -> Result<Vec<u8>> {
-    let mut xml = Vec::new();
-    structure_xml(frame, compression)?
-        .write(&mut xml)
-        .context("vtkio: writing PolyData XML")?;
-    Ok(xml)
+    write_structure(Vec::new(), frame, compression)
 }
 
-/// The XML model of [`structure_vtp`]'s file, for a caller that writes it to a stream (the
-/// run's output writes it straight into the file, with no copy of the text in memory).
-pub fn structure_xml(
+/// Writes [`structure_vtp`]'s file to `w` as it encodes it (`super::stream`): no copy of the
+/// file's text or of its arrays in memory, only one array's compressed blocks at a time.
+/// Returns the stream.
+pub fn write_structure<W: Write>(
+    w: W,
     frame: &StructureFrame,
     compression: Compression,
-) -> Result<vtkio::xml::VTKFile> {
+) -> Result<W> {
     frame.validate()?;
-    let mut point = vec![
-        Attribute::DataArray(DataArray::vectors(FORCE).with_data(flat(&frame.force))),
-        Attribute::DataArray(DataArray::vectors(VELOCITY).with_data(flat(&frame.velocity))),
-    ];
+    let (np, nl) = (frame.points.len(), frame.lines.len());
+    let mut x = XmlWriter::start(w, "PolyData", compression)?;
+    x.open("PolyData", &[])?;
+    x.open(
+        "Piece",
+        &[
+            ("NumberOfPoints", np.to_string()),
+            ("NumberOfLines", nl.to_string()),
+        ],
+    )?;
+    x.open("PointData", &[("Vectors", FORCE.into())])?;
+    x.array(FORCE, 3, 3 * np, frame.force.iter().flatten().copied())?;
+    x.array(
+        VELOCITY,
+        3,
+        3 * np,
+        frame.velocity.iter().flatten().copied(),
+    )?;
     let levels = |v: &[u8]| v.iter().map(|&l| i32::from(l)).collect::<Vec<i32>>();
     if let Some(v) = &frame.interaction_level {
-        point.push(Attribute::generic(INTERACTION_LEVEL, 1).with_data(levels(v)));
+        x.array(INTERACTION_LEVEL, 1, np, levels(v))?;
     }
     if let Some(v) = &frame.leak_risk {
-        let flags: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
-        point.push(Attribute::generic(LEAK_RISK, 1).with_data(flags));
+        x.array(LEAK_RISK, 1, np, v.iter().map(|&b| u8::from(b)))?;
     }
     if let Some(v) = &frame.transfer_level {
-        point.push(Attribute::generic(TRANSFER_LEVEL, 1).with_data(levels(v)));
+        x.array(TRANSFER_LEVEL, 1, np, levels(v))?;
     }
     for (name, v) in &frame.extra_point_data {
-        point.push(Attribute::DataArray(
-            DataArray::scalars(name.as_str(), 1).with_data(v.clone()),
-        ));
+        x.array(name, 1, np, v.iter().copied())?;
     }
-    let mut cell = vec![
-        Attribute::DataArray(DataArray::scalars(TENSION, 1).with_data(frame.tension.clone())),
-        Attribute::DataArray(DataArray::scalars(STRAIN, 1).with_data(frame.strain.clone())),
-        int32(FAMILY, &frame.family),
-        int32(LAYER, &frame.layer),
-    ];
+    x.close("PointData")?;
+    x.open("CellData", &[("Scalars", TENSION.into())])?;
+    x.array(TENSION, 1, nl, frame.tension.iter().copied())?;
+    x.array(STRAIN, 1, nl, frame.strain.iter().copied())?;
+    x.array(FAMILY, 1, nl, frame.family.iter().map(|&f| i32::from(f)))?;
+    x.array(LAYER, 1, nl, frame.layer.iter().map(|&f| i32::from(f)))?;
     for (name, v) in &frame.extra_cell_data {
-        cell.push(Attribute::DataArray(
-            DataArray::scalars(name.as_str(), 1).with_data(v.clone()),
-        ));
+        x.array(name, 1, nl, v.iter().copied())?;
     }
-    let lines = (!frame.lines.is_empty()).then(|| VertexNumbers::XML {
-        connectivity: frame
-            .lines
-            .iter()
-            .flat_map(|l| [l[0] as u64, l[1] as u64])
-            .collect(),
-        offsets: (1..=frame.lines.len() as u64).map(|k| 2 * k).collect(),
-    });
-    let vtk = Vtk {
-        version: Version::new_xml(1, 0),
-        title: String::new(),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::PolyData {
-            meta: None,
-            pieces: vec![Piece::Inline(Box::new(PolyDataPiece {
-                points: IOBuffer::F64(flat(&frame.points)),
-                verts: None,
-                lines,
-                polys: None,
-                strips: None,
-                data: Attributes { point, cell },
-            }))],
-        },
-    };
-    let (compressor, level) = compression.vtkio();
-    vtk.try_into_xml_format(compressor, level)
-        .context("vtkio: building the PolyData XML model")
+    x.close("CellData")?;
+    x.open("Points", &[])?;
+    x.array("Points", 3, 3 * np, frame.points.iter().flatten().copied())?;
+    x.close("Points")?;
+    if nl > 0 {
+        x.open("Lines", &[])?;
+        x.array(
+            "connectivity",
+            1,
+            2 * nl,
+            frame.lines.iter().flat_map(|l| [l[0] as u64, l[1] as u64]),
+        )?;
+        x.array("offsets", 1, nl, (1..=nl as u64).map(|k| 2 * k))?;
+        x.close("Lines")?;
+    }
+    x.close("Piece")?;
+    x.close("PolyData")?;
+    Ok(x.finish()?)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vtkio::model::{Attribute, DataSet, Piece, Vtk};
 
     fn frame() -> StructureFrame {
         StructureFrame {
