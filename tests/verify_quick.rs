@@ -111,8 +111,8 @@ fn dilation_rows_balance_and_pressure_at_half_resolution() {
 
 /// The AMR checks' CI-sized twins (`bolus verify amr --quick`): the coarse-fine stencils, the
 /// composite projection and Poisson rates, the two-level Ethier–Steinman pair at 8 -> 16
-/// (explicit and Crank–Nicolson viscosity), the adjoint transfer, the tensioned ring at rest
-/// and the moving membrane to t = 0.1; each held to the bound `bolus verify amr --quick`
+/// (explicit and Crank–Nicolson viscosity), the adjoint transfer, the tensioned ring (after
+/// 200 steps; with every node on the finest level too) and the moving membrane to t = 0.1; each held to the bound `bolus verify amr --quick`
 /// states (docs/amr.md; the constants of `verify::amr`), by name.
 #[test]
 fn amr_twins_hold_their_bounds() {
@@ -143,6 +143,7 @@ fn amr_twins_hold_their_bounds() {
     at_most("max_rel_div_2level_cn", 1e-10);
     at_most("adjoint_rel_err", 1e-12);
     at_most("ring_spurious_velocity", r.figure("ring_bound"));
+    at_most("ring_finest_over_uniform_fine", verify::amr::RING_OVER_FINE);
     at_least("moving_regrids", 5.0);
     at_most("moving_volume_drift", r.figure("moving_drift_bound"));
     assert!(r.pass, "{}", r.text);

@@ -22,8 +22,15 @@ use bolus_amr::composite::layouts::projection_hierarchy;
 pub const RING_FACTOR: f64 = 1.25;
 
 /// Issue 16's bound on the two-level ring at rest over the same ring on the uniform fine
-/// grid (`ring_over_uniform_fine`): not met yet (6.1, docs/amr.md "Ring at rest").
+/// grid (`ring_over_uniform_fine`): not met yet by the node-density rule (6.2, docs/amr.md
+/// "Ring at rest"); met with every node on the finest level (`ring_finest_over_uniform_fine`,
+/// 0.97 at rest).
 pub const RING_OVER_FINE: f64 = 2.0;
+
+/// `--quick`'s bound on `ring_finest_over_uniform_fine` after 200 steps (the start-up
+/// transient, 0.41 measured; twice that). At rest the full check holds it to
+/// [`RING_OVER_FINE`], the issue's bound (0.97 measured).
+pub const RING_FINEST_OVER_FINE_QUICK: f64 = 0.8;
 
 /// The moving-membrane bound: the regrid's face interpolation keeps the velocity discretely
 /// divergence-free and every node transfers on the fine level on both grids, so regridding
@@ -228,11 +235,13 @@ pub fn report(quick: bool) -> Report {
     let fine = ring::run_with(32, 1, ring::Widths::Rule, stop);
     let same = ring::run_with(32, 1, ring::Widths::Of { n: 16, levels: 2 }, stop);
     let level0 = ring::run_with(16, 2, ring::Widths::Level0, stop);
+    let finest = ring::run_with(16, 2, ring::Widths::Finest, stop);
     let reference = [coarse.max_velocity, fine.max_velocity, same.max_velocity]
         .into_iter()
         .fold(0.0, nan_max);
     let over_fine = two.max_velocity / fine.max_velocity;
-    let runs = [&two, &coarse, &fine, &same, &level0];
+    let finest_over_fine = finest.max_velocity / fine.max_velocity;
+    let runs = [&two, &coarse, &fine, &same, &level0, &finest];
     let all_steady = runs.iter().all(|r| r.steady);
     fig.put("ring_spurious_velocity", two.max_velocity);
     fig.put("ring_uniform_coarse", coarse.max_velocity);
@@ -240,6 +249,8 @@ pub fn report(quick: bool) -> Report {
     fig.put("ring_rule_one_level", same.max_velocity);
     fig.put("ring_two_level_level0_widths", level0.max_velocity);
     fig.put("ring_over_uniform_fine", over_fine);
+    fig.put("ring_finest_interaction", finest.max_velocity);
+    fig.put("ring_finest_over_uniform_fine", finest_over_fine);
     fig.put("ring_bound", RING_FACTOR * reference);
     fig.put("ring_at_rest", !quick && all_steady);
     fig.put("ring_steps", runs.map(|r| r.steps));
@@ -249,6 +260,14 @@ pub fn report(quick: bool) -> Report {
         runs.map(|r| (r.steps >= ring::STEADY_EVERY).then_some(r.last_change)),
     );
     pass &= two.max_velocity <= RING_FACTOR * reference;
+    // with every node on the finest level the two-level ring is the uniform fine ring's
+    // (a NaN fails)
+    let finest_bound = if quick {
+        RING_FINEST_OVER_FINE_QUICK
+    } else {
+        RING_OVER_FINE
+    };
+    pass &= finest_over_fine <= finest_bound;
     // the issue's criterion, judged at rest (the full check): the two-level ring within
     // RING_OVER_FINE of the uniform fine ring
     if !quick {
@@ -258,7 +277,9 @@ pub fn report(quick: bool) -> Report {
         "tensioned ring {}: max |u| two levels {:.3e} (nodes per interaction level {:?}, \
          cells {:?}); one level h0 {:.3e}, h0/2 {:.3e}, h0/2 with the rule's widths {:.3e}; \
          bound {RING_FACTOR} x {:.3e} = {:.3e}; two levels, every node at the level-0 width {:.3e}; \
-         two levels over the uniform fine {over_fine:.2} ({}); steps {:?}, last change of max |u| per {} steps {:?}\n",
+         two levels over the uniform fine {over_fine:.2} ({}); two levels, every node on the finest \
+         level {:.3e}, over the uniform fine {finest_over_fine:.3} (<= {finest_bound}); steps {:?}, \
+         last change of max |u| per {} steps {:?}\n",
         if quick {
             format!("after {} steps (the start-up transient)", ring::STEPS)
         } else {
@@ -282,6 +303,7 @@ pub fn report(quick: bool) -> Report {
         } else {
             format!("<= {RING_OVER_FINE}")
         },
+        finest.max_velocity,
         runs.map(|r| r.steps),
         ring::STEADY_EVERY,
         runs.map(|r| r.last_change),

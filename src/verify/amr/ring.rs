@@ -72,6 +72,10 @@ pub enum Widths {
     /// on a uniform grid at that hierarchy's finest spacing, the same kernels with no
     /// hierarchy.
     Of { n: i64, levels: usize },
+    /// Every node on the finest level at its width (`[amr] interaction_level = "finest"`),
+    /// the hierarchy built from that: the whole ring on the finest cells, a coarse-fine
+    /// interface around it but no change of kernel or level along it.
+    Finest,
 }
 
 /// The ring in `[0, 1]^2 x [0, 1/4]` (walls in x and y, periodic in z) on a base of
@@ -104,7 +108,15 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths, stop: Stop) -> RingRu
     let (s, rule) = ring_and_rule(n, max_levels);
     let base = PatchLevel::chopped(rule.geoms[0].clone(), [n / 2, n / 2, 4], 2);
     // the rule's widths on one level too: the one-level rings are its references
-    let inter = rule.interaction_rule(&s, &s.nodes, None);
+    let mut inter = rule.interaction_rule(&s, &s.nodes, None);
+    if widths == Widths::Finest {
+        let finest = rule.geoms.len() - 1;
+        inter.level.iter_mut().for_each(|l| *l = finest as u8);
+        inter
+            .width
+            .iter_mut()
+            .for_each(|w| *w = rule.geoms[finest].dx);
+    }
     let (hier, _) = rule.build(base, &s.nodes, &inter, rule.max_displacement(0.0));
     let bc = FluidBc {
         sides: std::array::from_fn(|i| {
@@ -121,7 +133,6 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths, stop: Stop) -> RingRu
         viscous: ViscousScheme::Explicit,
         ..FluidParams::default()
     };
-    let mut inter = inter;
     let mut per_level = [0usize; 2];
     let count = |levels: &[u8], per_level: &mut [usize; 2]| {
         for &l in levels {
@@ -129,7 +140,7 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths, stop: Stop) -> RingRu
         }
     };
     match widths {
-        Widths::Rule => count(&inter.level, &mut per_level),
+        Widths::Rule | Widths::Finest => count(&inter.level, &mut per_level),
         Widths::Level0 => {
             count(&inter.level, &mut per_level);
             let h0 = rule.geoms[0].dx;
@@ -219,6 +230,7 @@ mod tests {
                 (16, 1, Rule),
                 (32, 1, Rule),
                 (32, 1, Of { n: 16, levels: 2 }),
+                (16, 2, Finest),
             ] {
                 let r = super::run_with(n, l, c, super::Stop::Steady);
                 println!(
@@ -229,7 +241,11 @@ mod tests {
                 assert!(r.steady, "not at rest after {} steps", r.steps);
                 u.push(r.max_velocity);
             }
-            let reference = u[2..].iter().copied().fold(0.0, crate::verify::nan_max);
+            let reference = u[2..5].iter().copied().fold(0.0, crate::verify::nan_max);
+            println!(
+                "two levels, every node on the finest level, over the uniform fine: {:.3}",
+                u[5] / u[3]
+            );
             let bound = super::super::RING_FACTOR * reference;
             println!(
                 "two levels over the uniform fine: {:.3} (issue 16 asks <= {}: not met)",
