@@ -98,7 +98,7 @@ pub type BuiltStructure = (Structure, Option<TubeMesh>, Option<EsophagusMesh>);
 /// by `[center[0], center[1], z0]` (with its mesh), or IBAMR files read from
 /// `structure.files`.
 pub fn config_structure(spec: &StructureSpec) -> Result<BuiltStructure> {
-    Ok(match spec {
+    let (mut s, mesh, eso) = match spec {
         StructureSpec::Tube(t) => {
             let mut mesh = generate_tube(&t.spec).context("generating the tube")?;
             mesh.translate([t.center[0], t.center[1], t.z0]);
@@ -118,7 +118,9 @@ pub fn config_structure(spec: &StructureSpec) -> Result<BuiltStructure> {
                 .with_context(|| format!("reading the IBAMR structure {}", files.display()))?;
             (s, None, None)
         }
-    })
+    };
+    s.shrink_to_fit();
+    Ok((s, mesh, eso))
 }
 
 /// The structure at the integrator's current time `t` as an output frame, and its elastic

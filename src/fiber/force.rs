@@ -61,7 +61,12 @@ pub struct ForceCore {
     n_rest_fns: usize,
     /// CSR offsets: node `n`'s slots are `slots[offsets[n]..offsets[n + 1]]`.
     offsets: Vec<usize>,
+    /// Element ends in node order: slot `2e`, `2e + 1` the ends `i`, `j` of spring `e`, then
+    /// three per beam and one per target.
     slots: Vec<u32>,
+    /// The force of each element end, one per spring (`+f` on its `i`, `-f` on its `j`, the
+    /// negation exact), three per beam, one per target: slot `2e + s` of spring `e` reads
+    /// `contrib[e]`, any later slot `q` reads `contrib[q - n_springs]`.
     contrib: Vec<[f64; 3]>,
     energy: Vec<f64>,
     partial: Vec<f64>,
@@ -121,7 +126,7 @@ impl ForceCore {
             n_rest_fns,
             offsets,
             slots,
-            contrib: vec![[0.0; 3]; n_slots],
+            contrib: vec![[0.0; 3]; n_slots - ns],
             energy: vec![0.0; n_elems],
             partial: vec![0.0; n_elems.div_ceil(CHUNK)],
             rest: vec![0.0; ns],
@@ -146,12 +151,12 @@ impl ForceCore {
         let ns = self.n_springs;
         let nb = self.n_beams;
         let period = &s.period;
-        let (cs, c_rest) = self.contrib.split_at_mut(2 * ns);
+        let (cs, c_rest) = self.contrib.split_at_mut(ns);
         let (cb, ct) = c_rest.split_at_mut(3 * nb);
         let (es, e_rest) = self.energy.split_at_mut(ns);
         let (eb, et) = e_rest.split_at_mut(nb);
 
-        cs.par_chunks_mut(2 * CHUNK)
+        cs.par_chunks_mut(CHUNK)
             .zip(es.par_chunks_mut(CHUNK))
             .zip(self.rest.par_chunks_mut(CHUNK))
             .enumerate()
@@ -162,8 +167,7 @@ impl ForceCore {
                     let (rest, factor) = rest_and_factor(laws, sp, t);
                     let xj = image_near(x[sp.i], x[sp.j], period);
                     let (f, energy) = spring_force(sp, rest, factor, x[sp.i], xj);
-                    cf[2 * k] = f;
-                    cf[2 * k + 1] = neg(f);
+                    cf[k] = f;
                     *e = energy;
                     *r = rest;
                 }
@@ -207,7 +211,18 @@ impl ForceCore {
                     let n = base + k;
                     let mut acc = [0.0; 3];
                     for &slot in &slots[offsets[n]..offsets[n + 1]] {
-                        let g = contrib[slot as usize];
+                        let slot = slot as usize;
+                        // a spring's two slots share its force on node i: +f there, -f on j
+                        let g = if slot < 2 * ns {
+                            let f = contrib[slot / 2];
+                            if slot % 2 == 0 {
+                                f
+                            } else {
+                                neg(f)
+                            }
+                        } else {
+                            contrib[slot - ns]
+                        };
                         acc[0] += g[0];
                         acc[1] += g[1];
                         acc[2] += g[2];

@@ -228,6 +228,18 @@ impl Structure {
         self.nodes.len()
     }
 
+    /// Drops the spare capacity of the element lists a generator grew by pushing (up to half
+    /// of a list's memory: docs/performance.md, "Memory of the cubic pair").
+    pub fn shrink_to_fit(&mut self) {
+        self.nodes.shrink_to_fit();
+        self.springs.shrink_to_fit();
+        self.beams.shrink_to_fit();
+        self.targets.shrink_to_fit();
+        if let Some(c) = &mut self.surface_cells {
+            c.shrink_to_fit();
+        }
+    }
+
     /// Checks indices and parameters: every element's nodes exist; stiffnesses, rest lengths,
     /// kappa and eta are finite and non-negative; coordinates are finite; every spring's
     /// rest-length law is registered.
