@@ -73,28 +73,25 @@ pub struct LevelIb {
 }
 
 /// True when every cell of `b` inside the domain (periodic directions: through the images) is
-/// tagged in `t`.
+/// tagged in `t`. Allocates nothing: `place` calls it for about six supports per node and step.
 fn box_covered(t: &TagSet, g: &Geometry, b: &IBox) -> bool {
-    let mut pieces: [Vec<(i64, i64)>; 3] = Default::default();
-    for (d, piece) in pieces.iter_mut().enumerate() {
+    // per direction, the at most three pieces of `b` (one per periodic image) in the domain
+    let mut pieces = [[(0i64, 0i64); 3]; 3];
+    let mut len = [0usize; 3];
+    for d in 0..3 {
         let (lo, hi, n) = (g.domain.lo[d], g.domain.hi[d], g.domain.len(d));
-        if g.periodic[d] {
-            for s in [-n, 0, n] {
-                let (a, z) = (b.lo[d].max(lo + s), b.hi[d].min(hi + s));
-                if a <= z {
-                    piece.push((a - s, z - s));
-                }
-            }
-        } else {
-            let (a, z) = (b.lo[d].max(lo), b.hi[d].min(hi));
+        let shifts: &[i64] = if g.periodic[d] { &[-n, 0, n] } else { &[0] };
+        for &s in shifts {
+            let (a, z) = (b.lo[d].max(lo + s), b.hi[d].min(hi + s));
             if a <= z {
-                piece.push((a, z));
+                pieces[d][len[d]] = (a - s, z - s);
+                len[d] += 1;
             }
         }
     }
-    for &(x0, x1) in &pieces[0] {
-        for &(y0, y1) in &pieces[1] {
-            for &(z0, z1) in &pieces[2] {
+    for &(x0, x1) in &pieces[0][..len[0]] {
+        for &(y0, y1) in &pieces[1][..len[1]] {
+            for &(z0, z1) in &pieces[2][..len[2]] {
                 let q = IBox::new(IntVect::new(x0, y0, z0), IntVect::new(x1, y1, z1));
                 if t.count_in(&q) != q.num_pts() {
                     return false;
