@@ -227,10 +227,25 @@ impl<W: Write> XmlWriter<W> {
     }
 }
 
+/// The one inline piece of a `.vtp` file's bytes, as vtkio's parser reads it (the tests'
+/// reader, independent of this writer).
+#[cfg(test)]
+pub(super) fn read_poly(bytes: Vec<u8>) -> vtkio::model::PolyDataPiece {
+    use vtkio::model::{DataSet, Piece, Vtk};
+    let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).expect("vtkio parses the file");
+    let DataSet::PolyData { mut pieces, .. } = vtk.data else {
+        panic!("not PolyData")
+    };
+    match pieces.remove(0) {
+        Piece::Inline(p) => *p,
+        _ => panic!("not inline"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vtkio::model::{Attribute, DataSet, IOBuffer, Piece, Vtk};
+    use vtkio::model::{Attribute, IOBuffer};
 
     /// A PolyData of `n` points whose one point array `a` holds `values`, read back by vtkio.
     fn round_trip(values: &[f64], c: Compression) -> Vec<f64> {
@@ -254,14 +269,7 @@ mod tests {
         w.close("Points").unwrap();
         w.close("Piece").unwrap();
         w.close("PolyData").unwrap();
-        let bytes = w.finish().unwrap();
-        let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).unwrap();
-        let DataSet::PolyData { pieces, .. } = vtk.data else {
-            panic!("not PolyData")
-        };
-        let Piece::Inline(p) = &pieces[0] else {
-            panic!("not inline")
-        };
+        let p = read_poly(w.finish().unwrap());
         let pts: Vec<f64> = p.points.cast_into().unwrap();
         assert_eq!(pts, (0..3 * n).map(|k| k as f64).collect::<Vec<_>>());
         let Attribute::DataArray(a) = &p.data.point[0] else {

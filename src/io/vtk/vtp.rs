@@ -239,8 +239,9 @@ pub fn write_structure<W: Write>(
 
 #[cfg(test)]
 mod tests {
+    use super::super::stream::read_poly;
     use super::*;
-    use vtkio::model::{Attribute, DataSet, Piece, Vtk};
+    use vtkio::model::Attribute;
 
     fn frame() -> StructureFrame {
         StructureFrame {
@@ -261,14 +262,7 @@ mod tests {
     #[test]
     fn frames_round_trip_with_their_extra_arrays_in_order() {
         for c in [Compression::None, Compression::default(), Compression::Lz4] {
-            let bytes = structure_vtp(&frame(), c).unwrap();
-            let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).unwrap();
-            let DataSet::PolyData { pieces, .. } = vtk.data else {
-                panic!("not PolyData")
-            };
-            let Piece::Inline(p) = &pieces[0] else {
-                panic!("not inline")
-            };
+            let p = read_poly(structure_vtp(&frame(), c).unwrap());
             let pts: Vec<f64> = p.points.cast_into().unwrap();
             assert_eq!(pts, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0, 0.5]);
             let (conn, offsets) = p.lines.clone().unwrap().into_xml();
@@ -292,14 +286,8 @@ mod tests {
     }
 
     fn point_array(bytes: Vec<u8>) -> Vec<(String, vtkio::model::IOBuffer)> {
-        let vtk = Vtk::parse_xml(std::io::Cursor::new(bytes)).unwrap();
-        let DataSet::PolyData { pieces, .. } = vtk.data else {
-            panic!("not PolyData")
-        };
-        let Piece::Inline(p) = &pieces[0] else {
-            panic!("not inline")
-        };
-        p.data
+        read_poly(bytes)
+            .data
             .point
             .iter()
             .map(|a| match a {
