@@ -2,6 +2,7 @@
 //! and its interaction levels (docs/amr.md, "Hierarchy of a run").
 
 use crate::fiber::Structure;
+use crate::ib::interaction::leak_risk;
 use crate::ib::{interaction_levels, node_spacing, surface_groups, tag_interaction_levels};
 use crate::ib::{Interaction, Kernel, Layers, LevelRule, RegridStrategy};
 use crate::io::config::{Config, InteractionLevel};
@@ -126,16 +127,16 @@ impl AmrRule {
     /// width that level's cell), the one-level treatment on the finest cells: the leak flag
     /// marks a node sparser than half a finest cell (`h_f[d] < 2 s_d`), and nothing widens.
     pub fn interaction(&self, s: &Structure, x: &[[f64; 3]], prev: Option<&[u8]>) -> Interaction {
-        let finest = self.geoms.last().expect("a rule has levels");
         if self.interaction_level == InteractionLevel::Finest {
-            let spacing = node_spacing(s, x);
+            let h = self.geoms.last().expect("a rule has levels").dx;
+            let rule = LevelRule::default();
             return Interaction {
                 level: vec![(self.geoms.len() - 1) as u8; x.len()],
-                leak: spacing
+                leak: node_spacing(s, x)
                     .iter()
-                    .map(|sp| (0..3).any(|d| finest.dx[d] < 2.0 * sp[d]))
+                    .map(|sp| leak_risk(&h, sp, &rule))
                     .collect(),
-                width: vec![finest.dx; x.len()],
+                width: vec![h; x.len()],
             };
         }
         let mut inter = self.interaction_rule(s, x, prev);

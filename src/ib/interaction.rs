@@ -79,6 +79,13 @@ fn finest_ok(h: &[[f64; 3]], s: &[f64; 3], f: f64) -> Option<usize> {
     (0..h.len()).rev().find(|&l| level_ok(h, l, s, f))
 }
 
+/// Leak risk of a node of spacing `s` on cells `h` (step 2 of the module docs): cells
+/// narrower than `rule.nominal` node spacings in some direction, so fluid passes between the
+/// nodes.
+pub fn leak_risk(h: &[f64; 3], s: &[f64; 3], rule: &LevelRule) -> bool {
+    !ok(h, s, rule.nominal)
+}
+
 /// Steps 1 and 2 of the module docs for one node: `(raw level, leak)`.
 pub fn raw_level(h: &[[f64; 3]], s: &[f64; 3], prev: Option<u8>, rule: &LevelRule) -> (u8, bool) {
     assert!(!h.is_empty(), "no levels");
@@ -91,7 +98,7 @@ pub fn raw_level(h: &[[f64; 3]], s: &[f64; 3], prev: Option<u8>, rule: &LevelRul
         }
         Some(p) => p,
     };
-    (level as u8, !ok(&h[0], s, rule.nominal))
+    (level as u8, leak_risk(&h[0], s, rule))
 }
 
 /// Where the nodes are, for the uniformity rule.

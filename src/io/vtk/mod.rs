@@ -270,7 +270,7 @@ pub fn write_structure_step(
     let vtp = PathBuf::from(format!("{}.vtp", step_name(stem, step)));
     let path = dir.join(&vtp);
     write_atomic_with(&path, |w| {
-        vtp::write_structure(w, frame, opts.compression)
+        vtp::write_valid_structure(w, frame, opts.compression)
             .map(|_| ())
             .map_err(std::io::Error::other)
     })

@@ -177,6 +177,15 @@ pub fn write_structure<W: Write>(
     compression: Compression,
 ) -> Result<W> {
     frame.validate()?;
+    write_valid_structure(w, frame, compression)
+}
+
+/// [`write_structure`] of a frame that passed [`StructureFrame::validate`].
+pub(super) fn write_valid_structure<W: Write>(
+    w: W,
+    frame: &StructureFrame,
+    compression: Compression,
+) -> Result<W> {
     let (np, nl) = (frame.points.len(), frame.lines.len());
     let mut x = XmlWriter::start(w, "PolyData", compression)?;
     x.open("PolyData", &[])?;

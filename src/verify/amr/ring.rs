@@ -108,15 +108,13 @@ pub fn run_with(n: i64, max_levels: usize, widths: Widths, stop: Stop) -> RingRu
     let (s, rule) = ring_and_rule(n, max_levels);
     let base = PatchLevel::chopped(rule.geoms[0].clone(), [n / 2, n / 2, 4], 2);
     // the rule's widths on one level too: the one-level rings are its references
-    let mut inter = rule.interaction_rule(&s, &s.nodes, None);
-    if widths == Widths::Finest {
-        let finest = rule.geoms.len() - 1;
-        inter.level.iter_mut().for_each(|l| *l = finest as u8);
-        inter
-            .width
-            .iter_mut()
-            .for_each(|w| *w = rule.geoms[finest].dx);
-    }
+    let mut inter = if widths == Widths::Finest {
+        let mut finest = rule.clone();
+        finest.interaction_level = crate::io::config::InteractionLevel::Finest;
+        finest.interaction(&s, &s.nodes, None)
+    } else {
+        rule.interaction_rule(&s, &s.nodes, None)
+    };
     let (hier, _) = rule.build(base, &s.nodes, &inter, rule.max_displacement(0.0));
     let bc = FluidBc {
         sides: std::array::from_fn(|i| {
