@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 
-#[path = "common/python.rs"]
-mod python;
+mod common;
+use common::{fresh_dir, python};
 use vtkio::model::{Attribute, DataSet, Vtk};
 
 fn field(level: &Arc<PatchLevel>, c: Centring, f: impl Fn([f64; 3]) -> f64) -> LevelData {
@@ -73,13 +73,6 @@ fn write_example(dir: &Path) -> PathBuf {
     series.path().to_path_buf()
 }
 
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bolus-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn two_level_example_reads_back_with_vtkio() {
     let dir = fresh_dir("vtk-two-level");
@@ -137,15 +130,19 @@ fn outside_reader_vtk_reads_two_level_example() {
     let Some(python) = python::python_with("vtkmodules.vtkIOXML") else {
         return;
     };
-    let dir = match std::env::var_os("BOLUS_VTK_EXAMPLE_DIR") {
+    let kept = std::env::var_os("BOLUS_VTK_EXAMPLE_DIR").map(PathBuf::from);
+    let tmp;
+    let dir: &Path = match &kept {
         Some(d) => {
-            let d = PathBuf::from(d);
-            std::fs::create_dir_all(&d).unwrap();
+            std::fs::create_dir_all(d).unwrap();
             d
         }
-        None => fresh_dir("vtk-python"),
+        None => {
+            tmp = fresh_dir("vtk-python");
+            &tmp
+        }
     };
-    let pvd = write_example(&dir);
+    let pvd = write_example(dir);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
     let out = Command::new(&python)
         .arg(&script)

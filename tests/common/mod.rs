@@ -59,7 +59,8 @@ every = 4
 plots = false
 "#;
 
-/// Run the built `bolus` with `args` from the package root.
+/// Run the built `bolus` with `args` from the package root (not every test binary uses it).
+#[allow(dead_code)]
 pub fn bolus(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bolus"))
         .args(args)
@@ -68,18 +69,47 @@ pub fn bolus(args: &[&str]) -> Output {
         .expect("bolus runs")
 }
 
-/// Lossy UTF-8 of captured output.
+/// Lossy UTF-8 of captured output (not every test binary uses it).
+#[allow(dead_code)]
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
-/// A fresh, empty temporary directory `bolus-<tag>-<pid>` (not every test binary uses it).
+/// A fresh, empty temporary directory `bolus-<tag>-<pid>`, removed when the guard drops
+/// unless the test is panicking (then it is kept, and its path printed, for the post-mortem).
+/// Not every test binary uses it.
 #[allow(dead_code)]
-pub fn fresh_dir(tag: &str) -> PathBuf {
+pub fn fresh_dir(tag: &str) -> TempDir {
     let d = std::env::temp_dir().join(format!("bolus-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TempDir(d)
+}
+
+/// An owned temporary directory (see [`fresh_dir`]); derefs to its path.
+pub struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept for inspection: {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// `history.csv` of a run directory as a header and rows of numbers (not every test binary
