@@ -10,7 +10,7 @@
 mod common;
 
 use bolus::io::checkpoint::{self, StateReader};
-use common::{bolus, fresh_dir, text, ESOPHAGUS_SEGMENT as ESOPHAGUS};
+use common::{bolus, fresh_dir, text, TempDir, ESOPHAGUS_SEGMENT as ESOPHAGUS};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -175,8 +175,14 @@ fn assert_same_state(a: &Path, b: &Path) -> (usize, usize) {
 /// Runs `config` (with `sets`) `n` steps straight (a checkpoint only at `n`), again with a
 /// checkpoint every `k` steps, and restarted from that run's step-`k` checkpoint into a third
 /// directory; asserts the straight and restarted final checkpoints are the same state and
-/// returns the three directories.
-fn straight_vs_restart(tag: &str, config: &Path, sets: &[String], n: u64, k: u64) -> [PathBuf; 3] {
+/// returns the three directories with the guard of their root (dropping it removes them).
+fn straight_vs_restart(
+    tag: &str,
+    config: &Path,
+    sets: &[String],
+    n: u64,
+    k: u64,
+) -> (TempDir, [PathBuf; 3]) {
     let root = fresh_dir(tag);
     let [a, c, b] = ["straight", "with_k", "restarted"].map(|d| root.join(d));
     let every_n = format!("checkpoint.every={n}");
@@ -206,7 +212,7 @@ fn straight_vs_restart(tag: &str, config: &Path, sets: &[String], n: u64, k: u64
         // the run with checkpoints every k steps is the straight run too
         assert_same_state(&ckpt(&a, n), &ckpt(&c, n));
     }
-    [a, c, b]
+    (root, [a, c, b])
 }
 
 fn cavity_config() -> PathBuf {
@@ -215,7 +221,7 @@ fn cavity_config() -> PathBuf {
 
 #[test]
 fn uniform_fluid_restart_is_bit_for_bit() {
-    let [a, _, b] = straight_vs_restart(
+    let (_root, [a, _, b]) = straight_vs_restart(
         "ckpt-cavity",
         &cavity_config(),
         &cavity_sets("0.625"),
@@ -270,7 +276,7 @@ fn adaptive_ib_restart_with_regrids_after_it_is_bit_for_bit() {
     };
     let mut fine_boxes = Vec::new();
     for k in [2, 20] {
-        let [a, c, b] = straight_vs_restart(&format!("ckpt-amr-{k}"), &cfg, &[], 50, k);
+        let (_root, [a, c, b]) = straight_vs_restart(&format!("ckpt-amr-{k}"), &cfg, &[], 50, k);
         let r = checkpoint::read(&ckpt(&c, k)).unwrap();
         assert_eq!(r.u64("fluid.hier.levels").unwrap(), 2, "two levels");
         fine_boxes.push(r.u64s("fluid.hier.1.boxes").unwrap());
@@ -298,7 +304,7 @@ fn activated_esophagus_restart_is_bit_for_bit() {
         c.num_steps()
     };
     assert!(n >= 8, "{n} steps");
-    let [a, _, b] = straight_vs_restart("ckpt-eso", &cfg, &[], n, 4);
+    let (_root, [a, _, b]) = straight_vs_restart("ckpt-eso", &cfg, &[], n, 4);
     for f in [
         "manometry.csv",
         &format!("profiles/profile_{n:06}.csv"),
