@@ -246,10 +246,10 @@ fn bins_cover_every_node_in_its_patch() {
     let (xs, fs) = kernels::random_nodes(&level.geom, 3000, 5);
     let (ib, place) = one_level(&level, bc, Kernel::Ib4, &xs);
     let bins = ib.bin(&place, &xs);
-    assert_eq!(bins.len(), 1);
-    assert_eq!(bins[0].len(), level.num_patches());
+    assert_eq!(bins.by_patch.len(), 1);
+    assert_eq!(bins.by_patch[0].len(), level.num_patches());
     let mut seen = vec![false; xs.len()];
-    for (p, nodes) in bins[0].iter().enumerate() {
+    for (p, nodes) in bins.by_patch[0].iter().enumerate() {
         let b = level.boxes()[p];
         let mut last = None;
         for &(k, y) in nodes {
@@ -274,4 +274,16 @@ fn bins_cover_every_node_in_its_patch() {
         ib.interpolate(&place, &g1, &xs),
         ib.interpolate_binned(&place, &bins, &g1)
     );
+    // buffers reused from another node set (more nodes, other patches) bin and place as
+    // fresh ones
+    let (ys, _) = kernels::random_nodes(&level.geom, 4500, 9);
+    let mut reused = ib.bin(&ib.place(&ys, &vec![level.geom.dx; ys.len()]), &ys);
+    let mut reused_place = ib.place(&ys, &vec![level.geom.dx; ys.len()]);
+    ib.place_into(&xs, &vec![level.geom.dx; xs.len()], &mut reused_place);
+    assert_eq!(reused_place, place);
+    ib.bin_into(&place, &xs, &mut reused);
+    assert_eq!(reused, bins);
+    let mut u = vec![[f64::NAN; 3]; 7];
+    ib.interpolate_binned_into(&place, &reused, &g1, &mut u);
+    assert_eq!(u, ib.interpolate_binned(&place, &bins, &g1));
 }

@@ -56,17 +56,30 @@ pub fn clamp_inside(
     step: u64,
     time: f64,
 ) -> Result<Vec<[f64; 3]>, IbError> {
+    let mut out = Vec::with_capacity(xs.len());
+    clamp_inside_into(g, tol, xs, step, time, &mut out)?;
+    Ok(out)
+}
+
+/// [`clamp_inside`] into `out` (its allocation reused).
+pub fn clamp_inside_into(
+    g: &bolus_amr::Geometry,
+    tol: f64,
+    xs: &[[f64; 3]],
+    step: u64,
+    time: f64,
+    out: &mut Vec<[f64; 3]>,
+) -> Result<(), IbError> {
     check_inside(g, tol, xs, step, time)?;
     let hi = g.prob_hi();
-    Ok(xs
-        .iter()
-        .map(|x| {
-            std::array::from_fn(|d| match g.periodic[d] {
-                true => x[d],
-                false => x[d].clamp(g.prob_lo[d], hi[d]),
-            })
+    out.clear();
+    out.extend(xs.iter().map(|x| -> [f64; 3] {
+        std::array::from_fn(|d| match g.periodic[d] {
+            true => x[d],
+            false => x[d].clamp(g.prob_lo[d], hi[d]),
         })
-        .collect())
+    }));
+    Ok(())
 }
 
 /// An [`IbError::NodeOutside`] for the first node of `xs` more than `tol` cells of `g`

@@ -12,8 +12,8 @@
 //! then, when a node moved half a finest cell (`[amr] regrid_displacement`) or changed
 //! interaction level since the last regrid: new interaction levels (with hysteresis), tags,
 //! a new hierarchy over the same level 0, and the fluid state moved onto it.
-use super::error::{check_inside, clamp_inside, IbError};
-use super::level_aware::FaceData;
+use super::error::{check_inside, clamp_inside, clamp_inside_into, IbError};
+use super::level_aware::{FaceData, NodeBins, Placement};
 use super::timers::IbTimers;
 use super::{Interaction, LevelIb, RegridStrategy};
 use crate::fiber::{ForceCore, Structure};
@@ -59,6 +59,26 @@ pub struct IbIntegrator {
     pub node_tolerance: f64,
     /// Max fluid velocity and CFL after the last finite step (for the blow-up diagnosis).
     pub last_finite: (f64, f64),
+    /// The node-sized arrays of a step, kept between steps.
+    buf: StepBuffers,
+}
+
+/// The node-sized arrays of [`IbIntegrator::step`], reused from step to step: once grown a
+/// step allocates nothing of the nodes' size (docs/performance.md, "Memory over a long run").
+#[derive(Default)]
+struct StepBuffers {
+    /// `X^n` clamped into the domain, its placement and bins, `U^n = J[X^n] u^n`.
+    xn_in: Vec<[f64; 3]>,
+    place_n: Placement,
+    bins_n: NodeBins,
+    un: Vec<[f64; 3]>,
+    /// `X^{n+1/2}` (unclamped, for the forces) and clamped, its placement and bins.
+    xh: Vec<[f64; 3]>,
+    xh_in: Vec<[f64; 3]>,
+    place_h: Placement,
+    bins_h: NodeBins,
+    /// `J[X^{n+1/2}] (u^n + u^{n+1}) / 2`.
+    ubar: Vec<[f64; 3]>,
 }
 
 /// Re-evaluate the interaction levels once a node has moved this fraction of the finest
@@ -115,6 +135,7 @@ impl IbIntegrator {
             timers: IbTimers::default(),
             node_tolerance: 1.0,
             last_finite: (0.0, 0.0),
+            buf: StepBuffers::default(),
             structure,
         })
     }
@@ -158,33 +179,34 @@ impl IbIntegrator {
         let t_step = Instant::now();
         let mut tm = self.timers;
         let t = self.time;
-        let width = self.interaction.width.clone();
-        let xn_in = self.inside(&self.x)?;
+        let b = &mut self.buf;
+        let g0 = &self.fluid.hier.levels[0].geom;
+        let (tol, width) = (self.node_tolerance, &self.interaction.width);
+        clamp_inside_into(g0, tol, &self.x, self.step, t, &mut b.xn_in)?;
         let t0 = Instant::now();
-        let place_n = self.transfer.place(&xn_in, &width);
-        let bins_n = self.transfer.bin(&place_n, &xn_in);
+        self.transfer.place_into(&b.xn_in, width, &mut b.place_n);
+        self.transfer.bin_into(&b.place_n, &b.xn_in, &mut b.bins_n);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        let un = self
-            .transfer
-            .interpolate_binned(&place_n, &bins_n, &self.fluid.u);
+        self.transfer
+            .interpolate_binned_into(&b.place_n, &b.bins_n, &self.fluid.u, &mut b.un);
         tm.interp += t0.elapsed();
-        let xh = axpy(&self.x, 0.5 * dt, &un);
-        let xh_in = self.inside(&xh)?;
+        axpy_into(&mut b.xh, &self.x, 0.5 * dt, &b.un);
+        clamp_inside_into(g0, tol, &b.xh, self.step, t, &mut b.xh_in)?;
         let t0 = Instant::now();
         let energy = self
             .core
-            .compute(&self.structure, &xh, Some(&un), t + 0.5 * dt)?;
+            .compute(&self.structure, &b.xh, Some(&b.un), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
         let max_force = self.core.forces().iter().map(norm).fold(0.0, nan_max);
         let t0 = Instant::now();
-        let place_h = self.transfer.place(&xh_in, &width);
-        let bins_h = self.transfer.bin(&place_h, &xh_in);
+        self.transfer.place_into(&b.xh_in, width, &mut b.place_h);
+        self.transfer.bin_into(&b.place_h, &b.xh_in, &mut b.bins_h);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
-        let g = self
+        let force = self
             .transfer
-            .spread_binned(&place_h, &bins_h, self.core.forces());
+            .spread_binned(&b.place_h, &b.bins_h, self.core.forces());
         tm.spread += t0.elapsed();
         let u_old: Vec<FaceData> = self
             .fluid
@@ -193,9 +215,9 @@ impl IbIntegrator {
             .map(|f| f.each_ref().map(|a| self.transfer.scratch_copy(a)))
             .collect();
         let t0 = Instant::now();
-        let fluid = self.fluid.step(dt, Some(&g));
+        let fluid = self.fluid.step(dt, Some(&force));
         tm.fluid += t0.elapsed();
-        self.transfer.recycle(g.into_iter().flatten());
+        self.transfer.recycle(force.into_iter().flatten());
         // X^{n+1} = X^n + dt J[X^{n+1/2}] (u^n + u^{n+1})/2, one interpolation of the mean
         let t0 = Instant::now();
         let mut u_mid = u_old;
@@ -204,9 +226,12 @@ impl IbIntegrator {
                 a.axpby(0.5, 0.5, b);
             }
         }
-        let ubar = self.transfer.interpolate_binned(&place_h, &bins_h, &u_mid);
+        let b = &mut self.buf;
+        self.transfer
+            .interpolate_binned_into(&b.place_h, &b.bins_h, &u_mid, &mut b.ubar);
         tm.interp += t0.elapsed();
         self.transfer.recycle(u_mid.into_iter().flatten());
+        let ubar = &b.ubar;
         let (fastest_node, max_node_speed) =
             ubar.iter()
                 .map(norm)
@@ -219,7 +244,9 @@ impl IbIntegrator {
                         (k, m)
                     }
                 });
-        self.x = axpy(&self.x, dt, &ubar);
+        for (x, v) in self.x.iter_mut().zip(ubar) {
+            *x = std::array::from_fn(|d| x[d] + dt * v[d]);
+        }
         self.time = t + dt;
         self.step += 1;
         self.check_finite(max_node_speed, fluid.cfl)?;
@@ -359,12 +386,14 @@ pub fn stiffness_dt(h_min: f64, rho: f64, s_max: f64) -> f64 {
     0.2 * h_min * (rho / s_max).sqrt()
 }
 
-/// `x + a v` per node.
-pub(crate) fn axpy(x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    x.iter()
-        .zip(v)
-        .map(|(x, v)| std::array::from_fn(|d| x[d] + a * v[d]))
-        .collect()
+/// `out = x + a v` per node (`out` resized to `x`'s length).
+fn axpy_into(out: &mut Vec<[f64; 3]>, x: &[[f64; 3]], a: f64, v: &[[f64; 3]]) {
+    out.clear();
+    out.extend(
+        x.iter()
+            .zip(v)
+            .map(|(x, v)| -> [f64; 3] { std::array::from_fn(|d| x[d] + a * v[d]) }),
+    );
 }
 
 pub(crate) fn norm(v: &[f64; 3]) -> f64 {

@@ -22,7 +22,7 @@ pub use error::IbError;
 pub use integrator::{stiffness_dt, IbIntegrator, IbStepStats};
 pub use interaction::{interaction_levels, Interaction, Layers, LevelRule};
 pub use kernel::{DeltaKernel, Kernel, Stencil1, UnknownKernel, ALL_KERNELS};
-pub use level_aware::{LevelIb, Placement};
+pub use level_aware::{LevelIb, NodeBins, Placement};
 pub use regrid::RegridStrategy;
 pub use spacing::{node_spacing, surface_groups};
 pub use tagging::tag_interaction_levels;

@@ -46,8 +46,23 @@ pub type FaceData = [LevelData; 3];
 /// domain)`, in node order ([`LevelIb::bin`]).
 pub type LevelBins = Vec<Vec<Vec<(usize, [f64; 3])>>>;
 
+/// One set of node positions sorted for the transfer ([`LevelIb::bin_into`]). Its buffers are
+/// node-sized and kept from call to call: once grown, binning allocates nothing (on a new
+/// layout only the per-patch lists are made afresh).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodeBins {
+    /// `by_patch[m][p]`: the nodes placed on level `m` inside its patch `p`, `(node, position
+    /// in the domain)`, in node order (what spreading walks, patch by patch).
+    pub by_patch: LevelBins,
+    /// Per node: the patch of its level holding its cell, and its position in the domain
+    /// (what interpolation reads, node by node).
+    located: Vec<(u32, [f64; 3])>,
+    /// Per level: the componentwise largest kernel scale of its nodes, `[0; 3]` for none.
+    smax: Vec<[f64; 3]>,
+}
+
 /// Where each node transfers ([`LevelIb::place`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Placement {
     /// Transfer level `T_k`.
     pub level: Vec<u8>,
@@ -249,37 +264,54 @@ impl LevelIb {
     /// (both cells of every face it touches are `T`'s), so direct spreading never lands on a
     /// face whose weight is not `dV_T`. Level 0 always qualifies.
     pub fn place(&self, xs: &[[f64; 3]], width: &[[f64; 3]]) -> Placement {
+        let mut out = Placement {
+            level: Vec::new(),
+            scale: Vec::new(),
+        };
+        self.place_into(xs, width, &mut out);
+        out
+    }
+
+    /// [`place`](Self::place) into `out`, whose arrays are reused (no allocation once they
+    /// hold `xs.len()` nodes).
+    pub fn place_into(&self, xs: &[[f64; 3]], width: &[[f64; 3]], out: &mut Placement) {
         assert_eq!(xs.len(), width.len(), "one width per node");
         let locs = self.locators();
-        let (level, scale) = xs
-            .par_iter()
-            .zip(width)
-            .map(|(&x, ell)| {
-                for m in (0..self.hierarchy.num_levels()).rev() {
-                    let g = &self.level(m).geom;
-                    let scale: [f64; 3] = std::array::from_fn(|d| (ell[d] / g.dx[d]).max(1.0));
-                    if m == 0 {
-                        return (0u8, scale);
-                    }
-                    let (y, c) = locs[m].locate(x);
-                    if self.deep_inside_a_patch(m, c, scale) {
-                        return (m as u8, scale);
-                    }
-                    let sup = self.support_cells(m, y, scale);
-                    // most supports lie inside one patch: no cell counting
-                    let boxes = self.level(m).boxes();
-                    let inside = |b: &IBox| boxes.iter().any(|p| p.contains_box(b));
-                    if sup
-                        .iter()
-                        .all(|b| inside(b) || box_covered(&self.cover[m], g, b))
-                    {
-                        return (m as u8, scale);
-                    }
-                }
-                unreachable!()
-            })
-            .unzip();
-        Placement { level, scale }
+        out.level.resize(xs.len(), 0);
+        out.scale.resize(xs.len(), [1.0; 3]);
+        out.level
+            .par_iter_mut()
+            .zip(out.scale.par_iter_mut())
+            .zip(xs.par_iter().zip(width))
+            .for_each(|((level, scale), (&x, ell))| {
+                (*level, *scale) = self.place_one(&locs, x, ell);
+            });
+    }
+
+    /// The transfer level and scale of one node at `x` with kernel width `ell` ([`place`]).
+    fn place_one(&self, locs: &[Locator], x: [f64; 3], ell: &[f64; 3]) -> (u8, [f64; 3]) {
+        for m in (0..self.hierarchy.num_levels()).rev() {
+            let g = &self.level(m).geom;
+            let scale: [f64; 3] = std::array::from_fn(|d| (ell[d] / g.dx[d]).max(1.0));
+            if m == 0 {
+                return (0u8, scale);
+            }
+            let (y, c) = locs[m].locate(x);
+            if self.deep_inside_a_patch(m, c, scale) {
+                return (m as u8, scale);
+            }
+            let sup = self.support_cells(m, y, scale);
+            // most supports lie inside one patch: no cell counting
+            let boxes = self.level(m).boxes();
+            let inside = |b: &IBox| boxes.iter().any(|p| p.contains_box(b));
+            if sup
+                .iter()
+                .all(|b| inside(b) || box_covered(&self.cover[m], g, b))
+            {
+                return (m as u8, scale);
+            }
+        }
+        unreachable!("level 0 always qualifies")
     }
 
     /// A sufficient test for [`place`](Self::place)'s: the cell `c` of a node on level `m` lies
@@ -297,17 +329,22 @@ impl LevelIb {
             .any(|b| b.grow_vec(-w).contains(c))
     }
 
-    /// The nodes by transfer level and patch of that level: `bins[m][p]` holds
-    /// `(node, position in the domain)` in node order. One pass over the nodes, for any
-    /// number of transfers at the same positions ([`spread_binned`](Self::spread_binned),
-    /// [`interpolate_binned`](Self::interpolate_binned)).
-    pub fn bin(&self, place: &Placement, xs: &[[f64; 3]]) -> LevelBins {
+    /// The nodes by transfer level and patch of that level ([`NodeBins`]). One pass over the
+    /// nodes, for any number of transfers at the same positions
+    /// ([`spread_binned`](Self::spread_binned), [`interpolate_binned`](Self::interpolate_binned)).
+    pub fn bin(&self, place: &Placement, xs: &[[f64; 3]]) -> NodeBins {
+        let mut bins = NodeBins::default();
+        self.bin_into(place, xs, &mut bins);
+        bins
+    }
+
+    /// [`bin`](Self::bin) into `bins`, whose buffers are reused.
+    pub fn bin_into(&self, place: &Placement, xs: &[[f64; 3]], bins: &mut NodeBins) {
         assert_eq!(xs.len(), place.level.len(), "one placement per node");
         let locs = self.locators();
-        let located: Vec<(u32, [f64; 3])> = xs
-            .par_iter()
-            .zip(&place.level)
-            .map(|(&x, &lv)| {
+        bins.located.clear();
+        bins.located
+            .par_extend(xs.par_iter().zip(&place.level).map(|(&x, &lv)| {
                 let m = usize::from(lv);
                 let (y, c) = locs[m].locate(x);
                 let p = self
@@ -317,32 +354,31 @@ impl LevelIb {
                     .position(|b| b.contains(c))
                     .expect("a placed node lies in a patch of its level");
                 (p as u32, y)
-            })
-            .collect();
-        let mut out: LevelBins = self
-            .hierarchy
-            .levels
-            .iter()
-            .map(|l| vec![Vec::new(); l.num_patches()])
-            .collect();
-        for (k, (&(p, y), &lv)) in located.iter().zip(&place.level).enumerate() {
-            out[usize::from(lv)][p as usize].push((k, y));
+            }));
+        let nl = self.hierarchy.num_levels();
+        bins.by_patch.resize_with(nl, Vec::new);
+        for (lists, level) in bins.by_patch.iter_mut().zip(&self.hierarchy.levels) {
+            lists.resize_with(level.num_patches(), Vec::new);
+            lists.iter_mut().for_each(Vec::clear);
         }
-        out
+        bins.smax.clear();
+        bins.smax.resize(nl, [0.0; 3]);
+        let nodes = bins.located.iter().zip(&place.level).zip(&place.scale);
+        for (k, ((&(p, y), &lv), s)) in nodes.enumerate() {
+            let m = usize::from(lv);
+            bins.by_patch[m][p as usize].push((k, y));
+            let mx = &mut bins.smax[m];
+            *mx = [mx[0].max(s[0]), mx[1].max(s[1]), mx[2].max(s[2])];
+        }
     }
 
-    /// The largest [`ghost_width`] of the binned nodes: that of their componentwise largest
-    /// scale, `ghost_width` growing with each component.
-    fn ngrow(&self, bins: &[Vec<(usize, [f64; 3])>], place: &Placement) -> i64 {
-        let mut nodes = bins.iter().flatten().peekable();
-        if nodes.peek().is_none() {
-            return 1;
+    /// The largest [`ghost_width`] of the nodes binned on level `m`: that of their
+    /// componentwise largest scale, `ghost_width` growing with each component (1 for none).
+    fn ngrow(&self, bins: &NodeBins, m: usize) -> i64 {
+        match bins.smax[m] {
+            s if s == [0.0; 3] => 1,
+            s => ghost_width(&self.kernel, s),
         }
-        let smax = nodes.fold([0.0f64; 3], |m, &(k, _)| {
-            let s = place.scale[k];
-            [m[0].max(s[0]), m[1].max(s[1]), m[2].max(s[2])]
-        });
-        ghost_width(&self.kernel, smax)
     }
 
     /// Spread forces `fs` at `xs` into the composite force density (force per volume), one
@@ -357,7 +393,7 @@ impl LevelIb {
     pub fn spread_binned(
         &self,
         place: &Placement,
-        bins: &LevelBins,
+        bins: &NodeBins,
         fs: &[[f64; 3]],
     ) -> Vec<FaceData> {
         assert_eq!(place.level.len(), fs.len(), "one force per node");
@@ -378,7 +414,7 @@ impl LevelIb {
         let mut g: Vec<FaceData> = (0..nl)
             .map(|m| {
                 if placed[m] {
-                    self.spread_level(m, place, &bins[m], fs)
+                    self.spread_level(m, place, bins, fs)
                 } else {
                     [0, 1, 2].map(|d| self.scratch.take(self.level(m), Centring::Face(d), 1))
                 }
@@ -401,12 +437,12 @@ impl LevelIb {
         &self,
         m: usize,
         place: &Placement,
-        bins: &[Vec<(usize, [f64; 3])>],
+        bins: &NodeBins,
         fs: &[[f64; 3]],
     ) -> FaceData {
         let level = self.level(m);
         let geom = &level.geom;
-        let ngrow = self.ngrow(bins, place);
+        let ngrow = self.ngrow(bins, m);
         let mut w = [0, 1, 2].map(|d| self.scratch.take(level, Centring::Face(d), ngrow));
         let inv_vol = 1.0 / geom.cell_volume();
         let [w0, w1, w2] = &mut w;
@@ -414,7 +450,7 @@ impl LevelIb {
             .par_iter_mut()
             .zip(w1.arrays_mut())
             .zip(w2.arrays_mut())
-            .zip(bins)
+            .zip(&bins.by_patch[m])
             .for_each(|(((a0, a1), a2), nodes)| {
                 for &(k, y) in nodes {
                     let f = fs[k];
@@ -457,18 +493,38 @@ impl LevelIb {
     pub fn interpolate_binned(
         &self,
         place: &Placement,
-        bins: &LevelBins,
+        bins: &NodeBins,
         u: &[FaceData],
     ) -> Vec<[f64; 3]> {
+        let mut out = Vec::new();
+        self.interpolate_binned_into(place, bins, u, &mut out);
+        out
+    }
+
+    /// [`interpolate_binned`](Self::interpolate_binned) into `out` (resized to one velocity
+    /// per node; no allocation once it holds them). Parallel over nodes: each reads its own
+    /// patch of its level.
+    pub fn interpolate_binned_into(
+        &self,
+        place: &Placement,
+        bins: &NodeBins,
+        u: &[FaceData],
+        out: &mut Vec<[f64; 3]>,
+    ) {
         assert_eq!(
             u.len(),
             self.hierarchy.num_levels(),
             "one FaceData per level"
         );
-        let mut out = vec![[0.0; 3]; place.level.len()];
+        out.clear();
+        out.resize(place.level.len(), [0.0; 3]);
         let nl = u.len();
-        let Some(lowest) = bins.iter().position(|b| b.iter().any(|v| !v.is_empty())) else {
-            return out;
+        let Some(lowest) = bins
+            .by_patch
+            .iter()
+            .position(|b| b.iter().any(|v| !v.is_empty()))
+        else {
+            return;
         };
         // the velocity each level's nodes read, finest first: a level's covered faces hold
         // the restriction of the (restricted) finer level
@@ -482,7 +538,7 @@ impl LevelIb {
         let mut works: Vec<Option<FaceData>> = vec![None; nl];
         for m in (lowest..nl).rev() {
             let level = self.level(m);
-            let ngrow = self.ngrow(&bins[m], place).max(rmax - 1);
+            let ngrow = self.ngrow(bins, m).max(rmax - 1);
             let mut w: FaceData = std::array::from_fn(|comp| {
                 let mut w = self.scratch.take(level, Centring::Face(comp), ngrow);
                 w.par_for_each(|p, _, a| {
@@ -500,45 +556,29 @@ impl LevelIb {
             }
             works[m] = Some(w);
         }
-        for (m, work) in works.iter().enumerate() {
-            let (Some(work), bins) = (work, &bins[m]) else {
-                continue;
-            };
-            if bins.iter().all(Vec::is_empty) {
-                continue;
-            }
-            let geom = &self.level(m).geom;
-            let vals: Vec<Vec<[f64; 3]>> = work[0]
-                .arrays()
-                .par_iter()
-                .zip(work[1].arrays())
-                .zip(work[2].arrays())
-                .zip(bins)
-                .map(|(((a0, a1), a2), nodes)| {
-                    nodes
-                        .iter()
-                        .map(|&(k, y)| {
-                            with_rule!(self.kernel, place.scale[k], rule => {
-                                let [[nx, cx], [ny, cy], [nz, cz]] =
-                                    node_stencils(rule, geom, y);
-                                [
-                                    sum_stencil(a0, &nx, &cy, &cz),
-                                    sum_stencil(a1, &cx, &ny, &cz),
-                                    sum_stencil(a2, &cx, &cy, &nz),
-                                ]
-                            })
-                        })
-                        .collect()
-                })
-                .collect();
-            for (nodes, v) in bins.iter().zip(vals) {
-                for (&(k, _), uk) in nodes.iter().zip(v) {
-                    out[k] = uk;
-                }
-            }
-        }
+        out.par_iter_mut()
+            .zip(&bins.located)
+            .zip(&place.level)
+            .zip(&place.scale)
+            .for_each(|(((uk, &(p, y)), &lv), &scale)| {
+                let m = usize::from(lv);
+                let work = works[m].as_ref().expect("every placed level is read");
+                let (a0, a1, a2) = (
+                    work[0].patch(p as usize),
+                    work[1].patch(p as usize),
+                    work[2].patch(p as usize),
+                );
+                let geom = &self.level(m).geom;
+                *uk = with_rule!(self.kernel, scale, rule => {
+                    let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(rule, geom, y);
+                    [
+                        sum_stencil(a0, &nx, &cy, &cz),
+                        sum_stencil(a1, &cx, &ny, &cz),
+                        sum_stencil(a2, &cx, &cy, &nz),
+                    ]
+                });
+            });
         self.recycle(works.into_iter().flatten().flatten());
-        out
     }
 }
 
