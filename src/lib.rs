@@ -12,6 +12,7 @@ pub mod fiber;
 pub mod fluid;
 pub mod ib;
 pub mod io;
+pub mod malloc;
 pub mod model;
 pub mod plot;
 pub mod rng;

@@ -599,6 +599,7 @@ pub(crate) fn run_loop(
         if is_output_step(k, n, every) {
             let t0 = Instant::now();
             emit(sim, &mut output, observers, k, h, dt, start)?;
+            crate::malloc::release_free_pages();
             output_seconds += t0.elapsed().as_secs_f64();
         }
         if cfg.checkpoint.after_step(k, t_before, sim.fluid().time) {
@@ -617,6 +618,7 @@ pub(crate) fn run_loop(
             };
             let (path, bytes, secs) =
                 restart::write(cfg, out, sim, observers, &output, &watch, &c)?;
+            crate::malloc::release_free_pages();
             if progress {
                 eprintln!(
                     "checkpoint {}: {bytes} bytes in {secs:.3} s",

@@ -14,16 +14,67 @@ pub const CODE_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// FNV-1a over 64-bit little-endian words (the last partial word byte by byte): each word is
 /// folded by a bijection, so any change confined to one word changes the hash.
 pub fn checksum(bytes: &[u8]) -> u64 {
+    let mut h = WordHash::default();
+    h.update(bytes);
+    h.finish()
+}
+
+/// [`checksum`] over bytes that arrive in pieces: the same hash as over their concatenation,
+/// however they are split.
+#[derive(Clone, Copy, Debug)]
+pub struct WordHash {
+    h: u64,
+    pending: [u8; 8],
+    n: usize,
+}
+
+impl Default for WordHash {
+    fn default() -> Self {
+        WordHash {
+            h: 0xcbf2_9ce4_8422_2325,
+            pending: [0; 8],
+            n: 0,
+        }
+    }
+}
+
+impl WordHash {
     const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut words = bytes.chunks_exact(8);
-    for w in &mut words {
-        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
+
+    fn fold(&mut self, w: u64) {
+        self.h = (self.h ^ w).wrapping_mul(Self::PRIME);
     }
-    for &b in words.remainder() {
-        h = (h ^ u64::from(b)).wrapping_mul(PRIME);
+
+    /// Appends `bytes`.
+    pub fn update(&mut self, mut bytes: &[u8]) {
+        if self.n > 0 {
+            let take = (8 - self.n).min(bytes.len());
+            self.pending[self.n..self.n + take].copy_from_slice(&bytes[..take]);
+            self.n += take;
+            bytes = &bytes[take..];
+            if self.n < 8 {
+                return;
+            }
+            self.fold(u64::from_le_bytes(self.pending));
+            self.n = 0;
+        }
+        let mut words = bytes.chunks_exact(8);
+        for w in &mut words {
+            self.fold(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        let rest = words.remainder();
+        self.pending[..rest.len()].copy_from_slice(rest);
+        self.n = rest.len();
     }
-    h
+
+    /// The hash of everything appended (the partial last word byte by byte).
+    pub fn finish(mut self) -> u64 {
+        for i in 0..self.n {
+            let b = self.pending[i];
+            self.fold(u64::from(b));
+        }
+        self.h
+    }
 }
 
 /// What an array holds.
@@ -114,23 +165,44 @@ impl StateWriter {
 
     /// The whole file: header for `step`, `time` and `config`, these arrays, checksum.
     pub fn finish(self, step: u64, time: f64, config: &str) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.buf.len() + config.len() + 128);
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        out.extend_from_slice(&0u64.to_le_bytes());
-        out.extend_from_slice(&(CODE_VERSION.len() as u16).to_le_bytes());
-        out.extend_from_slice(CODE_VERSION.as_bytes());
-        out.extend_from_slice(&step.to_le_bytes());
-        out.extend_from_slice(&time.to_le_bytes());
-        out.extend_from_slice(&(config.len() as u64).to_le_bytes());
-        out.extend_from_slice(config.as_bytes());
-        out.extend_from_slice(&self.count.to_le_bytes());
-        out.extend_from_slice(&self.buf);
-        let total = out.len() as u64 + 8;
-        out[12..20].copy_from_slice(&total.to_le_bytes());
-        let h = checksum(&out);
-        out.extend_from_slice(&h.to_le_bytes());
+        let mut out = Vec::with_capacity(self.file_len(config) as usize);
+        self.write_to(step, time, config, &mut out)
+            .expect("writing into memory");
         out
+    }
+
+    /// The length of the file [`finish`](Self::finish) makes, in bytes.
+    fn file_len(&self, config: &str) -> u64 {
+        let header = MAGIC.len() + 4 + 8 + 2 + CODE_VERSION.len() + 8 + 8 + 8 + config.len() + 8;
+        (header + self.buf.len() + 8) as u64
+    }
+
+    /// Writes the file of [`finish`](Self::finish) to `w` without building it in memory
+    /// (the header, the arrays as they stand, then the checksum of both).
+    pub fn write_to(
+        self,
+        step: u64,
+        time: f64,
+        config: &str,
+        w: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        let mut head = Vec::with_capacity(64 + config.len());
+        head.extend_from_slice(MAGIC);
+        head.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        head.extend_from_slice(&self.file_len(config).to_le_bytes());
+        head.extend_from_slice(&(CODE_VERSION.len() as u16).to_le_bytes());
+        head.extend_from_slice(CODE_VERSION.as_bytes());
+        head.extend_from_slice(&step.to_le_bytes());
+        head.extend_from_slice(&time.to_le_bytes());
+        head.extend_from_slice(&(config.len() as u64).to_le_bytes());
+        head.extend_from_slice(config.as_bytes());
+        head.extend_from_slice(&self.count.to_le_bytes());
+        let mut h = WordHash::default();
+        h.update(&head);
+        h.update(&self.buf);
+        w.write_all(&head)?;
+        w.write_all(&self.buf)?;
+        w.write_all(&h.finish().to_le_bytes())
     }
 }
 
@@ -375,6 +447,46 @@ mod tests {
         w.u64s("b", &[7, u64::MAX]);
         w.text("c", "héllo");
         w.finish(12, 0.25, "[run]\nname = \"x\"\n")
+    }
+
+    /// FNV-1a over the words of the whole buffer at once (the definition, written out).
+    fn reference_hash(bytes: &[u8]) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let whole = bytes.len() / 8 * 8;
+        for i in (0..whole).step_by(8) {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(&bytes[i..i + 8]);
+            h = (h ^ u64::from_le_bytes(w)).wrapping_mul(0x100_0000_01b3);
+        }
+        for &b in &bytes[whole..] {
+            h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+        h
+    }
+
+    #[test]
+    fn the_hash_of_pieces_is_the_hash_of_their_concatenation() {
+        let bytes: Vec<u8> = (0..203u32).map(|i| (i * 37 % 251) as u8).collect();
+        let whole = reference_hash(&bytes);
+        assert_eq!(checksum(&bytes), whole);
+        for cuts in [
+            vec![],
+            vec![1],
+            vec![3, 9],
+            vec![7, 8, 16, 17],
+            vec![5, 100, 199, 202],
+        ] {
+            let mut h = WordHash::default();
+            let mut at = 0;
+            for c in cuts.iter().chain([&bytes.len()]) {
+                h.update(&bytes[at..*c]);
+                at = *c;
+            }
+            assert_eq!(h.finish(), whole, "cuts {cuts:?}");
+        }
+        let mut one = bytes.clone();
+        one[100] ^= 1;
+        assert_ne!(checksum(&one), whole);
     }
 
     #[test]

@@ -14,7 +14,7 @@ pub mod hdf5;
 
 pub use format::{StateReader, StateWriter, CODE_VERSION, FORMAT_VERSION};
 
-use crate::io::atomic::write_atomic;
+use crate::io::atomic::write_atomic_with;
 use crate::io::config::CheckpointFormat;
 use anyhow::{bail, Context, Result};
 use bolus_amr::LevelData;
@@ -74,14 +74,15 @@ pub fn write(
     keep: usize,
     format: CheckpointFormat,
 ) -> Result<(PathBuf, u64)> {
-    let bytes = state.finish(step, time, config);
     let path = dir.join(file_name_in(step, format));
     match format {
+        // streamed: the arrays are not copied into a whole file in memory
         CheckpointFormat::Native => {
-            write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?
+            write_atomic_with(&path, |w| state.write_to(step, time, config, w))
+                .with_context(|| format!("writing {}", path.display()))?
         }
         #[cfg(feature = "hdf5")]
-        CheckpointFormat::Hdf5 => hdf5::write(&path, bytes)?,
+        CheckpointFormat::Hdf5 => hdf5::write(&path, state.finish(step, time, config))?,
         #[cfg(not(feature = "hdf5"))]
         CheckpointFormat::Hdf5 => bail!("this build has no HDF5 (the cargo feature hdf5)"),
     }
