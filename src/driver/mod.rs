@@ -508,6 +508,8 @@ pub(crate) fn run_loop(
             );
         }
     }
+    // the setup's temporaries (structure generation, the initial output) leave free pages
+    crate::malloc::release_free_pages();
     for k in first..=n {
         let t_before = sim.fluid().time;
         let h = step_dt(k, n, sim.fluid().time, dt, t_end);

@@ -65,20 +65,18 @@ pub struct IbIntegrator {
 
 /// The node-sized arrays of [`IbIntegrator::step`], reused from step to step: once grown a
 /// step allocates nothing of the nodes' size (docs/performance.md, "Memory over a long run").
+/// Each holds two quantities in turn, the first dead before the second is made.
 #[derive(Default)]
 struct StepBuffers {
-    /// `X^n` clamped into the domain, its placement and bins, `U^n = J[X^n] u^n`.
-    xn_in: Vec<[f64; 3]>,
-    place_n: Placement,
-    bins_n: NodeBins,
-    un: Vec<[f64; 3]>,
-    /// `X^{n+1/2}` (unclamped, for the forces) and clamped, its placement and bins.
+    /// `X^n`, then `X^{n+1/2}`, clamped into the domain for the transfer.
+    x_in: Vec<[f64; 3]>,
+    /// The placement and bins of `x_in`.
+    place: Placement,
+    bins: NodeBins,
+    /// `U^n = J[X^n] u^n`, then `J[X^{n+1/2}] (u^n + u^{n+1}) / 2`.
+    u: Vec<[f64; 3]>,
+    /// `X^{n+1/2}` unclamped (the forces').
     xh: Vec<[f64; 3]>,
-    xh_in: Vec<[f64; 3]>,
-    place_h: Placement,
-    bins_h: NodeBins,
-    /// `J[X^{n+1/2}] (u^n + u^{n+1}) / 2`.
-    ubar: Vec<[f64; 3]>,
 }
 
 /// Re-evaluate the interaction levels once a node has moved this fraction of the finest
@@ -182,31 +180,31 @@ impl IbIntegrator {
         let b = &mut self.buf;
         let g0 = &self.fluid.hier.levels[0].geom;
         let (tol, width) = (self.node_tolerance, &self.interaction.width);
-        clamp_inside_into(g0, tol, &self.x, self.step, t, &mut b.xn_in)?;
+        clamp_inside_into(g0, tol, &self.x, self.step, t, &mut b.x_in)?;
         let t0 = Instant::now();
-        self.transfer.place_into(&b.xn_in, width, &mut b.place_n);
-        self.transfer.bin_into(&b.place_n, &b.xn_in, &mut b.bins_n);
+        self.transfer.place_into(&b.x_in, width, &mut b.place);
+        self.transfer.bin_into(&b.place, &b.x_in, &mut b.bins);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
         self.transfer
-            .interpolate_binned_into(&b.place_n, &b.bins_n, &self.fluid.u, &mut b.un);
+            .interpolate_binned_into(&b.place, &b.bins, &self.fluid.u, &mut b.u);
         tm.interp += t0.elapsed();
-        axpy_into(&mut b.xh, &self.x, 0.5 * dt, &b.un);
-        clamp_inside_into(g0, tol, &b.xh, self.step, t, &mut b.xh_in)?;
+        axpy_into(&mut b.xh, &self.x, 0.5 * dt, &b.u);
+        clamp_inside_into(g0, tol, &b.xh, self.step, t, &mut b.x_in)?;
         let t0 = Instant::now();
         let energy = self
             .core
-            .compute(&self.structure, &b.xh, Some(&b.un), t + 0.5 * dt)?;
+            .compute(&self.structure, &b.xh, Some(&b.u), t + 0.5 * dt)?;
         tm.force += t0.elapsed();
         let max_force = self.core.forces().iter().map(norm).fold(0.0, nan_max);
         let t0 = Instant::now();
-        self.transfer.place_into(&b.xh_in, width, &mut b.place_h);
-        self.transfer.bin_into(&b.place_h, &b.xh_in, &mut b.bins_h);
+        self.transfer.place_into(&b.x_in, width, &mut b.place);
+        self.transfer.bin_into(&b.place, &b.x_in, &mut b.bins);
         tm.bin += t0.elapsed();
         let t0 = Instant::now();
         let force = self
             .transfer
-            .spread_binned(&b.place_h, &b.bins_h, self.core.forces());
+            .spread_binned(&b.place, &b.bins, self.core.forces());
         tm.spread += t0.elapsed();
         let u_old: Vec<FaceData> = self
             .fluid
@@ -228,10 +226,10 @@ impl IbIntegrator {
         }
         let b = &mut self.buf;
         self.transfer
-            .interpolate_binned_into(&b.place_h, &b.bins_h, &u_mid, &mut b.ubar);
+            .interpolate_binned_into(&b.place, &b.bins, &u_mid, &mut b.u);
         tm.interp += t0.elapsed();
         self.transfer.recycle(u_mid.into_iter().flatten());
-        let ubar = &b.ubar;
+        let ubar = &b.u;
         let (fastest_node, max_node_speed) =
             ubar.iter()
                 .map(norm)
