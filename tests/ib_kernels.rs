@@ -252,7 +252,8 @@ fn bins_cover_every_node_in_its_patch() {
     for (p, nodes) in bins.by_patch[0].iter().enumerate() {
         let b = level.boxes()[p];
         let mut last = None;
-        for &(k, y) in nodes {
+        for &k in nodes {
+            let (k, y) = (k as usize, bins.position(k as usize));
             assert!(!seen[k], "node {k} twice");
             seen[k] = true;
             let (yl, c) = bolus::ib::locate(&level.geom, xs[k]);

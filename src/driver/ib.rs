@@ -275,6 +275,9 @@ impl Simulation for IbSim {
     fn restore_state(&mut self, r: &StateReader) -> Result<()> {
         self.it.restore_state(r)
     }
+    fn release_scratch(&mut self) {
+        self.it.release_scratch();
+    }
 }
 
 /// Run the IB problem of the validated `cfg` (which has a `[structure]`) into `out`: the

@@ -312,6 +312,10 @@ pub(crate) trait Simulation {
     /// Restores what [`Simulation::save_state`] wrote into the simulation built from the
     /// config at t = 0.
     fn restore_state(&mut self, r: &StateReader) -> Result<()>;
+    /// Drops the scratch kept between steps (IB runs: [`IbIntegrator::release_scratch`])
+    /// before an output or checkpoint, whose transient buffers then take its pages instead
+    /// of adding to the peak; the next step makes it again, with the same results.
+    fn release_scratch(&mut self) {}
 }
 
 /// What the shared loop measured.
@@ -600,6 +604,7 @@ pub(crate) fn run_loop(
         }
         if is_output_step(k, n, every) {
             let t0 = Instant::now();
+            sim.release_scratch();
             emit(sim, &mut output, observers, k, h, dt, start)?;
             crate::malloc::release_free_pages();
             output_seconds += t0.elapsed().as_secs_f64();
@@ -618,6 +623,7 @@ pub(crate) fn run_loop(
                 output_seconds,
                 wall_seconds: start.elapsed().as_secs_f64(),
             };
+            sim.release_scratch();
             let (path, bytes, secs) =
                 restart::write(cfg, out, sim, observers, &output, &watch, &c)?;
             crate::malloc::release_free_pages();

@@ -269,6 +269,14 @@ impl IbIntegrator {
         })
     }
 
+    /// Drops the scratch kept between steps: the step's node buffers and the transfer's pool
+    /// of level arrays ([`LevelIb::clear_scratch`]). The next step makes them again; its
+    /// results are the same.
+    pub fn release_scratch(&mut self) {
+        self.buf = StepBuffers::default();
+        self.transfer.clear_scratch();
+    }
+
     /// Positions for the transfer, clamped within [`node_tolerance`](Self::node_tolerance)
     /// cells of level 0 onto a non-periodic side ([`clamp_inside`]).
     pub fn inside(&self, xs: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, IbError> {

@@ -42,23 +42,30 @@ use scratch::Scratch;
 /// MAC data of one level: component `d` on `Face(d)`.
 pub type FaceData = [LevelData; 3];
 
-/// Per level and patch of that level, the nodes transferring there: `(node, position in the
-/// domain)`, in node order ([`LevelIb::bin`]).
-pub type LevelBins = Vec<Vec<Vec<(usize, [f64; 3])>>>;
+/// Per level and patch of that level, the nodes transferring there, in node order
+/// ([`LevelIb::bin`]).
+pub type LevelBins = Vec<Vec<Vec<u32>>>;
 
 /// One set of node positions sorted for the transfer ([`LevelIb::bin_into`]). Its buffers are
 /// node-sized and kept from call to call: once grown, binning allocates nothing (on a new
 /// layout only the per-patch lists are made afresh).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct NodeBins {
-    /// `by_patch[m][p]`: the nodes placed on level `m` inside its patch `p`, `(node, position
-    /// in the domain)`, in node order (what spreading walks, patch by patch).
+    /// `by_patch[m][p]`: the nodes placed on level `m` inside its patch `p`, in node order
+    /// (what spreading walks, patch by patch).
     pub by_patch: LevelBins,
     /// Per node: the patch of its level holding its cell, and its position in the domain
     /// (what interpolation reads, node by node).
     located: Vec<(u32, [f64; 3])>,
     /// Per level: the componentwise largest kernel scale of its nodes, `[0; 3]` for none.
     smax: Vec<[f64; 3]>,
+}
+
+impl NodeBins {
+    /// Node `k`'s position in the domain, as binned (periodic images folded in).
+    pub fn position(&self, k: usize) -> [f64; 3] {
+        self.located[k].1
+    }
 }
 
 /// Where each node transfers ([`LevelIb::place`]).
@@ -215,6 +222,11 @@ impl LevelIb {
         b
     }
 
+    /// Drops every array waiting in the scratch pool.
+    pub fn clear_scratch(&self) {
+        self.scratch.clear();
+    }
+
     /// Give arrays back for reuse (the spread force once the fluid step has read it); arrays
     /// of other layouts are dropped.
     pub fn recycle(&self, data: impl IntoIterator<Item = LevelData>) {
@@ -364,9 +376,9 @@ impl LevelIb {
         bins.smax.clear();
         bins.smax.resize(nl, [0.0; 3]);
         let nodes = bins.located.iter().zip(&place.level).zip(&place.scale);
-        for (k, ((&(p, y), &lv), s)) in nodes.enumerate() {
+        for (k, ((&(p, _), &lv), s)) in nodes.enumerate() {
             let m = usize::from(lv);
-            bins.by_patch[m][p as usize].push((k, y));
+            bins.by_patch[m][p as usize].push(k as u32);
             let mx = &mut bins.smax[m];
             *mx = [mx[0].max(s[0]), mx[1].max(s[1]), mx[2].max(s[2])];
         }
@@ -452,7 +464,8 @@ impl LevelIb {
             .zip(w2.arrays_mut())
             .zip(&bins.by_patch[m])
             .for_each(|(((a0, a1), a2), nodes)| {
-                for &(k, y) in nodes {
+                for &k in nodes {
+                    let (k, y) = (k as usize, bins.located[k as usize].1);
                     let f = fs[k];
                     with_rule!(self.kernel, place.scale[k], rule => {
                         let [[nx, cx], [ny, cy], [nz, cz]] = node_stencils(rule, geom, y);

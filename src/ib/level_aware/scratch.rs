@@ -53,6 +53,10 @@ impl Scratch {
             None => LevelData::new(level, c, ngrow),
         }
     }
+    /// Drops every waiting array.
+    pub(super) fn clear(&self) {
+        self.0.lock().expect("scratch pool").arrays.clear();
+    }
     /// A pooled array of that layout with whatever values it last held, if there is one.
     pub(super) fn reuse(
         &self,
