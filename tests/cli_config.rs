@@ -174,9 +174,7 @@ fn verify_all_json_is_one_object() {
 /// an invalid-input exit naming the file and key, and no run directory appears.
 #[test]
 fn compare_validates_both_configs_first() {
-    let dir = std::env::temp_dir().join(format!("bolus-compare-invalid-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::fresh_dir("compare-invalid");
     let bad = dir.join("bad.toml");
     let cavity =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/cavity.toml"))
