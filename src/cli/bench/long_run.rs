@@ -14,14 +14,17 @@ use std::rc::Rc;
 
 /// The default workload: `configs/tube_segment.toml` (the pre-dilated z-periodic tube, 3072
 /// nodes, relaxing) on two levels, the lumen refined 2x2x1 (`lumen_cells = 16`: level 1 of
-/// 3200 cells over level 0's 2048), regridded when a node has moved 0.002 of a fine cell (30
-/// regrids in the first 1000 steps).
+/// 3200 cells over level 0's 2048), regridded when a node has moved 0.002 of a fine cell (108
+/// regrids in 10^4 steps), at half the stiffness rule's time step: 10^4 steps then reach
+/// t = 0.625, before the first nodes move onto level 1 for their transfer (t = 1.06, where the
+/// work itself grows: docs/performance.md, "Memory over a long run").
 pub(super) const DEFAULT_CONFIG: &str = "configs/tube_segment.toml";
-const DEFAULT_SETS: [&str; 4] = [
+const DEFAULT_SETS: [&str; 5] = [
     "amr.max_levels=2",
     "amr.ratio=[2, 2, 1]",
     "amr.regrid_displacement=0.002",
     "amr.lumen_cells=16",
+    "time.dt=6.25e-5",
 ];
 
 /// Output every 1/100 of the steps, a checkpoint every 1/10 (the last two kept), no plots:

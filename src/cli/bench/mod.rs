@@ -61,7 +61,7 @@ pub struct BenchArgs {
     #[arg(long, hide = true, value_name = "N")]
     pub memory_child: Option<i64>,
     /// The long run's config as it is (long-run); default configs/tube_segment.toml on two
-    /// levels, the lumen refined, regridding as the tube relaxes.
+    /// levels, the lumen refined, regridding as the tube relaxes, at half its time step.
     #[arg(long, value_name = "CONFIG")]
     pub long_config: Option<std::path::PathBuf>,
     /// Steps of the long run (long-run).
