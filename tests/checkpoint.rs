@@ -135,8 +135,9 @@ fn history_without_wall(r: &StateReader) -> Vec<Vec<[u64; 2]>> {
 }
 
 /// Asserts that the checkpoints `a` and `b` hold the same arrays with the same bytes, but
-/// the wall times (`timing.*`, the history's `wall_seconds`); returns how many arrays and
-/// f64 values were compared.
+/// the wall times (`timing.*`, the history's `wall_seconds`) and where the output went
+/// (`out.dir`; the `.pvd` entries compared by file name); returns how many arrays and f64
+/// values were compared.
 fn assert_same_state(a: &Path, b: &Path) -> (usize, usize) {
     let (ra, rb) = (checkpoint::read(a).unwrap(), checkpoint::read(b).unwrap());
     assert_eq!((ra.step, ra.time.to_bits()), (rb.step, rb.time.to_bits()));
@@ -144,7 +145,18 @@ fn assert_same_state(a: &Path, b: &Path) -> (usize, usize) {
     assert_eq!(names, rb.names().collect::<Vec<_>>(), "the same arrays");
     let mut values = 0;
     for name in &names {
-        if name.starts_with("timing.") || *name == "out.history.cells" {
+        if name.starts_with("timing.") || *name == "out.history.cells" || *name == "out.dir" {
+            continue;
+        }
+        if *name == "out.pvd.file" {
+            let base = |r: &StateReader| -> Vec<String> {
+                let files = r.text(name).unwrap();
+                files
+                    .split('\n')
+                    .map(|f| f.rsplit('/').next().unwrap().to_string())
+                    .collect()
+            };
+            assert_eq!(base(&ra), base(&rb), "the .pvd entries' files");
             continue;
         }
         let (x, y) = (ra.raw(name).unwrap(), rb.raw(name).unwrap());
@@ -228,10 +240,31 @@ fn uniform_fluid_restart_is_bit_for_bit() {
         20,
         10,
     );
-    // the restart continued the series: every output step of the straight run, files and all
+    // the restart continued the series: every output step of the straight run, the ones
+    // before the restart where the checkpointed run wrote them (another directory), and
+    // every file the restarted .pvd names exists
     let pvd = |d: &Path| std::fs::read_to_string(d.join("cavity.pvd")).unwrap();
-    assert_eq!(pvd(&a), pvd(&b));
-    assert!(pvd(&b).contains("cavity_000000.vthb") && pvd(&b).contains("cavity_000020.vthb"));
+    let files = |d: &Path| -> Vec<String> {
+        pvd(d)
+            .split("file=\"")
+            .skip(1)
+            .map(|s| s.split('"').next().unwrap().to_string())
+            .collect()
+    };
+    let (fa, fb) = (files(&a), files(&b));
+    assert_eq!(fa.len(), fb.len());
+    for (x, y) in fa.iter().zip(&fb) {
+        assert!(
+            b.join(y).is_file(),
+            "{y} listed in the restarted .pvd is not there"
+        );
+        assert!(y.ends_with(x.as_str()), "{y} for {x}");
+    }
+    assert!(
+        fb.contains(&"../with_k/cavity_000000.vthb".to_string()),
+        "{fb:?}"
+    );
+    assert!(fb.contains(&"cavity_000020.vthb".to_string()), "{fb:?}");
     for step in ["000015", "000020"] {
         let f = format!("cavity_{step}/L0/b3.vti");
         assert_eq!(

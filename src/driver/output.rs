@@ -167,6 +167,7 @@ impl RunOutput {
         w.f64s("out.pvd.time", &times);
         w.u64s("out.pvd.part", &parts);
         w.text("out.pvd.file", &files.join("\n"));
+        w.text("out.dir", &absolute(&self.dir).to_string_lossy());
         let cells: Vec<u64> = self
             .history
             .iter()
@@ -188,6 +189,24 @@ impl RunOutput {
         w.u64s("out.last", &last);
     }
 
+    /// The `.pvd` entry of `file`, written by the run whose output directory was `from`, in
+    /// this run's `.pvd`: unchanged when this run writes into the same directory (or the
+    /// file is here), else the path from here to that run's file, so that a restart into
+    /// another `--out` lists the earlier steps where they are.
+    fn entry_file(&self, from: Option<&Path>, file: &str) -> String {
+        let here = absolute(&self.dir);
+        match from {
+            Some(from) if from != here && !self.dir.join(file).exists() => {
+                let target = from.join(file);
+                pathdiff::diff_paths(&target, &here)
+                    .unwrap_or(target)
+                    .to_string_lossy()
+                    .replace('\\', "/")
+            }
+            _ => file.to_string(),
+        }
+    }
+
     /// Restores what [`save_state`](Self::save_state) wrote and rewrites `regrids.log`; the
     /// `.pvd` and `history.csv` are rewritten whole at the next output step; `series.h5` is
     /// cut back to the checkpoint ([`Series::resume`]).
@@ -206,6 +225,10 @@ impl RunOutput {
                 times.len()
             );
         }
+        let from = match r.has("out.dir") {
+            true => Some(PathBuf::from(r.text("out.dir")?)),
+            false => None,
+        };
         let entries = times
             .iter()
             .zip(&parts)
@@ -213,7 +236,7 @@ impl RunOutput {
             .map(|((&time, &part), &file)| PvdEntry {
                 time,
                 part: part as u32,
-                file: file.to_string(),
+                file: self.entry_file(from.as_deref(), file),
             })
             .collect();
         self.series = PvdSeries::with_entries(self.series.path().to_path_buf(), entries);
@@ -284,4 +307,10 @@ impl RunOutput {
         }
         s
     }
+}
+
+/// `p` as an absolute path (against the working directory, not resolving links; `p` itself
+/// when that fails).
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
