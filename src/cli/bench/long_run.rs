@@ -4,7 +4,7 @@
 //! memory (`VmHWM`, `VmRSS`) after every tenth of its steps. Flat memory: the peak after 100 %
 //! of the steps within 2 % of the peak after 10 %.
 
-use crate::driver::peak_memory::status_kib;
+use crate::driver::peak_memory::{exact_resident_kib, status_kib};
 use crate::io::config::Config;
 use anyhow::{ensure, Context, Result};
 use serde_json::{json, Value};
@@ -88,6 +88,7 @@ pub(super) fn long_run_child(config: Option<&Path>, steps: u64) -> Result<Value>
                     "step": k,
                     "hwm_bytes": kib("VmHWM:"),
                     "rss_bytes": kib("VmRSS:"),
+                    "rss_exact_bytes": exact_resident_kib().unwrap_or(f64::NAN) * 1024.0,
                     "seconds": t0.elapsed().as_secs_f64(),
                 }));
             }
@@ -119,6 +120,7 @@ pub(super) fn long_run_child(config: Option<&Path>, steps: u64) -> Result<Value>
         "at_100pct": b,
         "hwm_ratio": ratio("hwm_bytes"),
         "rss_ratio": ratio("rss_bytes"),
+        "rss_exact_ratio": ratio("rss_exact_bytes"),
         "samples": samples,
     }))
 }
@@ -166,15 +168,18 @@ pub(super) fn print(v: &Value) {
     );
     for s in v["samples"].as_array().into_iter().flatten() {
         println!(
-            "  step {:>7}: peak (VmHWM) {:.2} MiB, resident (VmRSS) {:.2} MiB",
+            "  step {:>7}: peak (VmHWM) {:.2} MiB, resident (VmRSS) {:.2} MiB, page by page \
+             (smaps_rollup) {:.2} MiB",
             s["step"],
             mib(&s["hwm_bytes"]),
-            mib(&s["rss_bytes"])
+            mib(&s["rss_bytes"]),
+            mib(&s["rss_exact_bytes"])
         );
     }
     println!(
-        "  peak at 100 % / at 10 %: {:.4}; resident: {:.4} (flat: within 2 %)",
+        "  peak at 100 % / at 10 %: {:.4}; resident: {:.4}, page by page {:.4} (flat: within 2 %)",
         v["hwm_ratio"].as_f64().unwrap_or(f64::NAN),
-        v["rss_ratio"].as_f64().unwrap_or(f64::NAN)
+        v["rss_ratio"].as_f64().unwrap_or(f64::NAN),
+        v["rss_exact_ratio"].as_f64().unwrap_or(f64::NAN)
     );
 }
