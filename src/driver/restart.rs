@@ -86,25 +86,25 @@ pub(crate) fn write(
     c: &LoopCounters,
 ) -> Result<(std::path::PathBuf, u64, f64)> {
     let t0 = Instant::now();
-    let mut w = StateWriter::default();
-    c.save(&mut w);
-    let (cfl, node_cfl) = watch.state();
-    w.f64s("loop.watch.cfl", cfl);
-    w.f64s("loop.watch.node_cfl", node_cfl);
-    sim.save_state(&mut w);
-    for (i, o) in observers.iter().enumerate() {
-        o.save(&mut w, &format!("obs.{i}"));
-    }
-    output.save_state(&mut w);
     let dir = cfg.checkpoint.dir_for(out);
     let (path, bytes) = checkpoint::write(
         &dir,
         c.step,
         sim.fluid().time,
         &cfg.effective_toml(),
-        w,
         cfg.checkpoint.keep,
         cfg.checkpoint.format,
+        |w| {
+            c.save(w);
+            let (cfl, node_cfl) = watch.state();
+            w.f64s("loop.watch.cfl", cfl);
+            w.f64s("loop.watch.node_cfl", node_cfl);
+            sim.save_state(w);
+            for (i, o) in observers.iter().enumerate() {
+                o.save(w, &format!("obs.{i}"));
+            }
+            output.save_state(w);
+        },
     )
     .with_context(|| format!("writing the checkpoint of step {}", c.step))?;
     Ok((path, bytes, t0.elapsed().as_secs_f64()))

@@ -106,50 +106,163 @@ impl Kind {
     }
 }
 
-/// The named arrays of a state, in the order written. Names are unique.
+/// The named arrays of a state, in the order written. Names are unique. Held in memory
+/// ([`StateWriter::default`], then [`finish`](Self::finish)) or streamed into a file as they
+/// are added ([`to_file`](Self::to_file), then [`finish_file`](Self::finish_file)): the
+/// same bytes either way, with at most [`FLUSH_BYTES`] of arrays held.
 #[derive(Default)]
 pub struct StateWriter {
     buf: Vec<u8>,
     count: u64,
     names: std::collections::BTreeSet<String>,
+    sink: Option<FileSink>,
+}
+
+/// Where a streamed [`StateWriter`] writes.
+struct FileSink {
+    file: std::fs::File,
+    /// Bytes of the header, then of arrays written so far.
+    header: u64,
+    body: u64,
+    /// The first write error (reported by `finish_file`).
+    err: Option<std::io::Error>,
+}
+
+/// A streamed [`StateWriter`] writes its arrays out in pieces of about this many bytes.
+pub const FLUSH_BYTES: usize = 1 << 16;
+
+/// The file's header: magic, format version, total length, code version, step, time,
+/// config, array count.
+fn header(step: u64, time: f64, config: &str, total: u64, count: u64) -> Vec<u8> {
+    let mut head = Vec::with_capacity(64 + config.len());
+    head.extend_from_slice(MAGIC);
+    head.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    head.extend_from_slice(&total.to_le_bytes());
+    head.extend_from_slice(&(CODE_VERSION.len() as u16).to_le_bytes());
+    head.extend_from_slice(CODE_VERSION.as_bytes());
+    head.extend_from_slice(&step.to_le_bytes());
+    head.extend_from_slice(&time.to_le_bytes());
+    head.extend_from_slice(&(config.len() as u64).to_le_bytes());
+    head.extend_from_slice(config.as_bytes());
+    head.extend_from_slice(&count.to_le_bytes());
+    head
 }
 
 impl StateWriter {
+    /// A writer that streams the checkpoint of `step`, `time` and `config` into `file`
+    /// (opened for reading and writing, empty): the header now, each array as it is added.
+    pub fn to_file(
+        mut file: std::fs::File,
+        step: u64,
+        time: f64,
+        config: &str,
+    ) -> std::io::Result<StateWriter> {
+        use std::io::Write;
+        let head = header(step, time, config, 0, 0);
+        file.write_all(&head)?;
+        Ok(StateWriter {
+            sink: Some(FileSink {
+                file,
+                header: head.len() as u64,
+                body: 0,
+                err: None,
+            }),
+            ..StateWriter::default()
+        })
+    }
+
+    /// Completes a [`to_file`](Self::to_file) checkpoint: the last arrays, the length and
+    /// the array count into the header, then the checksum of everything before it (read
+    /// back from the file). Returns the file's length in bytes.
+    pub fn finish_file(mut self) -> std::io::Result<u64> {
+        use std::io::{Read, Seek, SeekFrom, Write};
+        self.flush();
+        let count = self.count;
+        let mut s = self.sink.take().expect("finish_file on a streamed writer");
+        if let Some(e) = s.err {
+            return Err(e);
+        }
+        let total = s.header + s.body + 8;
+        s.file.seek(SeekFrom::Start(12))?;
+        s.file.write_all(&total.to_le_bytes())?;
+        s.file.seek(SeekFrom::Start(s.header - 8))?;
+        s.file.write_all(&count.to_le_bytes())?;
+        s.file.seek(SeekFrom::Start(0))?;
+        let mut h = WordHash::default();
+        let mut chunk = vec![0u8; FLUSH_BYTES];
+        let mut left = total - 8;
+        while left > 0 {
+            let n = (left as usize).min(chunk.len());
+            s.file.read_exact(&mut chunk[..n])?;
+            h.update(&chunk[..n]);
+            left -= n as u64;
+        }
+        s.file.seek(SeekFrom::End(0))?;
+        s.file.write_all(&h.finish().to_le_bytes())?;
+        Ok(total)
+    }
+
+    /// Appends `b` to the arrays; a streamed writer writes them out once
+    /// [`FLUSH_BYTES`] are held.
+    fn put(&mut self, b: &[u8]) {
+        self.buf.extend_from_slice(b);
+        if self.sink.is_some() && self.buf.len() >= FLUSH_BYTES {
+            self.flush();
+        }
+    }
+
+    /// A streamed writer's held bytes into its file (the first error kept).
+    fn flush(&mut self) {
+        use std::io::Write;
+        let Some(s) = &mut self.sink else {
+            return;
+        };
+        if s.err.is_none() {
+            if let Err(e) = s.file.write_all(&self.buf) {
+                s.err = Some(e);
+            }
+        }
+        s.body += self.buf.len() as u64;
+        self.buf.clear();
+    }
+
     fn entry(&mut self, name: &str, kind: Kind, count: usize) {
         assert!(
             self.names.insert(name.to_string()),
             "checkpoint array {name} written twice"
         );
         let n = u16::try_from(name.len()).expect("array name under 64 KiB");
-        self.buf.extend_from_slice(&n.to_le_bytes());
-        self.buf.extend_from_slice(name.as_bytes());
-        self.buf.push(kind as u8);
-        self.buf.extend_from_slice(&(count as u64).to_le_bytes());
+        self.put(&n.to_le_bytes());
+        self.put(name.as_bytes());
+        self.put(&[kind as u8]);
+        self.put(&(count as u64).to_le_bytes());
         self.count += 1;
     }
     /// Adds the f64 array `name` (bit patterns kept, NaNs included).
     pub fn f64s(&mut self, name: &str, v: &[f64]) {
-        self.entry(name, Kind::F64, v.len());
-        self.buf.reserve(8 * v.len());
-        for x in v {
-            self.buf.extend_from_slice(&x.to_le_bytes());
-        }
+        self.f64_parts(name, std::iter::once(v));
     }
     /// Adds the f64 array `name` from the slices of `parts`, one after another.
     pub fn f64_parts<'a>(&mut self, name: &str, parts: impl Iterator<Item = &'a [f64]> + Clone) {
         let n = parts.clone().map(<[f64]>::len).sum();
         self.entry(name, Kind::F64, n);
-        self.buf.reserve(8 * n);
         for p in parts {
-            for x in p {
-                self.buf.extend_from_slice(&x.to_le_bytes());
+            for c in p.chunks(FLUSH_BYTES / 8) {
+                self.buf.reserve(8 * c.len());
+                for x in c {
+                    self.buf.extend_from_slice(&x.to_le_bytes());
+                }
+                self.put(&[]);
             }
         }
     }
     pub fn u64s(&mut self, name: &str, v: &[u64]) {
         self.entry(name, Kind::U64, v.len());
-        for x in v {
-            self.buf.extend_from_slice(&x.to_le_bytes());
+        for c in v.chunks(FLUSH_BYTES / 8) {
+            for x in c {
+                self.buf.extend_from_slice(&x.to_le_bytes());
+            }
+            self.put(&[]);
         }
     }
     pub fn f64(&mut self, name: &str, x: f64) {
@@ -160,49 +273,21 @@ impl StateWriter {
     }
     pub fn text(&mut self, name: &str, s: &str) {
         self.entry(name, Kind::Text, s.len());
-        self.buf.extend_from_slice(s.as_bytes());
+        self.put(s.as_bytes());
     }
 
-    /// The whole file: header for `step`, `time` and `config`, these arrays, checksum.
+    /// The whole file of an in-memory writer: header for `step`, `time` and `config`, these
+    /// arrays, checksum.
     pub fn finish(self, step: u64, time: f64, config: &str) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.file_len(config) as usize);
-        self.write_to(step, time, config, &mut out)
-            .expect("writing into memory");
+        assert!(self.sink.is_none(), "finish on a streamed writer");
+        let head_len = header(step, time, config, 0, 0).len();
+        let total = (head_len + self.buf.len() + 8) as u64;
+        let mut out = header(step, time, config, total, self.count);
+        out.reserve(self.buf.len() + 8);
+        out.extend_from_slice(&self.buf);
+        let h = checksum(&out);
+        out.extend_from_slice(&h.to_le_bytes());
         out
-    }
-
-    /// The length of the file [`finish`](Self::finish) makes, in bytes.
-    fn file_len(&self, config: &str) -> u64 {
-        let header = MAGIC.len() + 4 + 8 + 2 + CODE_VERSION.len() + 8 + 8 + 8 + config.len() + 8;
-        (header + self.buf.len() + 8) as u64
-    }
-
-    /// Writes the file of [`finish`](Self::finish) to `w` without building it in memory
-    /// (the header, the arrays as they stand, then the checksum of both).
-    pub fn write_to(
-        self,
-        step: u64,
-        time: f64,
-        config: &str,
-        w: &mut dyn std::io::Write,
-    ) -> std::io::Result<()> {
-        let mut head = Vec::with_capacity(64 + config.len());
-        head.extend_from_slice(MAGIC);
-        head.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        head.extend_from_slice(&self.file_len(config).to_le_bytes());
-        head.extend_from_slice(&(CODE_VERSION.len() as u16).to_le_bytes());
-        head.extend_from_slice(CODE_VERSION.as_bytes());
-        head.extend_from_slice(&step.to_le_bytes());
-        head.extend_from_slice(&time.to_le_bytes());
-        head.extend_from_slice(&(config.len() as u64).to_le_bytes());
-        head.extend_from_slice(config.as_bytes());
-        head.extend_from_slice(&self.count.to_le_bytes());
-        let mut h = WordHash::default();
-        h.update(&head);
-        h.update(&self.buf);
-        w.write_all(&head)?;
-        w.write_all(&self.buf)?;
-        w.write_all(&h.finish().to_le_bytes())
     }
 }
 
@@ -447,6 +532,48 @@ mod tests {
         w.u64s("b", &[7, u64::MAX]);
         w.text("c", "héllo");
         w.finish(12, 0.25, "[run]\nname = \"x\"\n")
+    }
+
+    /// A streamed checkpoint is the in-memory one byte for byte, with arrays of several
+    /// flush pieces (and pieces that end inside an array and inside a value's run).
+    #[test]
+    fn a_streamed_checkpoint_is_the_in_memory_one() {
+        let big: Vec<f64> = (0..20_000).map(|i| (i as f64).sin()).collect();
+        let parts: Vec<Vec<f64>> = vec![big[..7_777].to_vec(), big[7_777..].to_vec()];
+        let ids: Vec<u64> = (0..9_000u64).map(|i| i * 2_654_435_761).collect();
+        let add = |w: &mut StateWriter| {
+            w.f64s("a", &[1.5, f64::NAN, -0.0]);
+            w.f64_parts("big", parts.iter().map(|p| p.as_slice()));
+            w.u64s("ids", &ids);
+            w.text("c", "héllo");
+            w.f64("x", 2.0);
+        };
+        let cfg = "[run]\nname = \"stream\"\n";
+        let mut mem = StateWriter::default();
+        add(&mut mem);
+        let expect = mem.finish(40, 0.5, cfg);
+        let dir = crate::io::atomic::tests::TempDir::new("ckpt-stream");
+        let path = dir.0.join("c.bolus");
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&path)
+            .unwrap();
+        let mut w = StateWriter::to_file(file, 40, 0.5, cfg).unwrap();
+        add(&mut w);
+        let len = w.finish_file().unwrap();
+        let got = std::fs::read(&path).unwrap();
+        assert_eq!(len as usize, got.len());
+        assert!(got.len() > 3 * FLUSH_BYTES, "{} bytes", got.len());
+        assert!(
+            got == expect,
+            "streamed file differs from the in-memory one"
+        );
+        let r = StateReader::parse(got).unwrap();
+        assert_eq!(r.f64s("big").unwrap(), big);
+        assert_eq!(r.u64s("ids").unwrap(), ids);
     }
 
     /// FNV-1a over the words of the whole buffer at once (the definition, written out).

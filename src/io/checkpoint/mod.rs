@@ -14,7 +14,7 @@ pub mod hdf5;
 
 pub use format::{StateReader, StateWriter, CODE_VERSION, FORMAT_VERSION};
 
-use crate::io::atomic::write_atomic_with;
+use crate::io::atomic::write_atomic_path;
 use crate::io::config::CheckpointFormat;
 use anyhow::{bail, Context, Result};
 use bolus_amr::LevelData;
@@ -62,29 +62,44 @@ pub fn list(dir: &Path) -> std::io::Result<Vec<(u64, PathBuf)>> {
     Ok(v)
 }
 
-/// Writes `state` as the checkpoint after step `step` at `time` (the run's effective config
-/// `config`) in `format` into `dir` atomically, then deletes all but the `keep` newest
-/// checkpoints there. Returns the file and its size in bytes.
+/// Writes the state `fill` adds as the checkpoint after step `step` at `time` (the run's
+/// effective config `config`) in `format` into `dir` atomically, then deletes all but the
+/// `keep` newest checkpoints there. The native file is streamed as the arrays are added
+/// ([`StateWriter::to_file`]); HDF5 is converted from the native bytes in memory. Returns the
+/// file and its size in bytes.
 pub fn write(
     dir: &Path,
     step: u64,
     time: f64,
     config: &str,
-    state: StateWriter,
     keep: usize,
     format: CheckpointFormat,
+    fill: impl FnOnce(&mut StateWriter),
 ) -> Result<(PathBuf, u64)> {
     let path = dir.join(file_name_in(step, format));
     match format {
-        // streamed: the arrays are not copied into a whole file in memory
-        CheckpointFormat::Native => {
-            write_atomic_with(&path, |w| state.write_to(step, time, config, w))
-                .with_context(|| format!("writing {}", path.display()))?
-        }
+        CheckpointFormat::Native => write_atomic_path(&path, |tmp| {
+            let file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .truncate(true)
+                .open(tmp)?;
+            let mut w = StateWriter::to_file(file, step, time, config)?;
+            fill(&mut w);
+            w.finish_file().map(|_| ())
+        })
+        .with_context(|| format!("writing {}", path.display()))?,
         #[cfg(feature = "hdf5")]
-        CheckpointFormat::Hdf5 => hdf5::write(&path, state.finish(step, time, config))?,
+        CheckpointFormat::Hdf5 => {
+            let mut w = StateWriter::default();
+            fill(&mut w);
+            hdf5::write(&path, w.finish(step, time, config))?
+        }
         #[cfg(not(feature = "hdf5"))]
-        CheckpointFormat::Hdf5 => bail!("this build has no HDF5 (the cargo feature hdf5)"),
+        CheckpointFormat::Hdf5 => {
+            let _ = fill;
+            bail!("this build has no HDF5 (the cargo feature hdf5)")
+        }
     }
     let size = std::fs::metadata(&path)
         .with_context(|| format!("reading {}", path.display()))?
