@@ -128,6 +128,9 @@ struct FileSink {
     err: Option<std::io::Error>,
 }
 
+/// Where the header's total length sits: after the magic and the format version.
+const TOTAL_AT: usize = MAGIC.len() + 4;
+
 /// A streamed [`StateWriter`] writes its arrays out in pieces of about this many bytes.
 pub const FLUSH_BYTES: usize = 1 << 16;
 
@@ -183,7 +186,7 @@ impl StateWriter {
             return Err(e);
         }
         let total = s.header + s.body + 8;
-        s.file.seek(SeekFrom::Start(12))?;
+        s.file.seek(SeekFrom::Start(TOTAL_AT as u64))?;
         s.file.write_all(&total.to_le_bytes())?;
         s.file.seek(SeekFrom::Start(s.header - 8))?;
         s.file.write_all(&count.to_le_bytes())?;
@@ -202,10 +205,14 @@ impl StateWriter {
         Ok(total)
     }
 
-    /// Appends `b` to the arrays; a streamed writer writes them out once
-    /// [`FLUSH_BYTES`] are held.
+    /// Appends `b` to the arrays ([`spill`](Self::spill)).
     fn put(&mut self, b: &[u8]) {
         self.buf.extend_from_slice(b);
+        self.spill();
+    }
+
+    /// A streamed writer writes its held arrays out once [`FLUSH_BYTES`] are held.
+    fn spill(&mut self) {
         if self.sink.is_some() && self.buf.len() >= FLUSH_BYTES {
             self.flush();
         }
@@ -252,7 +259,7 @@ impl StateWriter {
                 for x in c {
                     self.buf.extend_from_slice(&x.to_le_bytes());
                 }
-                self.put(&[]);
+                self.spill();
             }
         }
     }
@@ -262,7 +269,7 @@ impl StateWriter {
             for x in c {
                 self.buf.extend_from_slice(&x.to_le_bytes());
             }
-            self.put(&[]);
+            self.spill();
         }
     }
     pub fn f64(&mut self, name: &str, x: f64) {
@@ -280,11 +287,11 @@ impl StateWriter {
     /// arrays, checksum.
     pub fn finish(self, step: u64, time: f64, config: &str) -> Vec<u8> {
         assert!(self.sink.is_none(), "finish on a streamed writer");
-        let head_len = header(step, time, config, 0, 0).len();
-        let total = (head_len + self.buf.len() + 8) as u64;
-        let mut out = header(step, time, config, total, self.count);
+        let mut out = header(step, time, config, 0, self.count);
         out.reserve(self.buf.len() + 8);
         out.extend_from_slice(&self.buf);
+        let total = out.len() as u64 + 8;
+        out[TOTAL_AT..TOTAL_AT + 8].copy_from_slice(&total.to_le_bytes());
         let h = checksum(&out);
         out.extend_from_slice(&h.to_le_bytes());
         out
@@ -365,7 +372,7 @@ impl StateReader {
         if found != FORMAT_VERSION {
             return Err(FormatError::Version { found });
         }
-        let total = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+        let total = u64::from_le_bytes(bytes[TOTAL_AT..TOTAL_AT + 8].try_into().unwrap());
         if (bytes.len() as u64) < total {
             return Err(short(total));
         }
